@@ -1,0 +1,52 @@
+# Two entry points: `make demo` and `make test`. Both set everything up first
+# (idempotent: nothing is reinstalled or rebuilt when nothing changed).
+SHELL := /bin/bash
+VENV := $(abspath .venv)
+PY := $(VENV)/bin/python
+STAMPS := .stamps
+export PYO3_PYTHON := $(PY)
+RUST_SRC := Cargo.toml $(wildcard Cargo.lock) $(shell find crates python/native -name '*.rs' -o -name 'Cargo.toml' -o -name '*.urdf' -o -name '*.json' 2>/dev/null | grep -v /target/)
+# maturin builds the extension with other pyo3 settings: give it its own target dir
+# so that it and the workspace builds do not invalidate each other.
+MATURIN_TARGET := $(abspath target/maturin)
+
+.PHONY: setup demo test lint bench clean
+
+$(PY):
+	python3 -m venv $(VENV)
+
+$(STAMPS)/deps: requirements.txt | $(PY)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements.txt
+	@mkdir -p $(STAMPS) && touch $@
+
+$(STAMPS)/native: $(STAMPS)/deps $(RUST_SRC) pyproject.toml
+	CARGO_TARGET_DIR=$(MATURIN_TARGET) VIRTUAL_ENV=$(VENV) PATH=$(VENV)/bin:$$PATH \
+		$(VENV)/bin/maturin develop --release --quiet
+	@touch $@
+
+$(VENV)/bin/regrasp: $(STAMPS)/deps $(RUST_SRC)
+	cargo build --release --locked -p regrasp-cli
+	install -m 755 target/release/regrasp $@
+
+setup: $(STAMPS)/native $(VENV)/bin/regrasp
+
+demo: setup
+	$(VENV)/bin/regrasp demo --out out/demo
+
+lint: setup
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets --locked -- -D warnings
+	$(VENV)/bin/ruff check python tests
+	$(VENV)/bin/ruff format --check python tests
+
+test: setup lint
+	cargo test --workspace --locked
+	$(PY) -m pytest -q
+
+bench: setup
+	cargo bench --workspace
+	$(PY) -m pytest -q tests/python --benchmark-enable -k bench
+
+clean:
+	rm -rf $(STAMPS) target

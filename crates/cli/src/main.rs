@@ -1,0 +1,74 @@
+//! `regrasp`: collect tactile grasp data in simulation, train the grasp-quality network, plan
+//! regrasps and evaluate them.
+//!
+//! Every failure is reported as one line on stderr and exit code 2.
+
+use clap::{Parser, Subcommand};
+
+mod cam;
+mod collect;
+mod demo;
+mod eval_quality;
+mod eval_regrasp;
+mod objects;
+mod plan;
+mod python;
+mod show;
+mod train;
+
+/// Tactile regrasp: grasp adjustments via simulated tactile transformations.
+#[derive(Parser, Debug)]
+#[command(name = "regrasp", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Collect self-labelled grasps in the simulated cell into an MCAP file.
+    Collect(collect::Args),
+    /// List the object library (name, set, mass, size).
+    Objects(objects::Args),
+    /// Draw the two imprints and the load-cell trace of one grasp.
+    Show(show::Args),
+    /// Train the grasp-quality network (runs `python -m regrasp.train`).
+    Train(train::Args),
+    /// Rank candidate regrasp motions for one grasp.
+    Plan(plan::Args),
+    /// Evaluations: `quality` (Table I) and `regrasp` (Table II).
+    #[command(subcommand)]
+    Eval(EvalCommand),
+    /// Class-activation maps of the model over one grasp's imprints.
+    Cam(cam::Args),
+    /// The whole main job end to end on the embedded defaults.
+    Demo(demo::Args),
+}
+
+#[derive(Subcommand, Debug)]
+enum EvalCommand {
+    /// Grasp-quality accuracy on known and unknown objects (the paper's Table I).
+    Quality(eval_quality::Args),
+    /// Closed-loop regrasp success per policy (the paper's Table II).
+    Regrasp(eval_regrasp::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Collect(args) => collect::run(args),
+        Command::Objects(args) => objects::run(args),
+        Command::Show(args) => show::run(args),
+        Command::Train(args) => train::run(args),
+        Command::Plan(args) => plan::run(args),
+        Command::Eval(EvalCommand::Quality(args)) => eval_quality::run(args),
+        Command::Eval(EvalCommand::Regrasp(args)) => eval_regrasp::run(args),
+        Command::Cam(args) => cam::run(args),
+        Command::Demo(args) => demo::run(args),
+    };
+    if let Err(err) = result {
+        // One line: the chain of causes joined by ": ".
+        eprintln!("regrasp: error: {err:#}");
+        std::process::exit(2);
+    }
+}

@@ -1,0 +1,32 @@
+//! The crate's one error type.
+
+/// Everything that can go wrong in the tactile kernels.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TactileError {
+    /// An image buffer does not match its declared shape.
+    #[error("image buffer has {actual} bytes, but {height_px}x{width_px}x{channels} needs {expected}")]
+    BufferSize {
+        /// Declared rows.
+        height_px: usize,
+        /// Declared columns.
+        width_px: usize,
+        /// Declared channels.
+        channels: usize,
+        /// Bytes the shape needs.
+        expected: usize,
+        /// Bytes given.
+        actual: usize,
+    },
+    /// Two images that must share a shape do not.
+    #[error("image shapes differ: {0:?} vs {1:?}")]
+    ShapeMismatch([usize; 3], [usize; 3]),
+    /// A parameter is outside its valid range (NaN, non-positive size, ...).
+    #[error("invalid parameter {name}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
