@@ -1,1 +1,14 @@
-//! placeholder
+//! The simulated grasping cell: a parallel-jaw gripper with GelSlim-like pads (from URDF), a bin
+//! on two load cells, a depth camera and the paper's object library, run in rapier3d; grasp
+//! episodes labelled by the paper's Eq. 1; MCAP logs.
+
+pub mod camera;
+pub mod cell;
+pub mod collect;
+pub mod episode;
+pub mod gripper;
+pub mod grasp;
+pub mod label;
+pub mod log;
+pub mod objects;
+pub mod record;

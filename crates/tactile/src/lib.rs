@@ -3,7 +3,9 @@
 //! GelSlim-like imprint renderer. No physics lives here.
 
 mod error;
+pub mod geometry;
 mod image;
 
 pub use error::TactileError;
+pub use geometry::{PadSide, SensorGeometry};
 pub use image::Image;
