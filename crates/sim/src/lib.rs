@@ -6,9 +6,12 @@ pub mod camera;
 pub mod cell;
 pub mod collect;
 pub mod episode;
+mod error;
 pub mod gripper;
 pub mod grasp;
 pub mod label;
 pub mod log;
 pub mod objects;
 pub mod record;
+
+pub use error::SimError;
