@@ -1,1 +1,277 @@
-//! (in progress)
+//! One grasp as collected: everything the MCAP log stores for it and the dataset reader returns.
+//!
+//! [`GraspRecord`] is the in-memory form. Its scalar part, [`GraspInfo`], is the JSON of the
+//! `/grasp` message (serde, no images); the imprints, background images, load-cell streams and
+//! hand poses travel on their own topics (see [`crate::log`]).
+//!
+//! Times are **episode sim times** in seconds, measured from the start of the episode (t = 0 when
+//! the object is dropped into the bin). The log adds a per-run time base so that grasps follow
+//! each other in the file.
+//!
+//! ```
+//! use regrasp_sim::record::*;
+//! use regrasp_tactile::Image;
+//!
+//! let info = GraspInfo {
+//!     grasp_id: GraspInfo::make_id("mug", 3),
+//!     index: 3,
+//!     seed: 1,
+//!     object: "mug".into(),
+//!     object_mass_kg: 0.3,
+//!     set: ObjectSet::Train,
+//!     proposal: GraspProposal {
+//!         world_from_hand: HandPose { position_m: [0.0, 0.0, 0.05], yaw_rad: 0.0 },
+//!         width_m: 0.06,
+//!     },
+//!     noise_offset_m: 0.01,
+//!     grip_force_n: 30.0,
+//!     t0_s: 3.0,
+//!     ti_s: None,
+//!     label: 1.0,
+//!     drop_time_s: None,
+//!     regrasp: None,
+//! };
+//! assert_eq!(info.grasp_id, "mug/3");
+//! let pair = || ImprintPair { left: Image::zeros(96, 128, 3), right: Image::zeros(96, 128, 3) };
+//! let record = GraspRecord {
+//!     info,
+//!     imprints: pair(),
+//!     background: pair(),
+//!     regrasp_imprints: None,
+//!     loadcells: [Vec::new(), Vec::new()],
+//!     hand_poses: Vec::new(),
+//! };
+//! assert!(record.validate().is_ok());
+//! ```
+
+use regrasp_tactile::Image;
+use serde::{Deserialize, Serialize};
+
+/// Which part of the object library an object comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectSet {
+    /// One of the paper's known (training) objects.
+    Train,
+    /// One of the paper's unknown (test) objects.
+    Test,
+    /// An object given by the user (`--object-urdf`).
+    User,
+}
+
+impl ObjectSet {
+    /// The lowercase name used in the JSON and on the command line (`train`, `test`, `user`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ObjectSet::Train => "train",
+            ObjectSet::Test => "test",
+            ObjectSet::User => "user",
+        }
+    }
+}
+
+/// A top-down hand pose in the world frame (`world_from_hand`): a translation plus a rotation
+/// about world z (see `ARCHITECTURE.md`, "Frames and naming").
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HandPose {
+    /// Origin of the hand frame in the world frame, metres.
+    pub position_m: [f64; 3],
+    /// Rotation of the hand about world z, radians.
+    pub yaw_rad: f64,
+}
+
+/// A grasp proposal (before noise is added): where the hand goes and how far the fingers open.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GraspProposal {
+    /// The planned hand pose at closing, `world_from_hand`.
+    pub world_from_hand: HandPose,
+    /// Finger opening before closing (pad surface to pad surface), metres.
+    pub width_m: f64,
+}
+
+/// One load-cell reading.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ForceSample {
+    /// Episode sim time, seconds.
+    pub t_s: f64,
+    /// Vertical force measured by the cell, newtons.
+    pub force_n: f64,
+}
+
+/// The hand pose at one instant.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HandPoseSample {
+    /// Episode sim time, seconds.
+    pub t_s: f64,
+    /// The hand pose, `world_from_hand`.
+    pub world_from_hand: HandPose,
+}
+
+/// The scalar part of a regrasp: the motion performed and its outcome (same conventions as the
+/// first grasp: a second shake, labelled by Eq. 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RegraspInfo {
+    /// The hand motion `(dy, dz)` in the hand frame, metres (`motion_in_hand_m`).
+    pub motion_in_hand_m: [f64; 2],
+    /// Start of the second shake, episode sim time, seconds.
+    pub t0_s: f64,
+    /// Detected impact time after the second shake started, if the object fell, seconds.
+    pub ti_s: Option<f64>,
+    /// Eq. 1 label of the regrasp, in `[0, 1]`.
+    pub label: f64,
+    /// Ground-truth time the object left the fingers, if it did, seconds.
+    pub drop_time_s: Option<f64>,
+}
+
+/// The scalar part of a grasp: exactly the JSON body of the `/grasp` message.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GraspInfo {
+    /// `"<object>/<index>"`, see [`GraspInfo::make_id`].
+    pub grasp_id: String,
+    /// Index of the grasp within its object (0-based).
+    pub index: u32,
+    /// Run seed; the episode is derived from `(seed, object, index)` alone.
+    pub seed: u64,
+    /// Object name (from the library or the user's URDF).
+    pub object: String,
+    /// Object mass, kilograms.
+    pub object_mass_kg: f64,
+    /// Which set the object belongs to.
+    pub set: ObjectSet,
+    /// The grasp proposal before noise.
+    pub proposal: GraspProposal,
+    /// Lateral noise added to the proposal, along `y_hand`, metres.
+    pub noise_offset_m: f64,
+    /// Grip force commanded at closing, newtons (30 N in the paper).
+    pub grip_force_n: f64,
+    /// Shake start, episode sim time, seconds.
+    pub t0_s: f64,
+    /// Impact time detected from the load cells, if the object fell, seconds.
+    pub ti_s: Option<f64>,
+    /// Eq. 1 label in `[0, 1]`: 0 if the object fell before `t0`, `0.5·(ti − t0)/Ts` if at `ti`,
+    /// 1 if it held.
+    pub label: f64,
+    /// Ground-truth time the object left the fingers (from the physics), if it did, seconds.
+    pub drop_time_s: Option<f64>,
+    /// The regrasp, if one was performed.
+    pub regrasp: Option<RegraspInfo>,
+}
+
+impl GraspInfo {
+    /// The grasp id for `(object, index)`: `"<object>/<index>"`.
+    pub fn make_id(object: &str, index: u32) -> String {
+        format!("{object}/{index}")
+    }
+}
+
+/// The left and right imprints (RGB, HWC, `regrasp_tactile::Image`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ImprintPair {
+    /// Image of the pad on the finger at −x_hand.
+    pub left: Image,
+    /// Image of the pad on the finger at +x_hand.
+    pub right: Image,
+}
+
+/// Everything recorded for one grasp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspRecord {
+    /// Scalars: ids, proposal, noise, times, labels (the `/grasp` JSON).
+    pub info: GraspInfo,
+    /// Imprints captured after closing, before lifting (the network's input).
+    pub imprints: ImprintPair,
+    /// The pads' no-contact (background) images.
+    pub background: ImprintPair,
+    /// Imprints captured after the regrasp motion and closing again, if [`GraspInfo::regrasp`]
+    /// is set (both or neither).
+    pub regrasp_imprints: Option<ImprintPair>,
+    /// Load-cell streams `/loadcell/0` and `/loadcell/1` over the whole episode (≥ 200 Hz),
+    /// sorted by time.
+    pub loadcells: [Vec<ForceSample>; 2],
+    /// Hand pose samples over the episode, sorted by time.
+    pub hand_poses: Vec<HandPoseSample>,
+}
+
+impl GraspRecord {
+    /// Checks the record's internal consistency: finite numbers, label in `[0, 1]`, RGB images
+    /// sharing one shape, regrasp info and imprints both present or both absent, streams sorted.
+    ///
+    /// Returns a description of the first problem found.
+    pub fn validate(&self) -> Result<(), String> {
+        let info = &self.info;
+        if info.grasp_id.is_empty() || info.object.is_empty() {
+            return Err("empty grasp id or object name".into());
+        }
+        let finite = [
+            ("object_mass_kg", info.object_mass_kg),
+            ("noise_offset_m", info.noise_offset_m),
+            ("grip_force_n", info.grip_force_n),
+            ("t0_s", info.t0_s),
+            ("label", info.label),
+            ("proposal.width_m", info.proposal.width_m),
+            ("proposal.yaw_rad", info.proposal.world_from_hand.yaw_rad),
+        ];
+        for (name, v) in finite {
+            if !v.is_finite() {
+                return Err(format!("{name} is not finite ({v})"));
+            }
+        }
+        if !(0.0..=1.0).contains(&info.label) {
+            return Err(format!("label {} outside [0, 1]", info.label));
+        }
+        let shape = self.imprints.left.shape();
+        if shape[2] != 3 {
+            return Err(format!("imprints must be RGB, got shape {shape:?}"));
+        }
+        let mut images = vec![
+            &self.imprints.right,
+            &self.background.left,
+            &self.background.right,
+        ];
+        if let Some(r) = &self.regrasp_imprints {
+            images.push(&r.left);
+            images.push(&r.right);
+        }
+        if let Some(bad) = images.iter().find(|im| im.shape() != shape) {
+            return Err(format!(
+                "image shapes differ: {shape:?} vs {:?}",
+                bad.shape()
+            ));
+        }
+        if info.regrasp.is_some() != self.regrasp_imprints.is_some() {
+            return Err(
+                "regrasp info and regrasp imprints must be both present or both absent".into(),
+            );
+        }
+        for (i, stream) in self.loadcells.iter().enumerate() {
+            if stream.windows(2).any(|w| w[0].t_s > w[1].t_s) {
+                return Err(format!("load cell {i} stream not sorted by time"));
+            }
+            if stream
+                .iter()
+                .any(|s| !s.t_s.is_finite() || !s.force_n.is_finite())
+            {
+                return Err(format!("load cell {i} stream has a non-finite sample"));
+            }
+        }
+        if self.hand_poses.windows(2).any(|w| w[0].t_s > w[1].t_s) {
+            return Err("hand poses not sorted by time".into());
+        }
+        Ok(())
+    }
+
+    /// The latest sim time present in the record (streams, poses, shake start), seconds.
+    pub fn end_time_s(&self) -> f64 {
+        let mut end = self.info.t0_s;
+        for s in self.loadcells.iter().flatten() {
+            end = end.max(s.t_s);
+        }
+        for p in &self.hand_poses {
+            end = end.max(p.t_s);
+        }
+        if let Some(r) = &self.info.regrasp {
+            end = end.max(r.t0_s);
+        }
+        end
+    }
+}
