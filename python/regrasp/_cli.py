@@ -1,0 +1,83 @@
+"""Shared plumbing for the ``python -m regrasp.<module>`` entry points: the one user-facing error
+type and the wrapper that turns it into one line on stderr and exit status 2 (no traceback)."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Sequence
+
+
+class RegraspInputError(Exception):
+    """Bad user input: a missing or malformed file, an empty dataset, an unknown object name or an
+    impossible parameter. The message names the file or parameter and the problem, on one line."""
+
+
+def run_main(
+    prog: str, main: Callable[[Sequence[str] | None], None], argv: Sequence[str] | None
+) -> int:
+    """Runs ``main(argv)``; a :class:`RegraspInputError` becomes ``"<prog>: error: <message>"`` on
+    stderr and return value 2. Anything else propagates (a bug deserves its traceback)."""
+    try:
+        main(argv)
+    except RegraspInputError as err:
+        message = " ".join(str(err).split())
+        print(f"{prog}: error: {message}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+def positive_int(text: str) -> int:
+    """``argparse`` type: an integer ≥ 1."""
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """``argparse`` type: an integer ≥ 0."""
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be non-negative, got {value}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """``argparse`` type: a finite float > 0."""
+    import argparse
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def fraction(text: str) -> float:
+    """``argparse`` type: a float in [0, 1)."""
+    import argparse
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value) or not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
+    return value

@@ -1,0 +1,467 @@
+"""Grasp datasets for training the quality network.
+
+:class:`GraspDataset` reads one or more ``regrasp collect`` MCAP files through the Rust binding
+(:func:`regrasp.read_grasps`, never by re-parsing MCAP in Python) and yields, per grasp,
+``(left, right, label, object, grasp_id)``: the two imprints as 3×h×w float32 tensors, the Eq. 1
+label in [0, 1] as a float32 scalar tensor, the object name and the grasp id.
+
+**Preprocessing** (background subtraction, nearest resize to the model's input size,
+normalisation; see ``ARCHITECTURE.md``) is done by the Rust kernel :func:`regrasp.preprocess`, the
+same code the planner runs, with the parameters of :class:`PreprocessParams`, which travel in the
+TorchScript file's ``metadata.json`` under ``"preprocess"``. Train and plan therefore cannot
+disagree.
+
+**Memory decision**: the dataset keeps the raw uint8 imprints and backgrounds (3,000 grasps × 2 ×
+96×128×3 B ≈ 220 MB) and preprocesses per item (a batch at a time through ``__getitems__`` when a
+``DataLoader`` asks for one); a float32 cache would be 880 MB. The kernel costs microseconds per
+imprint, far less than the network.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from regrasp._cli import RegraspInputError
+
+#: The sensor's image size (rows, columns), the default model input size.
+SENSOR_SIZE_PX: tuple[int, int] = (96, 128)
+
+
+@dataclass(frozen=True)
+class PreprocessParams:
+    """Parameters of the documented preprocessing, with the field names and JSON layout the Rust
+    ``Preprocess`` struct (``crates/tactile/src/preprocess.rs``) deserialises from
+    ``metadata.json``: ``{"input_hw": [h, w], "mean": [..], "std": [..],
+    "background": "subtract" | "none", "mirror_width_px": 15}``.
+
+    Model input for channel ``c`` at model pixel ``(i, j)``:
+    ``((img[src] − bg[src]) / 255 − mean[c]) / std[c]``, ``src`` the sensor pixel the nearest
+    resize sends ``(i, j)`` to; ``bg = 0`` when ``background`` is ``"none"``.
+    """
+
+    #: Model input size (rows, columns) in pixels.
+    input_hw: tuple[int, int] = SENSOR_SIZE_PX
+    #: Per-channel mean subtracted after scaling by 1/255 (R, G, B).
+    mean: tuple[float, ...] = (0.0, 0.0, 0.0)
+    #: Per-channel standard deviation divided by (R, G, B).
+    std: tuple[float, ...] = (1.0, 1.0, 1.0)
+    #: ``"subtract"`` (the per-pad background image is subtracted) or ``"none"``.
+    background: str = "subtract"
+    #: Mirror band width of the planner's shift + mirror fill (the paper's 15 px).
+    mirror_width_px: int = 15
+
+    def __post_init__(self) -> None:
+        h, w = self.input_hw
+        if h < 1 or w < 1:
+            raise RegraspInputError(f"input size must be at least 1x1 pixels, got {h}x{w}")
+        if len(self.mean) != 3 or len(self.std) != 3:
+            raise RegraspInputError("mean and std need three values (R, G, B)")
+        for s in self.std:
+            if not math.isfinite(s) or s <= 0:
+                raise RegraspInputError(f"std values must be finite and > 0, got {self.std}")
+        for m in self.mean:
+            if not math.isfinite(m):
+                raise RegraspInputError(f"mean values must be finite, got {self.mean}")
+        if self.background not in ("subtract", "none"):
+            raise RegraspInputError(
+                f"background must be 'subtract' or 'none', not {self.background!r}"
+            )
+        if self.mirror_width_px < 1:
+            raise RegraspInputError("mirror_width_px must be at least 1")
+
+    @property
+    def subtract_background(self) -> bool:
+        """Whether the background image is subtracted."""
+        return self.background == "subtract"
+
+    def to_json(self) -> dict[str, Any]:
+        """The dict written under ``"preprocess"`` in ``metadata.json``."""
+        return {
+            "input_hw": [int(v) for v in self.input_hw],
+            "mean": [float(v) for v in self.mean],
+            "std": [float(v) for v in self.std],
+            "background": self.background,
+            "mirror_width_px": int(self.mirror_width_px),
+        }
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> PreprocessParams:
+        """Inverse of :meth:`to_json`."""
+        try:
+            return cls(
+                input_hw=(int(data["input_hw"][0]), int(data["input_hw"][1])),
+                mean=tuple(float(v) for v in data["mean"]),
+                std=tuple(float(v) for v in data["std"]),
+                background=str(data["background"]),
+                mirror_width_px=int(data.get("mirror_width_px", 15)),
+            )
+        except (KeyError, IndexError, TypeError, ValueError) as err:
+            raise RegraspInputError(f"malformed preprocess parameters: {err!r}") from None
+
+    def with_stats(self, mean: Sequence[float], std: Sequence[float]) -> PreprocessParams:
+        """A copy with new normalisation statistics."""
+        return dataclasses.replace(
+            self, mean=tuple(float(v) for v in mean), std=tuple(float(v) for v in std)
+        )
+
+
+def preprocess_batch(
+    images: np.ndarray, backgrounds: np.ndarray | None, params: PreprocessParams
+) -> np.ndarray:
+    """Preprocesses N sensor images (N×H×W×3 uint8) with their backgrounds (N×H×W×3 uint8, or
+    ``None``) into an N×3×h×w float32 array, one Rust kernel call per image."""
+    from regrasp import _native
+
+    out = np.empty((len(images), 3, *params.input_hw), dtype=np.float32)
+    h, w = params.input_hw
+    for index in range(len(images)):
+        bg = backgrounds[index] if backgrounds is not None and params.subtract_background else None
+        out[index] = _native.preprocess(
+            images[index], bg, height_px=h, width_px=w, mean=list(params.mean), std=list(params.std)
+        )
+    return out
+
+
+@dataclass
+class GraspRecords:
+    """Raw grasps in memory: what :func:`regrasp.read_grasps` returns, normalised.
+
+    ``left``/``right`` and their backgrounds are N×H×W×3 uint8; ``label`` is N float32 in [0, 1];
+    ``objects`` and ``grasp_ids`` name each grasp; ``sources`` the files read.
+    """
+
+    left: np.ndarray
+    right: np.ndarray
+    left_background: np.ndarray
+    right_background: np.ndarray
+    label: np.ndarray
+    objects: np.ndarray
+    grasp_ids: np.ndarray
+    sources: list[str] = field(default_factory=list)
+
+    def __len__(self) -> int:
+        return len(self.label)
+
+    def select(self, mask_or_index: np.ndarray) -> GraspRecords:
+        """The records at a boolean mask or an index array."""
+        return GraspRecords(
+            left=self.left[mask_or_index],
+            right=self.right[mask_or_index],
+            left_background=self.left_background[mask_or_index],
+            right_background=self.right_background[mask_or_index],
+            label=self.label[mask_or_index],
+            objects=self.objects[mask_or_index],
+            grasp_ids=self.grasp_ids[mask_or_index],
+            sources=list(self.sources),
+        )
+
+    @staticmethod
+    def concatenate(parts: Sequence[GraspRecords]) -> GraspRecords:
+        """Joins several record sets (e.g. one per file)."""
+        return GraspRecords(
+            left=np.concatenate([p.left for p in parts]),
+            right=np.concatenate([p.right for p in parts]),
+            left_background=np.concatenate([p.left_background for p in parts]),
+            right_background=np.concatenate([p.right_background for p in parts]),
+            label=np.concatenate([p.label for p in parts]),
+            objects=np.concatenate([p.objects for p in parts]),
+            grasp_ids=np.concatenate([p.grasp_ids for p in parts]),
+            sources=[s for p in parts for s in p.sources],
+        )
+
+
+def _pick(data: dict[str, Any], names: Sequence[str], source: str) -> Any:
+    for name in names:
+        if name in data:
+            return data[name]
+    raise RegraspInputError(f"{source}: grasp data lacks field {names[0]!r}")
+
+
+def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
+    """Checks and normalises one :func:`regrasp.read_grasps`-style dict into :class:`GraspRecords`.
+    Raises :class:`RegraspInputError` naming ``source`` on a missing field or a wrong shape."""
+    left = np.asarray(_pick(data, ("left", "left_images"), source))
+    right = np.asarray(_pick(data, ("right", "right_images"), source))
+    label = np.asarray(_pick(data, ("label", "labels", "quality"), source), dtype=np.float32)
+    objects = np.asarray(_pick(data, ("object", "objects"), source)).astype(str)
+    grasp_ids = np.asarray(_pick(data, ("grasp_id", "grasp_ids", "index"), source)).astype(np.int64)
+    n = len(label)
+    for name, img in (("left", left), ("right", right)):
+        if img.dtype != np.uint8 or img.ndim != 4 or img.shape[0] != n or img.shape[3] != 3:
+            raise RegraspInputError(
+                f"{source}: {name} images must be {n}xHxWx3 uint8, got {img.shape} {img.dtype}"
+            )
+    if left.shape != right.shape:
+        raise RegraspInputError(f"{source}: left {left.shape} and right {right.shape} differ")
+    if len(objects) != n or len(grasp_ids) != n:
+        raise RegraspInputError(f"{source}: per-grasp fields have different lengths")
+    if not np.all(np.isfinite(label)) or np.any(label < 0) or np.any(label > 1):
+        raise RegraspInputError(f"{source}: labels must be finite and in [0, 1]")
+
+    def background(names: Sequence[str], like: np.ndarray) -> np.ndarray:
+        for name in names:
+            if name in data and data[name] is not None:
+                bg = np.asarray(data[name])
+                if bg.shape == like.shape[1:]:
+                    bg = np.broadcast_to(bg, like.shape)
+                if bg.shape != like.shape or bg.dtype != np.uint8:
+                    raise RegraspInputError(
+                        f"{source}: {name} must be uint8 of shape {like.shape} or "
+                        f"{like.shape[1:]}, got {bg.shape} {bg.dtype}"
+                    )
+                return bg
+        return np.zeros_like(like)
+
+    return GraspRecords(
+        left=left,
+        right=right,
+        left_background=background(("left_background", "left_bg", "background_left"), left),
+        right_background=background(("right_background", "right_bg", "background_right"), right),
+        label=label,
+        objects=objects,
+        grasp_ids=grasp_ids,
+        sources=[source],
+    )
+
+
+def read_records(paths: Sequence[str | Path]) -> GraspRecords:
+    """Reads collect MCAP files through the Rust binding into one :class:`GraspRecords`. Every
+    problem becomes a :class:`RegraspInputError` naming the file."""
+    from regrasp import _native
+
+    if not paths:
+        raise RegraspInputError("no data files given")
+    parts = []
+    for path in paths:
+        path = Path(path)
+        if not path.is_file():
+            raise RegraspInputError(f"{path}: file not found")
+        try:
+            data = _native.read_grasps(str(path))
+        except Exception as err:  # the binding raises ValueError/OSError with its own message
+            raise RegraspInputError(f"{path}: {' '.join(str(err).split())}") from None
+        parts.append(records_from_dict(dict(data), str(path)))
+    return GraspRecords.concatenate(parts)
+
+
+def files_sha256(paths: Sequence[str | Path]) -> str:
+    """sha256 over the input files' bytes, in the given order (the training data hash)."""
+    digest = hashlib.sha256()
+    for path in paths:
+        with open(path, "rb") as handle:
+            for block in iter(lambda: handle.read(1 << 20), b""):
+                digest.update(block)
+    return digest.hexdigest()
+
+
+def split_mask(
+    objects: np.ndarray, grasp_ids: np.ndarray, fraction: float, seed: int
+) -> np.ndarray:
+    """Seeded held-out split by a hash of (seed, object, grasp id): ``True`` marks the held-out
+    (test/validation) grasps, about ``fraction`` of each object's grasps. Independent of file
+    order and of the other grasps, so adding data never moves a grasp between splits."""
+    mask = np.zeros(len(objects), dtype=bool)
+    for i, (obj, gid) in enumerate(zip(objects, grasp_ids, strict=True)):
+        h = hashlib.sha256(f"{seed}:{obj}:{int(gid)}".encode()).digest()
+        mask[i] = int.from_bytes(h[:8], "little") / 2.0**64 < fraction
+    return mask
+
+
+class GraspDataset(Dataset):
+    """A ``torch`` dataset over collected grasps.
+
+    Args:
+        paths: one or more ``regrasp collect`` MCAP files (read through the Rust binding).
+        objects: keep only these object names (``None``: all). An unknown name is an error.
+        preprocess: the preprocessing parameters (input size, normalisation, background).
+        transform: optional callable applied to each ``(left, right)`` tensor pair after
+            preprocessing (e.g. augmentation), returning the new pair.
+        records: build from in-memory :class:`GraspRecords` instead of ``paths``.
+
+    Items are ``(left, right, label, object, grasp_id)``; see the module docs.
+
+    Example::
+
+        ds = GraspDataset(["data/train.mcap"], objects=["dog_bone"])
+        left, right, label, obj, gid = ds[0]   # 3×96×128 float32 tensors, scalar label
+    """
+
+    def __init__(
+        self,
+        paths: Sequence[str | Path] | None = None,
+        objects: Sequence[str] | None = None,
+        transform: Any = None,
+        preprocess: PreprocessParams | None = None,
+        records: GraspRecords | None = None,
+    ) -> None:
+        if records is None:
+            if paths is None:
+                raise RegraspInputError("GraspDataset needs data files or records")
+            if isinstance(paths, str | Path):
+                paths = [paths]
+            records = read_records(paths)
+        if objects is not None:
+            known = sorted(set(records.objects.tolist()))
+            unknown = [o for o in objects if o not in known]
+            if unknown:
+                raise RegraspInputError(
+                    f"unknown object(s) {', '.join(unknown)}; the data has {', '.join(known)}"
+                )
+            records = records.select(np.isin(records.objects, list(objects)))
+        if len(records) == 0:
+            where = ", ".join(records.sources) or "the given records"
+            raise RegraspInputError(f"{where}: no grasps to use (empty dataset)")
+        self.records = records
+        self.preprocess = preprocess or PreprocessParams()
+        self.transform = transform
+
+    def __len__(self) -> int:
+        return len(self.records)
+
+    @property
+    def objects(self) -> np.ndarray:
+        """Object name of every grasp."""
+        return self.records.objects
+
+    @property
+    def labels(self) -> np.ndarray:
+        """Eq. 1 label of every grasp."""
+        return self.records.label
+
+    def subset(self, mask_or_index: np.ndarray) -> GraspDataset:
+        """A dataset over some of these grasps, sharing the preprocessing and transform."""
+        return GraspDataset(
+            records=self.records.select(mask_or_index),
+            transform=self.transform,
+            preprocess=self.preprocess,
+        )
+
+    def with_preprocess(self, preprocess: PreprocessParams) -> GraspDataset:
+        """The same grasps under other preprocessing parameters."""
+        return GraspDataset(records=self.records, transform=self.transform, preprocess=preprocess)
+
+    def tensors(self, index: np.ndarray | Sequence[int]) -> tuple[torch.Tensor, torch.Tensor]:
+        """Preprocessed imprints of the given grasps: two N×3×h×w float32 tensors."""
+        index = np.asarray(index, dtype=np.int64)
+        r = self.records
+        left = preprocess_batch(r.left[index], r.left_background[index], self.preprocess)
+        right = preprocess_batch(r.right[index], r.right_background[index], self.preprocess)
+        return torch.from_numpy(left), torch.from_numpy(right)
+
+    def __getitem__(self, index: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, str, int]:
+        left, right = self.tensors([index])
+        left, right = left[0], right[0]
+        if self.transform is not None:
+            left, right = self.transform(left, right)
+        r = self.records
+        return (
+            left,
+            right,
+            torch.tensor(float(r.label[index]), dtype=torch.float32),
+            str(r.objects[index]),
+            int(r.grasp_ids[index]),
+        )
+
+    def __getitems__(self, indices: list[int]) -> list[tuple[Any, ...]]:
+        """Batched fetch (used by ``DataLoader``): one preprocessing pass for the whole batch."""
+        left, right = self.tensors(indices)
+        r = self.records
+        items = []
+        for k, index in enumerate(indices):
+            pair = (left[k], right[k])
+            if self.transform is not None:
+                pair = self.transform(*pair)
+            items.append(
+                (
+                    pair[0],
+                    pair[1],
+                    torch.tensor(float(r.label[index]), dtype=torch.float32),
+                    str(r.objects[index]),
+                    int(r.grasp_ids[index]),
+                )
+            )
+        return items
+
+
+def channel_stats(dataset: GraspDataset, max_grasps: int = 512) -> tuple[list[float], list[float]]:
+    """Per-channel mean and std of the background-subtracted, resized, [−1, 1]-scaled imprints of
+    (an evenly spaced sample of at most ``max_grasps``) grasps of ``dataset``, both pads together:
+    the normalisation statistics a model trained on it uses."""
+    raw = dataset.with_preprocess(dataset.preprocess.with_stats((0, 0, 0), (1, 1, 1)))
+    n = len(raw)
+    index = np.unique(np.linspace(0, n - 1, num=min(n, max_grasps)).round().astype(np.int64))
+    left, right = raw.tensors(index)
+    both = torch.cat([left, right]).double()
+    mean = both.mean(dim=(0, 2, 3))
+    std = both.std(dim=(0, 2, 3)).clamp_min(1e-3)
+    return [float(v) for v in mean], [float(v) for v in std]
+
+
+def synthetic_grasps(
+    objects: Sequence[str] = ("bar_a", "bar_b"),
+    grasps_per_object: int = 30,
+    seed: int = 0,
+    size_px: tuple[int, int] = SENSOR_SIZE_PX,
+) -> dict[str, Any]:
+    """A synthetic stand-in for :func:`regrasp.read_grasps` output, for tests and smoke runs.
+
+    Each imprint is a bright horizontal bar (a long object pressed into the gel) on a noisy gel
+    background. The grasp's lateral offset from the object's centre decides the label and how
+    much of the bar the pad sees: a centred grasp (|offset| < 0.2) holds (label 1) and its bar
+    spans the whole pad; an off-centre grasp fails (label < 0.5, Eq. 1's failure branch) and the
+    object's end shows inside the image, on opposite sides for the two pads. Grasp
+    ``(object, i)`` depends on ``(seed, object, i)`` alone.
+    """
+    h, w = size_px
+    n = len(objects) * grasps_per_object
+    left = np.empty((n, h, w, 3), np.uint8)
+    right = np.empty((n, h, w, 3), np.uint8)
+    bg_left = np.empty_like(left)
+    bg_right = np.empty_like(left)
+    label = np.empty(n, np.float32)
+    names = []
+    ids = np.empty(n, np.int64)
+    vv, uu = np.mgrid[0:h, 0:w].astype(np.float32)
+    colour = np.array([1.0, 0.7, 0.4], np.float32)
+    k = 0
+    for obj_index, obj in enumerate(objects):
+        half_height = (0.12 + 0.05 * obj_index) * h
+        for i in range(grasps_per_object):
+            digest = hashlib.sha256(f"{seed}:{obj}:{i}".encode()).digest()
+            rng = np.random.default_rng(int.from_bytes(digest[:8], "little"))
+            gel = np.clip(120 + 6 * rng.standard_normal((h, w, 3)), 0, 255).astype(np.float32)
+            offset = float(rng.uniform(-0.45, 0.45))
+            centre_v = h / 2 + rng.uniform(-0.1, 0.1) * h
+            held = abs(offset) < 0.2
+            # Column (in pixels) where the object ends; beyond the image when the grasp is centred.
+            end_u = w * (0.9 - 0.7 * (abs(offset) - 0.2) / 0.25) if not held else 2.0 * w
+            for img, bg, sign in ((left, bg_left, 1.0), (right, bg_right, -1.0)):
+                u = uu if sign * offset < 0 else (w - 1) - uu
+                bar = np.exp(-(((vv - centre_v) / half_height) ** 4)) / (
+                    1 + np.exp((u - end_u) / 2.0)
+                )
+                bg[k] = gel.astype(np.uint8)
+                img[k] = np.clip(gel + 80 * bar[..., None] * colour, 0, 255).astype(np.uint8)
+            label[k] = 1.0 if held else 0.5 * float(rng.uniform(0.0, 0.8))
+            names.append(obj)
+            ids[k] = i
+            k += 1
+    return {
+        "left": left,
+        "right": right,
+        "left_background": bg_left,
+        "right_background": bg_right,
+        "label": label,
+        "object": np.array(names),
+        "grasp_id": ids,
+    }

@@ -1,0 +1,113 @@
+"""TorchScript export of a trained :class:`~regrasp.model.GraspQualityNet`, with its metadata.
+
+The file is a ``torch.jit.script`` module: ``forward(left, right)`` with N×3×h×w float32 tensors →
+N qualities in [0, 1]. It also exports ``features(x)`` (pre-pooling feature maps), ``logits`` and
+``cam(left, right)``, so class-activation maps can be computed from the TorchScript file alone
+(:mod:`regrasp.cam` uses that; no eager state dict is stored beside it).
+
+``metadata.json`` (an extra file inside the archive, read with
+``torch.jit.load(path, _extra_files={"metadata.json": ""})``) carries::
+
+    {
+      "format": "regrasp-grasp-quality/1",
+      "preprocess": {"input_hw": [h, w], "mean": [..3], "std": [..3],
+                     "background": "subtract", "mirror_width_px": 15},
+                                  # regrasp_tactile::Preprocess, verbatim
+      "input_shape": [3, h, w],
+      "sensor": {"resolution_px": [96, 128], "active_area_m": [0.024, 0.032]},
+      "backbone": "small",
+      "output": "sigmoid quality in [0, 1], one per grasp",
+      "training": {"data_files": [...], "data_sha256": "...", "seed": 0, "epochs": 10,
+                   "metrics": {...}, ...}
+    }
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from regrasp._cli import RegraspInputError
+from regrasp.dataset import SENSOR_SIZE_PX, PreprocessParams
+from regrasp.model import GraspQualityNet
+
+#: Identifies the metadata layout.
+METADATA_FORMAT = "regrasp-grasp-quality/1"
+
+#: Default sensor geometry (``regrasp_tactile::SensorGeometry::default()``).
+DEFAULT_SENSOR: dict[str, Any] = {
+    "resolution_px": list(SENSOR_SIZE_PX),
+    "active_area_m": [0.024, 0.032],
+}
+
+
+def build_metadata(
+    model: GraspQualityNet,
+    preprocess: PreprocessParams,
+    training: dict[str, Any],
+    sensor: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The ``metadata.json`` dict for ``model`` trained with ``preprocess``."""
+    return {
+        "format": METADATA_FORMAT,
+        "preprocess": preprocess.to_json(),
+        "input_shape": [len(preprocess.mean), *preprocess.input_hw],
+        "sensor": dict(sensor or DEFAULT_SENSOR),
+        "backbone": model.backbone_name,
+        "feature_channels": model.feature_channels,
+        "output": "sigmoid quality in [0, 1], one per grasp",
+        "methods": [
+            "forward(left, right)",
+            "logits(left, right)",
+            "features(x)",
+            "cam(left, right)",
+        ],
+        "training": training,
+    }
+
+
+def export_torchscript(model: GraspQualityNet, path: str | Path, metadata: dict[str, Any]) -> Path:
+    """Scripts ``model`` (in eval mode, on the CPU) and saves it with ``metadata.json`` to
+    ``path``. Returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model = model.cpu().eval()
+    scripted = torch.jit.script(model)
+    text = json.dumps(metadata, indent=2, sort_keys=True)
+    scripted.save(str(path), _extra_files={"metadata.json": text})
+    return path
+
+
+def load_torchscript(path: str | Path) -> tuple[torch.jit.ScriptModule, dict[str, Any]]:
+    """Loads an exported model (eval mode, CPU) and its metadata. Raises
+    :class:`RegraspInputError` naming the file when it is missing, not TorchScript, or lacks
+    valid metadata."""
+    path = Path(path)
+    if not path.is_file():
+        raise RegraspInputError(f"{path}: model file not found")
+    extra = {"metadata.json": ""}
+    try:
+        module = torch.jit.load(str(path), map_location="cpu", _extra_files=extra)
+    except Exception as err:
+        raise RegraspInputError(f"{path}: not a TorchScript model: {err}") from None
+    raw = extra["metadata.json"]
+    if isinstance(raw, bytes):
+        raw = raw.decode("utf-8")
+    if not raw:
+        raise RegraspInputError(f"{path}: model has no metadata.json")
+    try:
+        metadata = json.loads(raw)
+    except json.JSONDecodeError as err:
+        raise RegraspInputError(f"{path}: metadata.json is not JSON: {err}") from None
+    if not isinstance(metadata, dict) or "preprocess" not in metadata:
+        raise RegraspInputError(f"{path}: metadata.json lacks the 'preprocess' section")
+    module.eval()
+    return module, metadata
+
+
+def preprocess_of(metadata: dict[str, Any]) -> PreprocessParams:
+    """The preprocessing parameters stored in a model's metadata."""
+    return PreprocessParams.from_json(metadata["preprocess"])

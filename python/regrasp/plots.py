@@ -1,0 +1,113 @@
+"""Figures: the Table I bar chart beside the paper's numbers, and CAM overlays."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_table1(report: dict[str, Any], path: str | Path) -> Path:
+    """Bar chart of Table I: per row, this run's accuracy beside the paper's, with the
+    majority-class baseline as a black tick."""
+    plt = _pyplot()
+    names: list[str] = []
+    ours: list[float] = []
+    paper: list[float] = []
+    majority: list[float] = []
+    known = report.get("known")
+    if known:
+        names.append("known (test)")
+        ours.append(known["test_accuracy"])
+        paper.append(known["paper_test_accuracy"])
+        majority.append(known["test_majority_accuracy"])
+    unknown = report.get("unknown")
+    if unknown:
+        for row in unknown["rows"]:
+            names.append(row["object"])
+            ours.append(row["accuracy"])
+            paper.append(np.nan if row["paper_accuracy"] is None else row["paper_accuracy"])
+            majority.append(row["majority_accuracy"])
+        names.append("unknown (mean)")
+        ours.append(unknown["mean_accuracy"])
+        paper.append(0.75)
+        majority.append(unknown["mean_majority_accuracy"])
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.7 * len(names) + 2), 4.2))
+    width = 0.38
+    ax.bar(x - width / 2, 100 * np.asarray(ours), width, label="this run", color="#3b75af")
+    ax.bar(x + width / 2, 100 * np.asarray(paper), width, label="paper", color="#c8c8c8")
+    ax.scatter(
+        x - width / 2,
+        100 * np.asarray(majority),
+        marker="_",
+        s=300,
+        color="black",
+        zorder=3,
+        label="majority baseline",
+    )
+    ax.set_xticks(x, names, rotation=45, ha="right")
+    ax.set_ylabel("accuracy (%)")
+    ax.set_ylim(0, 100)
+    ax.set_title(f"Grasp-quality accuracy (backbone {report['config']['backbone']})")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _upsample(cam: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Bilinear upsampling of a small h×w map to ``shape`` (rows, columns)."""
+    import torch
+    import torch.nn.functional as F
+
+    t = torch.from_numpy(np.ascontiguousarray(cam, dtype=np.float32))[None, None]
+    return F.interpolate(t, size=shape, mode="bilinear", align_corners=False)[0, 0].numpy()
+
+
+def plot_cam(
+    left_rgb: np.ndarray,
+    right_rgb: np.ndarray,
+    cam_left: np.ndarray,
+    cam_right: np.ndarray,
+    path: str | Path,
+    title: str = "",
+) -> Path:
+    """Overlays the two class-activation maps (any h×w, upsampled) on the H×W×3 uint8 imprints.
+    Both maps share one colour scale so that their magnitudes compare; positive = evidence for a
+    successful grasp."""
+    plt = _pyplot()
+    shape = left_rgb.shape[:2]
+    maps = [_upsample(cam_left, shape), _upsample(cam_right, shape)]
+    limit = float(max(np.abs(maps[0]).max(), np.abs(maps[1]).max(), 1e-9))
+    fig, axes = plt.subplots(2, 2, figsize=(7.5, 5.2))
+    for col, (img, cam, name) in enumerate(
+        ((left_rgb, maps[0], "left"), (right_rgb, maps[1], "right"))
+    ):
+        axes[0, col].imshow(img)
+        axes[0, col].set_title(f"{name} imprint")
+        axes[1, col].imshow(img)
+        im = axes[1, col].imshow(cam, cmap="RdBu_r", vmin=-limit, vmax=limit, alpha=0.6)
+        axes[1, col].set_title(f"{name} CAM")
+        for row in (0, 1):
+            axes[row, col].axis("off")
+    fig.colorbar(im, ax=axes[1, :].tolist(), shrink=0.8, label="Σ w_k·feature_k")
+    if title:
+        fig.suptitle(title)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,341 @@
+"""The paper's Table I: grasp-quality accuracy on known and unknown objects.
+
+``python -m regrasp.quality`` (``regrasp eval quality`` calls it):
+
+(a) **known objects**: every object's grasps are split (seeded hash of (seed, object, grasp id))
+    into train and test (``--test-fraction``, default 0.1; the paper had about 2,800 / 200); one
+    model is trained for a fixed number of epochs on the train split; accuracy with the decision
+    boundary at 0.5 (prediction > 0.5 vs label > 0.5) on train and test.
+(b) **unknown objects**: leave-one-object-out over the training objects (the paper's 12 when the
+    data has them, else every object in the data); each fold's model is trained for the same fixed
+    number of epochs on the other objects and scored on the held-out one.
+
+Every row also gets the **majority-class baseline**: the accuracy of always predicting the
+training set's majority class, which tells whether the network learned anything.
+
+Writes ``table1.md``, ``table1.csv``, ``table1.json`` and ``table1.png`` (bars beside the paper's
+numbers) into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from regrasp._cli import RegraspInputError, fraction, non_negative_int, positive_int, run_main
+from regrasp.dataset import GraspDataset, files_sha256, split_mask
+from regrasp.model import BACKBONES
+from regrasp.train import TrainConfig, accuracy, fit, majority_accuracy, predict
+
+#: The paper's Table I objects, in the table's order, with their unknown-object accuracy.
+PAPER_UNKNOWN_ACCURACY: dict[str, float] = {
+    "air_freshener": 0.77,
+    "blue_tube": 0.96,
+    "conair_brush": 0.49,
+    "dawn_soap": 0.63,
+    "dog_bone": 0.66,
+    "elmers_glue": 0.84,
+    "glucose_bottle": 0.61,
+    "dorcy_flashlight": 0.82,
+    "extension_cord": 0.79,
+    "staples_box": 0.91,
+    "speed_stick": 0.73,
+    "tennis_container": 0.79,
+}
+#: The paper's known-object accuracies.
+PAPER_KNOWN_TRAIN_ACCURACY = 0.90
+PAPER_KNOWN_TEST_ACCURACY = 0.85
+#: The paper's mean accuracy over unknown objects.
+PAPER_UNKNOWN_MEAN_ACCURACY = 0.75
+
+
+def _success_rate(label: np.ndarray) -> float:
+    return float(np.mean(label > 0.5)) if len(label) else float("nan")
+
+
+def known_objects(
+    dataset: GraspDataset, config: TrainConfig, test_fraction: float
+) -> dict[str, Any]:
+    """Table I (a): one model on a seeded per-object train/test split."""
+    held_out = split_mask(dataset.objects, dataset.records.grasp_ids, test_fraction, config.seed)
+    if not held_out.any():
+        raise RegraspInputError(
+            f"the test split is empty ({len(dataset)} grasps at --test-fraction {test_fraction})"
+        )
+    if held_out.all():
+        raise RegraspInputError("the train split is empty; lower --test-fraction")
+    train_set, test_set = dataset.subset(~held_out), dataset.subset(held_out)
+    start = time.perf_counter()
+    result = fit(train_set, None, config)
+    train_pred, train_label = predict(result.model, train_set.with_preprocess(result.preprocess))
+    test_pred, test_label = predict(result.model, test_set.with_preprocess(result.preprocess))
+    return {
+        "train_grasps": len(train_set),
+        "test_grasps": len(test_set),
+        "train_accuracy": accuracy(train_pred, train_label),
+        "test_accuracy": accuracy(test_pred, test_label),
+        "train_majority_accuracy": majority_accuracy(train_label, train_label),
+        "test_majority_accuracy": majority_accuracy(train_label, test_label),
+        "test_success_rate": _success_rate(test_label),
+        "seconds": time.perf_counter() - start,
+        "paper_train_accuracy": PAPER_KNOWN_TRAIN_ACCURACY,
+        "paper_test_accuracy": PAPER_KNOWN_TEST_ACCURACY,
+    }
+
+
+def loo_objects(dataset: GraspDataset, requested: Sequence[str] | None) -> list[str]:
+    """The objects leave-one-out runs over: ``requested``, else the paper's 12 present in the
+    data (in the table's order), else every object in the data (sorted)."""
+    present = sorted(set(dataset.objects.tolist()))
+    if requested:
+        unknown = [o for o in requested if o not in present]
+        if unknown:
+            raise RegraspInputError(
+                f"unknown object(s) {', '.join(unknown)}; the data has {', '.join(present)}"
+            )
+        chosen = list(requested)
+    else:
+        chosen = [o for o in PAPER_UNKNOWN_ACCURACY if o in present] or present
+    if len(chosen) < 2:
+        raise RegraspInputError(
+            f"leave-one-object-out needs at least 2 objects, the data has {', '.join(present)}"
+        )
+    return chosen
+
+
+def unknown_objects(
+    dataset: GraspDataset, config: TrainConfig, objects: Sequence[str]
+) -> list[dict[str, Any]]:
+    """Table I (b): for each object, a model trained on the others (``objects`` only), scored on
+    it."""
+    rows = []
+    pool = dataset.subset(np.isin(dataset.objects, list(objects)))
+    for index, obj in enumerate(objects):
+        start = time.perf_counter()
+        is_obj = pool.objects == obj
+        train_set, test_set = pool.subset(~is_obj), pool.subset(is_obj)
+        result = fit(train_set, None, config)
+        pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
+        row = {
+            "object": obj,
+            "grasps": len(test_set),
+            "success_rate": _success_rate(label),
+            "accuracy": accuracy(pred, label),
+            "majority_accuracy": majority_accuracy(train_set.labels, label),
+            "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
+            "seconds": time.perf_counter() - start,
+        }
+        rows.append(row)
+        print(
+            f"[{index + 1}/{len(objects)}] {obj}: accuracy {row['accuracy']:.3f} "
+            f"(majority {row['majority_accuracy']:.3f}, {row['grasps']} grasps, "
+            f"{row['seconds']:.0f} s)",
+            file=sys.stderr,
+        )
+    return rows
+
+
+def _pct(value: float | None) -> str:
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return "–"
+    return f"{100 * value:.0f} %"
+
+
+def render_markdown(report: dict[str, Any]) -> str:
+    """Table I as Markdown."""
+    lines = ["# Table I: grasp-quality accuracy", ""]
+    cfg = report["config"]
+    lines.append(
+        f"Backbone `{cfg['backbone']}`, {cfg['epochs']} epochs, seed {cfg['seed']}, "
+        f"{report['grasps']} grasps from {', '.join(report['data_files'])} "
+        f"(sha256 {report['data_sha256'][:12]}…). Decision boundary 0.5. Majority = always "
+        "predicting the training set's majority class."
+    )
+    lines.append("")
+    known = report.get("known")
+    if known:
+        lines += [
+            "## Known objects",
+            "",
+            "| split | grasps | accuracy | majority baseline | paper |",
+            "|---|---:|---:|---:|---:|",
+            f"| train | {known['train_grasps']} | {_pct(known['train_accuracy'])} | "
+            f"{_pct(known['train_majority_accuracy'])} | {_pct(known['paper_train_accuracy'])} |",
+            f"| test | {known['test_grasps']} | {_pct(known['test_accuracy'])} | "
+            f"{_pct(known['test_majority_accuracy'])} | {_pct(known['paper_test_accuracy'])} |",
+            "",
+        ]
+    unknown = report.get("unknown")
+    if unknown:
+        lines += [
+            "## Unknown objects (leave one object out)",
+            "",
+            "| object | grasps | success rate | accuracy | majority baseline | paper |",
+            "|---|---:|---:|---:|---:|---:|",
+        ]
+        for row in unknown["rows"]:
+            lines.append(
+                f"| {row['object']} | {row['grasps']} | {_pct(row['success_rate'])} | "
+                f"{_pct(row['accuracy'])} | {_pct(row['majority_accuracy'])} | "
+                f"{_pct(row['paper_accuracy'])} |"
+            )
+        lines.append(
+            f"| **mean** | | | **{_pct(unknown['mean_accuracy'])}** | "
+            f"{_pct(unknown['mean_majority_accuracy'])} | {_pct(PAPER_UNKNOWN_MEAN_ACCURACY)} |"
+        )
+        lines.append("")
+    lines.append(f"Wall time: {report['seconds']:.0f} s.")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(report: dict[str, Any], path: Path) -> None:
+    """One row per Table I row: kind, name, grasps, accuracy, majority, paper."""
+    with open(path, "w", newline="") as handle:
+        out = csv.writer(handle)
+        out.writerow(["kind", "name", "grasps", "accuracy", "majority_accuracy", "paper_accuracy"])
+        known = report.get("known")
+        if known:
+            for split in ("train", "test"):
+                out.writerow(
+                    [
+                        "known",
+                        split,
+                        known[f"{split}_grasps"],
+                        f"{known[f'{split}_accuracy']:.4f}",
+                        f"{known[f'{split}_majority_accuracy']:.4f}",
+                        known[f"paper_{split}_accuracy"],
+                    ]
+                )
+        unknown = report.get("unknown")
+        if unknown:
+            for row in unknown["rows"]:
+                out.writerow(
+                    [
+                        "unknown",
+                        row["object"],
+                        row["grasps"],
+                        f"{row['accuracy']:.4f}",
+                        f"{row['majority_accuracy']:.4f}",
+                        "" if row["paper_accuracy"] is None else row["paper_accuracy"],
+                    ]
+                )
+            out.writerow(
+                [
+                    "unknown",
+                    "mean",
+                    sum(r["grasps"] for r in unknown["rows"]),
+                    f"{unknown['mean_accuracy']:.4f}",
+                    f"{unknown['mean_majority_accuracy']:.4f}",
+                    PAPER_UNKNOWN_MEAN_ACCURACY,
+                ]
+            )
+
+
+def evaluate(
+    paths: Sequence[str | Path],
+    out_dir: str | Path,
+    config: TrainConfig,
+    test_fraction: float = 0.1,
+    objects: Sequence[str] | None = None,
+    known: bool = True,
+    unknown: bool = True,
+) -> dict[str, Any]:
+    """Runs Table I on ``paths``, writes the report files into ``out_dir``, returns the report."""
+    from regrasp.plots import plot_table1
+
+    config = replace(config, val_fraction=0.0, patience=None)
+    config.check()
+    if not known and not unknown:
+        raise RegraspInputError("nothing to do: both --skip-known and --skip-unknown given")
+    out_dir = Path(out_dir)
+    start = time.perf_counter()
+    dataset = GraspDataset(paths)
+    loo = loo_objects(dataset, objects) if unknown else []
+    report: dict[str, Any] = {
+        "data_files": [str(p) for p in paths],
+        "data_sha256": files_sha256(paths),
+        "grasps": len(dataset),
+        "config": asdict(config),
+        "test_fraction": test_fraction,
+    }
+    if known:
+        report["known"] = known_objects(dataset, config, test_fraction)
+        k = report["known"]
+        print(
+            f"known objects: train {k['train_accuracy']:.3f}, test {k['test_accuracy']:.3f} "
+            f"(majority {k['test_majority_accuracy']:.3f})",
+            file=sys.stderr,
+        )
+    if unknown:
+        rows = unknown_objects(dataset, config, loo)
+        report["unknown"] = {
+            "rows": rows,
+            "mean_accuracy": float(np.mean([r["accuracy"] for r in rows])),
+            "mean_majority_accuracy": float(np.mean([r["majority_accuracy"] for r in rows])),
+        }
+    report["seconds"] = time.perf_counter() - start
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "table1.json").write_text(json.dumps(report, indent=2))
+    (out_dir / "table1.md").write_text(render_markdown(report))
+    write_csv(report, out_dir / "table1.csv")
+    plot_table1(report, out_dir / "table1.png")
+    return report
+
+
+def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
+    """The command-line interface of ``python -m regrasp.quality``."""
+    p = argparse.ArgumentParser(prog=prog, description="Table I: grasp-quality accuracy.")
+    p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--epochs", type=positive_int, default=10, help="fixed epochs per model")
+    p.add_argument("--backbone", choices=BACKBONES, default="small")
+    p.add_argument("--input-size", type=positive_int, nargs=2, metavar=("H", "W"), default=None)
+    p.add_argument("--pretrained", metavar="PATH", default=None)
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--batch-size", type=positive_int, default=32)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--test-fraction", type=fraction, default=0.1)
+    p.add_argument("--objects", nargs="+", default=None, help="leave-one-out over these objects")
+    p.add_argument("--threads", type=positive_int, default=None)
+    p.add_argument("--skip-known", action="store_true")
+    p.add_argument("--skip-unknown", action="store_true")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point of ``python -m regrasp.quality``."""
+    args = build_parser().parse_args(argv)
+    config = TrainConfig(
+        backbone=args.backbone,
+        epochs=args.epochs,
+        batch_size=args.batch_size,
+        lr=args.lr,
+        seed=args.seed,
+        input_size_px=tuple(args.input_size) if args.input_size else None,
+        pretrained=args.pretrained,
+        threads=args.threads,
+        progress=False,
+    )
+    report = evaluate(
+        args.data,
+        args.out,
+        config,
+        test_fraction=args.test_fraction,
+        objects=args.objects,
+        known=not args.skip_known,
+        unknown=not args.skip_unknown,
+    )
+    print(render_markdown(report))
+
+
+if __name__ == "__main__":
+    sys.exit(run_main("regrasp eval quality", main, None))

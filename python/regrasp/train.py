@@ -1,0 +1,393 @@
+"""Training the grasp-quality network: ``python -m regrasp.train`` (``regrasp train`` calls it).
+
+Adam on binary cross-entropy against the continuous Eq. 1 labels; seeded (``torch.manual_seed``
+and a held-out split by a hash of (seed, object, grasp id)); a checkpoint per epoch in
+``<out>.ckpt/epoch_K.pt``; metrics per epoch in ``<out>.ckpt/metrics.json`` (and in the exported
+model's metadata); optional early stopping on the validation loss (the best epoch's weights are
+exported). Same data + same seed + same ``--threads`` → same metrics and the same weights.
+
+The normalisation statistics (per-channel mean/std of the background-subtracted imprints) are
+measured on the training split and stored in the model's ``metadata.json`` ``"preprocess"``.
+
+Example::
+
+    python -m regrasp.train --data data/train.mcap --out model.pt --epochs 10 --seed 0
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch.utils.data import DataLoader
+
+from regrasp._cli import (
+    RegraspInputError,
+    fraction,
+    non_negative_int,
+    positive_float,
+    positive_int,
+    run_main,
+)
+from regrasp.dataset import (
+    GraspDataset,
+    PreprocessParams,
+    channel_stats,
+    files_sha256,
+    split_mask,
+)
+from regrasp.export import DEFAULT_SENSOR, build_metadata, export_torchscript
+from regrasp.model import BACKBONES, GraspQualityNet
+
+#: Decision boundary between failed and successful grasps (on labels and predictions).
+DECISION_BOUNDARY = 0.5
+
+
+@dataclass
+class TrainConfig:
+    """Hyper-parameters of one training run (all stored in the model's metadata)."""
+
+    backbone: str = "small"
+    epochs: int = 15
+    batch_size: int = 32
+    lr: float = 1e-3
+    #: Fraction of each object's grasps held out for validation (0: none).
+    val_fraction: float = 0.1
+    #: Stop after this many epochs without a lower validation loss (None: never).
+    patience: int | None = None
+    seed: int = 0
+    #: Model input size (rows, columns); None: the sensor's image size.
+    input_size_px: tuple[int, int] | None = None
+    pretrained: str | None = None
+    subtract_background: bool = True
+    #: torch intra-op threads (None: leave torch's default).
+    threads: int | None = None
+    progress: bool = True
+
+    def check(self) -> None:
+        """Raises :class:`RegraspInputError` on an impossible parameter."""
+        if self.backbone not in BACKBONES:
+            raise RegraspInputError(
+                f"unknown backbone {self.backbone!r}; expected one of {', '.join(BACKBONES)}"
+            )
+        if self.epochs < 1 or self.batch_size < 1:
+            raise RegraspInputError("epochs and batch size must be at least 1")
+        if not math.isfinite(self.lr) or self.lr <= 0:
+            raise RegraspInputError(f"learning rate must be > 0, got {self.lr}")
+        if not 0.0 <= self.val_fraction < 1.0:
+            raise RegraspInputError(
+                f"validation fraction must be in [0, 1), got {self.val_fraction}"
+            )
+        if self.patience is not None and self.val_fraction == 0.0:
+            raise RegraspInputError("early stopping (--patience) needs a validation split")
+        if self.input_size_px is not None:
+            h, w = self.input_size_px
+            smallest = 16 if self.backbone == "small" else 32
+            if h < smallest or w < smallest:
+                raise RegraspInputError(
+                    f"input size {h}x{w} is too small for backbone {self.backbone} "
+                    f"(at least {smallest}x{smallest})"
+                )
+            if h > 1024 or w > 1024:
+                raise RegraspInputError(f"input size {h}x{w} is larger than 1024x1024")
+
+
+@dataclass
+class TrainResult:
+    """What :func:`fit` returns."""
+
+    model: GraspQualityNet
+    preprocess: PreprocessParams
+    #: One dict per epoch run (train loss/accuracy, validation loss/accuracy, seconds).
+    history: list[dict[str, float]] = field(default_factory=list)
+    #: 1-based epoch whose weights the model holds.
+    best_epoch: int = 0
+
+
+def accuracy(pred: np.ndarray, label: np.ndarray) -> float:
+    """Share of grasps on the right side of the decision boundary (prediction > 0.5 vs
+    label > 0.5). NaN for no grasps."""
+    if len(label) == 0:
+        return float("nan")
+    return float(np.mean((pred > DECISION_BOUNDARY) == (label > DECISION_BOUNDARY)))
+
+
+def majority_accuracy(train_label: np.ndarray, test_label: np.ndarray) -> float:
+    """Accuracy on ``test_label`` of always predicting the majority class of ``train_label``."""
+    if len(test_label) == 0:
+        return float("nan")
+    success = np.mean(train_label > DECISION_BOUNDARY) > 0.5
+    return float(np.mean((test_label > DECISION_BOUNDARY) == success))
+
+
+def _collate(items: list[tuple[Any, ...]]) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    left = torch.stack([it[0] for it in items])
+    right = torch.stack([it[1] for it in items])
+    label = torch.stack([it[2] for it in items])
+    return left, right, label
+
+
+def _loader(dataset: GraspDataset, batch_size: int, shuffle: bool, seed: int) -> DataLoader:
+    generator = torch.Generator()
+    generator.manual_seed(seed)
+    return DataLoader(
+        dataset,
+        batch_size=batch_size,
+        shuffle=shuffle,
+        generator=generator,
+        num_workers=0,
+        collate_fn=_collate,
+    )
+
+
+@torch.no_grad()
+def predict(
+    model: torch.nn.Module, dataset: GraspDataset, batch_size: int = 64
+) -> tuple[np.ndarray, np.ndarray]:
+    """Qualities predicted by ``model`` (eval mode) for every grasp of ``dataset``, and the
+    labels, as float32 arrays in dataset order."""
+    model.eval()
+    preds, labels = [], []
+    for left, right, label in _loader(dataset, batch_size, shuffle=False, seed=0):
+        preds.append(model(left, right).float().numpy())
+        labels.append(label.numpy())
+    return np.concatenate(preds), np.concatenate(labels)
+
+
+def _bce(pred: np.ndarray, label: np.ndarray) -> float:
+    p = np.clip(pred.astype(np.float64), 1e-7, 1 - 1e-7)
+    return float(-np.mean(label * np.log(p) + (1 - label) * np.log(1 - p)))
+
+
+def fit(
+    train_set: GraspDataset,
+    val_set: GraspDataset | None,
+    config: TrainConfig,
+    checkpoint_dir: Path | None = None,
+    on_epoch: Callable[[dict[str, float]], None] | None = None,
+) -> TrainResult:
+    """Trains a fresh :class:`GraspQualityNet` on ``train_set``.
+
+    Measures the normalisation statistics on ``train_set``, applies them to both sets, then runs
+    ``config.epochs`` epochs of Adam on BCE (or fewer with early stopping on ``val_set``'s loss).
+    Writes ``epoch_K.pt`` checkpoints into ``checkpoint_dir`` when given.
+    """
+    config.check()
+    if config.threads is not None:
+        torch.set_num_threads(config.threads)
+    if len(train_set) == 0:
+        raise RegraspInputError("the training split is empty")
+    sensor_size = tuple(train_set.records.left.shape[1:3])
+    size = config.input_size_px or (int(sensor_size[0]), int(sensor_size[1]))
+    base = PreprocessParams(
+        input_hw=size, background="subtract" if config.subtract_background else "none"
+    )
+    mean, std = channel_stats(train_set.with_preprocess(base))
+    preprocess = base.with_stats(mean, std)
+    train_set = train_set.with_preprocess(preprocess)
+    if val_set is not None and len(val_set) == 0:
+        val_set = None
+    if val_set is not None:
+        val_set = val_set.with_preprocess(preprocess)
+
+    torch.manual_seed(config.seed)
+    model = GraspQualityNet(config.backbone, pretrained=config.pretrained)
+    optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
+    loader = _loader(train_set, config.batch_size, shuffle=True, seed=config.seed)
+
+    result = TrainResult(model=model, preprocess=preprocess)
+    best_loss = math.inf
+    best_state: dict[str, torch.Tensor] | None = None
+    stale = 0
+    if checkpoint_dir is not None:
+        checkpoint_dir.mkdir(parents=True, exist_ok=True)
+    for epoch in range(1, config.epochs + 1):
+        start = time.perf_counter()
+        model.train()
+        loss_sum, correct, seen = 0.0, 0, 0
+        batches = loader
+        if config.progress:
+            from tqdm import tqdm
+
+            batches = tqdm(
+                loader, desc=f"epoch {epoch}/{config.epochs}", leave=False, file=sys.stderr
+            )
+        for left, right, label in batches:
+            optimizer.zero_grad()
+            logits = model.logits(left, right)
+            loss = F.binary_cross_entropy_with_logits(logits, label)
+            loss.backward()
+            optimizer.step()
+            n = len(label)
+            loss_sum += float(loss.detach()) * n
+            correct += int(((logits > 0) == (label > DECISION_BOUNDARY)).sum())
+            seen += n
+        row: dict[str, float] = {
+            "epoch": epoch,
+            "train_loss": loss_sum / seen,
+            "train_accuracy_running": correct / seen,
+        }
+        if val_set is not None:
+            pred, label_np = predict(model, val_set)
+            row["val_loss"] = _bce(pred, label_np)
+            row["val_accuracy"] = accuracy(pred, label_np)
+        row["seconds"] = time.perf_counter() - start
+        result.history.append(row)
+        if checkpoint_dir is not None:
+            torch.save(
+                {
+                    "epoch": epoch,
+                    "model": model.state_dict(),
+                    "optimizer": optimizer.state_dict(),
+                    "config": asdict(config),
+                    "preprocess": preprocess.to_json(),
+                    "metrics": row,
+                },
+                checkpoint_dir / f"epoch_{epoch}.pt",
+            )
+        if on_epoch is not None:
+            on_epoch(row)
+        if val_set is not None and config.patience is not None:
+            if row["val_loss"] < best_loss:
+                best_loss = row["val_loss"]
+                best_state = copy.deepcopy(model.state_dict())
+                result.best_epoch = epoch
+                stale = 0
+            else:
+                stale += 1
+                if stale >= config.patience:
+                    break
+        else:
+            result.best_epoch = epoch
+    if best_state is not None:
+        model.load_state_dict(best_state)
+    model.eval()
+    return result
+
+
+def train_files(
+    paths: Sequence[str | Path],
+    out: str | Path,
+    config: TrainConfig,
+    objects: Sequence[str] | None = None,
+) -> dict[str, Any]:
+    """Reads ``paths``, splits them (seeded, by grasp hash), trains, and exports TorchScript to
+    ``out``. Returns the metadata written into the model."""
+    config.check()
+    out = Path(out)
+    dataset = GraspDataset(paths, objects=objects)
+    held_out = split_mask(
+        dataset.objects, dataset.records.grasp_ids, config.val_fraction, config.seed
+    )
+    train_set = dataset.subset(~held_out)
+    val_set = dataset.subset(held_out) if held_out.any() else None
+    if len(train_set) == 0:
+        raise RegraspInputError("every grasp fell into the validation split; lower --val-fraction")
+    checkpoint_dir = out.with_name(out.name + ".ckpt")
+    metrics_path = checkpoint_dir / "metrics.json"
+
+    history: list[dict[str, float]] = []
+
+    def on_epoch(row: dict[str, float]) -> None:
+        history.append(row)
+        metrics_path.write_text(json.dumps(history, indent=2))
+        if not config.progress:
+            return
+        parts = [f"{k}={v:.4f}" for k, v in row.items() if k != "epoch"]
+        print(f"epoch {int(row['epoch'])}: " + " ".join(parts), file=sys.stderr)
+
+    result = fit(train_set, val_set, config, checkpoint_dir=checkpoint_dir, on_epoch=on_epoch)
+    train_pred, train_label = predict(result.model, train_set.with_preprocess(result.preprocess))
+    metrics: dict[str, Any] = {
+        "train_accuracy": accuracy(train_pred, train_label),
+        "train_grasps": len(train_set),
+        "val_grasps": 0 if val_set is None else len(val_set),
+        "best_epoch": result.best_epoch,
+        "epochs_run": len(result.history),
+        "history": result.history,
+    }
+    if val_set is not None:
+        val_pred, val_label = predict(result.model, val_set.with_preprocess(result.preprocess))
+        metrics["val_accuracy"] = accuracy(val_pred, val_label)
+        metrics["val_majority_accuracy"] = majority_accuracy(train_label, val_label)
+    sensor = dict(DEFAULT_SENSOR)
+    sensor["resolution_px"] = [int(v) for v in dataset.records.left.shape[1:3]]
+    training = {
+        "data_files": [str(p) for p in paths],
+        "data_sha256": files_sha256(paths),
+        "objects": sorted(set(dataset.objects.tolist())),
+        "seed": config.seed,
+        "epochs": config.epochs,
+        "config": asdict(config),
+        "torch_version": torch.__version__,
+        "metrics": metrics,
+    }
+    metadata = build_metadata(result.model, result.preprocess, training, sensor=sensor)
+    export_torchscript(result.model, out, metadata)
+    return metadata
+
+
+def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
+    """The command-line interface of ``python -m regrasp.train``."""
+    p = argparse.ArgumentParser(prog=prog, description="Train the tactile grasp-quality network.")
+    p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap", help="collect files")
+    p.add_argument("--out", required=True, metavar="MODEL.pt", help="TorchScript file to write")
+    p.add_argument("--epochs", type=positive_int, default=TrainConfig.epochs)
+    p.add_argument("--backbone", choices=BACKBONES, default=TrainConfig.backbone)
+    p.add_argument("--input-size", type=positive_int, nargs=2, metavar=("H", "W"), default=None)
+    p.add_argument("--pretrained", metavar="PATH", default=None, help="local torchvision weights")
+    p.add_argument("--seed", type=non_negative_int, default=TrainConfig.seed)
+    p.add_argument("--batch-size", type=positive_int, default=TrainConfig.batch_size)
+    p.add_argument("--lr", type=positive_float, default=TrainConfig.lr)
+    p.add_argument("--val-fraction", type=fraction, default=TrainConfig.val_fraction)
+    p.add_argument("--patience", type=positive_int, default=None, help="early stopping")
+    p.add_argument("--threads", type=positive_int, default=None, help="torch threads")
+    p.add_argument("--objects", nargs="+", default=None, help="train on these objects only")
+    p.add_argument(
+        "--no-background", action="store_true", help="do not subtract the background image"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point of ``python -m regrasp.train``."""
+    args = build_parser().parse_args(argv)
+    config = TrainConfig(
+        backbone=args.backbone,
+        epochs=args.epochs,
+        batch_size=args.batch_size,
+        lr=args.lr,
+        val_fraction=args.val_fraction,
+        patience=args.patience,
+        seed=args.seed,
+        input_size_px=tuple(args.input_size) if args.input_size else None,
+        pretrained=args.pretrained,
+        subtract_background=not args.no_background,
+        threads=args.threads,
+        progress=not args.quiet,
+    )
+    metadata = train_files(args.data, args.out, config, objects=args.objects)
+    m = metadata["training"]["metrics"]
+    summary = f"wrote {args.out}: train accuracy {m['train_accuracy']:.3f}"
+    if "val_accuracy" in m:
+        summary += (
+            f", validation accuracy {m['val_accuracy']:.3f} "
+            f"(majority baseline {m['val_majority_accuracy']:.3f}, {m['val_grasps']} grasps)"
+        )
+    print(summary)
+
+
+if __name__ == "__main__":
+    sys.exit(run_main("regrasp train", main, None))
