@@ -29,4 +29,25 @@ pub enum TactileError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A shift moves the whole image out of view, so nothing is left to mirror from.
+    #[error(
+        "a shift of {shift_px} px along the {axis} axis leaves no content in an image {len_px} px \
+         wide along that axis"
+    )]
+    NoContentLeft {
+        /// `"column"` (u, dx) or `"row"` (v, dy).
+        axis: &'static str,
+        /// The requested shift, in pixels.
+        shift_px: i64,
+        /// The image's extent along that axis, in pixels.
+        len_px: usize,
+    },
+    /// An output buffer handed to a kernel has the wrong length.
+    #[error("output buffer has {actual} floats, but the result needs {expected}")]
+    OutputSize {
+        /// Floats the result needs.
+        expected: usize,
+        /// Floats given.
+        actual: usize,
+    },
 }

@@ -95,4 +95,106 @@ impl Image {
     pub fn get(&self, v: usize, u: usize, c: usize) -> u8 {
         self.data[(v * self.width_px + u) * self.channels + c]
     }
+
+    /// A borrowed view of this image, the input type of the kernels.
+    pub fn view(&self) -> ImageView<'_> {
+        ImageView {
+            height_px: self.height_px,
+            width_px: self.width_px,
+            channels: self.channels,
+            data: &self.data,
+        }
+    }
+}
+
+/// A borrowed 8-bit HWC image: the kernels' input, so that callers holding a buffer they do not
+/// own (a numpy array, an MCAP message) need not copy it.
+///
+/// ```
+/// let bytes = [0u8, 10, 20, 30, 40, 50];
+/// let view = regrasp_tactile::ImageView::new(2, 3, 1, &bytes).unwrap();
+/// assert_eq!(view.get(1, 2, 0), 50);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ImageView<'a> {
+    height_px: usize,
+    width_px: usize,
+    channels: usize,
+    data: &'a [u8],
+}
+
+impl<'a> ImageView<'a> {
+    /// Wraps an HWC buffer, checking its length.
+    pub fn new(
+        height_px: usize,
+        width_px: usize,
+        channels: usize,
+        data: &'a [u8],
+    ) -> Result<Self, TactileError> {
+        let expected = height_px * width_px * channels;
+        if data.len() != expected {
+            return Err(TactileError::BufferSize {
+                height_px,
+                width_px,
+                channels,
+                expected,
+                actual: data.len(),
+            });
+        }
+        Ok(Self {
+            height_px,
+            width_px,
+            channels,
+            data,
+        })
+    }
+
+    /// Rows.
+    pub fn height_px(&self) -> usize {
+        self.height_px
+    }
+
+    /// Columns.
+    pub fn width_px(&self) -> usize {
+        self.width_px
+    }
+
+    /// Channels (3 for RGB).
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    /// `[height, width, channels]`.
+    pub fn shape(&self) -> [usize; 3] {
+        [self.height_px, self.width_px, self.channels]
+    }
+
+    /// The HWC bytes.
+    pub fn as_bytes(&self) -> &'a [u8] {
+        self.data
+    }
+
+    /// The value at row `v`, column `u`, channel `c`.
+    ///
+    /// # Panics
+    /// If the index is out of bounds.
+    pub fn get(&self, v: usize, u: usize, c: usize) -> u8 {
+        self.data[(v * self.width_px + u) * self.channels + c]
+    }
+
+    /// Copies the view into an owned [`Image`].
+    pub fn to_image(&self) -> Image {
+        Image {
+            height_px: self.height_px,
+            width_px: self.width_px,
+            channels: self.channels,
+            data: self.data.to_vec(),
+        }
+    }
+}
+
+impl<'a> From<&'a Image> for ImageView<'a> {
+    fn from(image: &'a Image) -> Self {
+        image.view()
+    }
 }

@@ -2,10 +2,21 @@
 //! transformation, the batched candidate kernel, preprocessing, contact centroids and the
 //! GelSlim-like imprint renderer. No physics lives here.
 
+pub mod batch;
+pub mod contact;
 mod error;
 pub mod geometry;
 mod image;
+pub mod preprocess;
+pub mod render;
+pub mod shift;
 
+pub use batch::{candidate_batch, candidate_batch_into, CandidateBatch, PadImages};
+pub use contact::{
+    centering_motion, contact_centroid, contact_magnitude, ContactCentroid, ContactMask,
+};
 pub use error::TactileError;
 pub use geometry::{PadSide, SensorGeometry};
-pub use image::Image;
+pub use image::{Image, ImageView};
+pub use preprocess::{preprocess, BackgroundMode, Preprocess};
+pub use shift::{shift_mirror, DEFAULT_MIRROR_WIDTH_PX};

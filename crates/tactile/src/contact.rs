@@ -1,0 +1,248 @@
+//! Background subtraction against a no-contact reference and the contact-patch centroid, for the
+//! centroid-centering baseline policy.
+//!
+//! # The contact mask
+//! Per pixel, the contact magnitude is the largest absolute channel difference to the no-contact
+//! reference, `m = max_c |img − bg|` (0–255). A pixel is in contact when `m > threshold`, and
+//! contributes to the centroid with weight `m − threshold`, so that pixels barely above the
+//! noise floor count little and the centroid moves continuously as the threshold is crossed.
+//! An image with fewer than `min_pixels` contact pixels has no contact: [`contact_centroid`]
+//! returns `None` (never NaN).
+//!
+//! ```
+//! use regrasp_tactile::{contact_centroid, ContactMask, Image, PadSide, SensorGeometry};
+//! let geometry = SensorGeometry::new([4, 4], [0.004, 0.004]).unwrap(); // 1 px per mm
+//! let bg = Image::zeros(4, 4, 1);
+//! let mut img = Image::zeros(4, 4, 1);
+//! img.as_bytes_mut()[4 + 3] = 200; // row 1, column 3
+//! let mask = ContactMask { threshold: 10, min_pixels: 1 };
+//! let c = contact_centroid(&geometry, PadSide::Left, img.view(), bg.view(), &mask)
+//!     .unwrap()
+//!     .unwrap();
+//! assert_eq!(c.pixel_uv, [3.0, 1.0]);
+//! assert_eq!(c.area_px, 1);
+//! // Column 3 is 1.5 mm right of the centre (+y on the left pad); row 1 is 0.5 mm up (+z).
+//! assert!((c.in_hand_m[0] - 0.0015).abs() < 1e-12 && (c.in_hand_m[1] - 0.0005).abs() < 1e-12);
+//! assert!(contact_centroid(&geometry, PadSide::Left, bg.view(), bg.view(), &mask).unwrap().is_none());
+//! ```
+
+use crate::{ImageView, PadSide, SensorGeometry, TactileError};
+
+/// Parameters of the contact mask (see the [module docs](self)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ContactMask {
+    /// A pixel is in contact when its largest absolute channel difference to the reference
+    /// exceeds this (0–255).
+    pub threshold: u8,
+    /// Fewer contact pixels than this means no contact (guards against isolated noisy pixels).
+    pub min_pixels: usize,
+}
+
+impl Default for ContactMask {
+    /// `threshold = 12` (≈ 5 % of full scale), `min_pixels = 8`.
+    fn default() -> Self {
+        Self {
+            threshold: 12,
+            min_pixels: 8,
+        }
+    }
+}
+
+/// The contact patch of one pad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactCentroid {
+    /// Weighted centroid in pixel coordinates `(u, v)` (pixel indices, fractional).
+    pub pixel_uv: [f64; 2],
+    /// The same point in the pad frame `(x_pad, y_pad)`, metres.
+    pub in_pad_m: [f64; 2],
+    /// The same point as `(y_hand, z_hand)`, metres.
+    pub in_hand_m: [f64; 2],
+    /// Number of contact pixels.
+    pub area_px: usize,
+}
+
+/// The per-pixel contact magnitude `max_c |img − bg|`, `H×W` row-major.
+///
+/// ```
+/// use regrasp_tactile::{contact_magnitude, ImageView};
+/// let img = [10u8, 0, 200, 50];
+/// let bg = [0u8, 30, 100, 50];
+/// let m = contact_magnitude(ImageView::new(1, 2, 2, &img).unwrap(), ImageView::new(1, 2, 2, &bg).unwrap());
+/// assert_eq!(m.unwrap(), vec![30, 100]);
+/// ```
+pub fn contact_magnitude(
+    image: ImageView<'_>,
+    background: ImageView<'_>,
+) -> Result<Vec<u8>, TactileError> {
+    if image.shape() != background.shape() {
+        return Err(TactileError::ShapeMismatch(
+            image.shape(),
+            background.shape(),
+        ));
+    }
+    let channels = image.channels().max(1);
+    Ok(image
+        .as_bytes()
+        .chunks_exact(channels)
+        .zip(background.as_bytes().chunks_exact(channels))
+        .map(|(px, bg)| {
+            px.iter()
+                .zip(bg)
+                .map(|(&a, &b)| a.abs_diff(b))
+                .max()
+                .unwrap_or(0)
+        })
+        .collect())
+}
+
+/// The contact-patch centroid of one pad's image against its no-contact reference, or `None`
+/// without contact. The image must have the geometry's resolution.
+pub fn contact_centroid(
+    geometry: &SensorGeometry,
+    pad: PadSide,
+    image: ImageView<'_>,
+    background: ImageView<'_>,
+    mask: &ContactMask,
+) -> Result<Option<ContactCentroid>, TactileError> {
+    geometry.validate()?;
+    let [height, width] = geometry.resolution_px;
+    if [image.height_px(), image.width_px()] != [height, width] {
+        return Err(TactileError::ShapeMismatch(
+            image.shape(),
+            [height, width, image.channels()],
+        ));
+    }
+    let magnitude = contact_magnitude(image, background)?;
+    let (mut sum_w, mut sum_u, mut sum_v, mut area) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+    for (v, row) in magnitude.chunks_exact(width).enumerate() {
+        for (u, &m) in row.iter().enumerate() {
+            if m > mask.threshold {
+                let w = f64::from(m - mask.threshold);
+                sum_w += w;
+                sum_u += w * u as f64;
+                sum_v += w * v as f64;
+                area += 1;
+            }
+        }
+    }
+    if area == 0 || area < mask.min_pixels {
+        return Ok(None);
+    }
+    let pixel_uv = [sum_u / sum_w, sum_v / sum_w];
+    let in_pad_m = geometry.pixel_to_pad_m(pixel_uv);
+    Ok(Some(ContactCentroid {
+        pixel_uv,
+        in_pad_m,
+        in_hand_m: geometry.pad_m_to_hand(pad, in_pad_m),
+        area_px: area,
+    }))
+}
+
+/// The hand motion `(dy, dz)` in metres that brings the mean of the pads' contact centroids to
+/// the pad centre (the centroid-centering baseline). Moving the hand by `d` moves a contact at
+/// `c` (hand frame) to `c − d`, so the motion is the mean centroid itself. A pad without contact
+/// is left out of the mean; `None` when neither pad has contact.
+///
+/// ```
+/// use regrasp_tactile::{centering_motion, ContactCentroid};
+/// let at = |y, z| ContactCentroid { pixel_uv: [0.0; 2], in_pad_m: [0.0; 2], in_hand_m: [y, z], area_px: 10 };
+/// assert_eq!(centering_motion(Some(&at(0.002, 0.0)), Some(&at(0.004, -0.002))), Some([0.003, -0.001]));
+/// assert_eq!(centering_motion(None, Some(&at(0.004, -0.002))), Some([0.004, -0.002]));
+/// assert_eq!(centering_motion(None, None), None);
+/// ```
+pub fn centering_motion(
+    left: Option<&ContactCentroid>,
+    right: Option<&ContactCentroid>,
+) -> Option<[f64; 2]> {
+    let present: Vec<[f64; 2]> = [left, right].into_iter().flatten().map(|c| c.in_hand_m).collect();
+    if present.is_empty() {
+        return None;
+    }
+    let n = present.len() as f64;
+    Some([
+        present.iter().map(|p| p[0]).sum::<f64>() / n,
+        present.iter().map(|p| p[1]).sum::<f64>() / n,
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Image;
+
+    fn disc(h: usize, w: usize, centre_uv: [f64; 2], radius_px: f64, value: u8) -> Image {
+        let mut img = Image::zeros(h, w, 3);
+        for v in 0..h {
+            for u in 0..w {
+                let (du, dv) = (u as f64 - centre_uv[0], v as f64 - centre_uv[1]);
+                if du * du + dv * dv <= radius_px * radius_px {
+                    for c in 0..3 {
+                        img.as_bytes_mut()[(v * w + u) * 3 + c] = value / (c as u8 + 1);
+                    }
+                }
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn centroid_of_a_disc_is_its_centre_and_noise_below_threshold_is_ignored() {
+        let g = SensorGeometry::default();
+        let mut img = disc(96, 128, [30.0, 60.0], 6.0, 120);
+        // Low-level noise everywhere (below the threshold).
+        for (i, b) in img.as_bytes_mut().iter_mut().enumerate() {
+            *b = b.saturating_add((i % 7) as u8);
+        }
+        let bg = Image::zeros(96, 128, 3);
+        let c = contact_centroid(&g, PadSide::Right, img.view(), bg.view(), &ContactMask::default())
+            .unwrap()
+            .unwrap();
+        assert!((c.pixel_uv[0] - 30.0).abs() < 0.15 && (c.pixel_uv[1] - 60.0).abs() < 0.15, "{c:?}");
+        assert!(c.area_px > 100 && c.area_px < 130, "{}", c.area_px);
+        // Right pad: a contact left of the image centre (u < 63.5) is at +y_hand; below the
+        // centre (v > 47.5) is at −z_hand.
+        assert!(c.in_hand_m[0] > 0.0 && c.in_hand_m[1] < 0.0);
+        assert!((c.in_hand_m[0] - (63.5 - 30.0) * 0.00025).abs() < 2e-5);
+    }
+
+    #[test]
+    fn no_contact_is_none_and_shapes_are_checked() {
+        let g = SensorGeometry::default();
+        let bg = disc(96, 128, [64.0, 48.0], 80.0, 90); // a non-uniform reference
+        let mask = ContactMask::default();
+        assert!(contact_centroid(&g, PadSide::Left, bg.view(), bg.view(), &mask)
+            .unwrap()
+            .is_none());
+        // A few isolated pixels are not a contact.
+        let mut img = bg.clone();
+        img.as_bytes_mut()[0] = 255;
+        assert!(contact_centroid(&g, PadSide::Left, img.view(), bg.view(), &mask)
+            .unwrap()
+            .is_none());
+        let small = Image::zeros(10, 10, 3);
+        assert!(contact_centroid(&g, PadSide::Left, small.view(), small.view(), &mask).is_err());
+        assert!(contact_magnitude(img.view(), small.view()).is_err());
+    }
+
+    #[test]
+    fn centering_motion_moves_the_contact_to_the_centre() {
+        // A contact at the same hand point seen by both pads: the centering motion, applied as a
+        // pixel shift, brings each imprint's centroid to the image centre.
+        let g = SensorGeometry::default();
+        let bg = Image::zeros(96, 128, 3);
+        let left = disc(96, 128, [90.0, 30.0], 5.0, 150);
+        // The right pad sees y mirrored: u ↦ 127 − u.
+        let right = disc(96, 128, [127.0 - 90.0, 30.0], 5.0, 150);
+        let mask = ContactMask::default();
+        let cl = contact_centroid(&g, PadSide::Left, left.view(), bg.view(), &mask).unwrap();
+        let cr = contact_centroid(&g, PadSide::Right, right.view(), bg.view(), &mask).unwrap();
+        let (cl, cr) = (cl.unwrap(), cr.unwrap());
+        assert!((cl.in_hand_m[0] - cr.in_hand_m[0]).abs() < 1e-9);
+        let d = centering_motion(Some(&cl), Some(&cr)).unwrap();
+        for (pad, c) in [(PadSide::Left, cl), (PadSide::Right, cr)] {
+            let [du, dv] = g.pixel_shift_for_hand_motion_f64(pad, d);
+            assert!((c.pixel_uv[0] + du - 63.5).abs() < 1e-6, "{pad:?}");
+            assert!((c.pixel_uv[1] + dv - 47.5).abs() < 1e-6, "{pad:?}");
+        }
+    }
+}
