@@ -1,0 +1,67 @@
+//! GelSlim-like imprint rendering: gap field → elastic gel → RGB image.
+//!
+//! The simulator knows, for one pad, where the object is relative to the undeformed gel and how hard
+//! the pad pushes on it (the measured normal force). This module turns that into the image the
+//! sensor camera would see. It has three stages, each usable on its own:
+//!
+//! 1. **Gap field** ([`GapField`]): for every pixel `(u, v)` of the pad's grid, the distance in metres
+//!    along the pad normal `+z_pad` from the undeformed gel surface to the object surface. Positive =
+//!    a gap, `≤ 0` = the object is already inside the undeformed gel, `+∞` = the ray misses the
+//!    object. Pixel `(u, v)` has its centre at `((u + 0.5 − W/2)·w_u/W, (v + 0.5 − H/2)·w_v/H, 0)` in
+//!    the pad frame ([`SensorGeometry`], `ARCHITECTURE.md`). [`GapField::from_ray_casts`] builds one
+//!    from a ray-cast closure, so the simulator only has to supply ray casts.
+//! 2. **Elastic layer** ([`GelModel::indentation`] → [`Indentation`]): the object is pressed into the
+//!    gel by a rigid offset `δ` along `−z_pad`; the local indentation is
+//!    `d(u, v) = min(max(0, δ − gap(u, v)), h)` (`h` the gel thickness) and the pressure a
+//!    stiffening Winkler law `p(d) = (E/h)·d·(1 + s·d/h)`. `δ` is found by bisection so that
+//!    `Σ p·pixel_area` equals the measured normal force: a heavier squeeze gives a deeper,
+//!    larger patch. `δ` is clamped to `h` (reported as [`ContactState::Saturated`]). The
+//!    indentation is then smoothed by a Gaussian elastic spreading kernel so that edges are soft, as
+//!    on a real gel.
+//! 3. **Optics** ([`ImprintRenderer`]): the normals of the deformed gel surface are shaded by three
+//!    coloured directional lights at grazing elevation (red, green and blue from azimuths 120°
+//!    apart, as in GelSight/GelSlim) and added to the pad's no-contact background image (a smooth
+//!    illumination gradient plus a little seeded texture); then seeded sensor noise is added.
+//!
+//! Everything is deterministic: the same inputs and seeds give the same bytes (ChaCha8 streams).
+//!
+//! # Seeds
+//!
+//! A pad has a *pad seed* that fixes its background texture (the no-contact image, constant for the
+//! life of the sensor), and every frame has a *frame seed* that fixes its sensor noise. The
+//! simulator should build one [`ImprintRenderer`] per pad with that pad's seed (log
+//! [`ImprintRenderer::background`] once as the pad's reference image for background subtraction) and
+//! pass a frame seed derived from `(seed, object, index)` to each [`ImprintRenderer::render`]. The
+//! one-call shortcut [`GelModel::render`] uses one seed for both.
+//!
+//! # Example
+//!
+//! ```
+//! use regrasp_tactile::render::{GapField, GelModel, ImprintRenderer};
+//! use regrasp_tactile::SensorGeometry;
+//!
+//! let geometry = SensorGeometry::default();
+//! // A sphere of radius 20 mm touching the gel at the pad centre, cast ray by ray.
+//! let radius_m = 0.02;
+//! let gap = GapField::from_ray_casts(&geometry, 1, |point_in_pad_m| {
+//!     let r2 = point_in_pad_m[0].powi(2) + point_in_pad_m[1].powi(2);
+//!     (r2 < radius_m * radius_m).then(|| radius_m - (radius_m * radius_m - r2).sqrt())
+//! })
+//! .unwrap();
+//! let renderer = ImprintRenderer::new(GelModel::default(), geometry, 7).unwrap();
+//! let indentation = renderer.indentation(&gap, 30.0).unwrap();
+//! assert!(indentation.contact_px() > 100);
+//! assert!((indentation.force_n() - 30.0).abs() < 0.03);
+//! let image = renderer.render_indentation(&indentation, 42);
+//! assert_eq!(image.shape(), [96, 128, 3]);
+//! ```
+
+mod gap;
+mod indentation;
+mod model;
+mod renderer;
+
+pub use gap::GapField;
+pub use indentation::{ContactState, Indentation};
+pub use model::{GelLight, GelModel};
+pub use renderer::ImprintRenderer;
