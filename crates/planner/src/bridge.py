@@ -1,0 +1,44 @@
+"""Helper run inside the planner's embedded interpreter (crates/planner/src/torch.rs).
+
+Loads a TorchScript grasp-quality model with its metadata.json and runs batched forward passes
+on a float32 buffer shared with Rust (torch.from_numpy: no copy).
+"""
+
+import time
+
+import numpy as np
+import torch
+
+torch.set_grad_enabled(False)
+
+
+def load(path: str) -> tuple[torch.jit.ScriptModule, str]:
+    """Loads the model on the CPU; returns it and its metadata.json text ("" if absent)."""
+    extra = {"metadata.json": ""}
+    model = torch.jit.load(path, map_location="cpu", _extra_files=extra)
+    model.eval()
+    meta = extra["metadata.json"]
+    if isinstance(meta, bytes):
+        meta = meta.decode("utf-8")
+    return model, meta
+
+
+def forward(
+    model: torch.jit.ScriptModule, flat: np.ndarray, n: int, c: int, h: int, w: int
+) -> tuple[np.ndarray, float]:
+    """Scores N candidate pairs stored as one N x 2 x C x H x W buffer.
+
+    Returns the N qualities (float32) and the seconds spent in the model itself.
+    """
+    x = torch.from_numpy(flat).view(n, 2, c, h, w)
+    start = time.perf_counter()
+    with torch.inference_mode():
+        out = model(x[:, 0], x[:, 1])
+    model_s = time.perf_counter() - start
+    if not isinstance(out, torch.Tensor):
+        raise ValueError(f"forward returned {type(out).__name__}, expected a tensor")
+    if out.dim() == 2 and out.shape[1] == 1:
+        out = out[:, 0]
+    if out.dim() != 1 or out.shape[0] != n:
+        raise ValueError(f"output shape {tuple(out.shape)}, expected ({n},) or ({n}, 1)")
+    return out.to(torch.float32).contiguous().numpy(), model_s

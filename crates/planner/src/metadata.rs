@@ -1,0 +1,47 @@
+//! Reading a model's `metadata.json` into a [`ModelSpec`].
+//!
+//! Keys read (the whole document stays available as
+//! [`TorchScriptModel::metadata`](crate::TorchScriptModel::metadata)):
+//! - `"preprocess"` (required): the tactile crate's [`Preprocess`](regrasp_tactile::Preprocess)
+//!   (`input_hw`, `mean`, `std`, `background`, `mirror_width_px`), validated on reading;
+//! - `"sensor"` (optional, default: the tactile crate's default sensor): `{"resolution_px": [H, W],
+//!   "active_area_m": [h_m, w_m]}`, the geometry of the training imprints;
+//! - `"input_shape"` (optional): `[C, h, w]`, checked against the preprocessing if present.
+
+use crate::model::ModelSpec;
+
+/// Builds the spec from parsed metadata; the error is a one-line reason.
+pub(crate) fn spec_from_metadata(meta: &serde_json::Value) -> Result<ModelSpec, String> {
+    let obj = meta
+        .as_object()
+        .ok_or_else(|| "top level is not a JSON object".to_string())?;
+    let preprocess_value = obj
+        .get("preprocess")
+        .ok_or_else(|| "no \"preprocess\" key".to_string())?;
+    let preprocess: regrasp_tactile::Preprocess = serde_json::from_value(preprocess_value.clone())
+        .map_err(|e| format!("\"preprocess\": {e}"))?;
+    let sensor = match obj.get("sensor") {
+        Some(v) => {
+            let s: regrasp_tactile::SensorGeometry =
+                serde_json::from_value(v.clone()).map_err(|e| format!("\"sensor\": {e}"))?;
+            s.validate().map_err(|e| format!("\"sensor\": {e}"))?;
+            s
+        }
+        None => regrasp_tactile::SensorGeometry::default(),
+    };
+    let input_chw = preprocess.image_shape();
+    if let Some(v) = obj.get("input_shape") {
+        let shape: Vec<usize> =
+            serde_json::from_value(v.clone()).map_err(|e| format!("\"input_shape\": {e}"))?;
+        if shape.as_slice() != input_chw.as_slice() {
+            return Err(format!(
+                "\"input_shape\" {shape:?} does not match the preprocessing's {input_chw:?}"
+            ));
+        }
+    }
+    Ok(ModelSpec {
+        input_chw,
+        preprocess,
+        sensor,
+    })
+}

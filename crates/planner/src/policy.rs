@@ -1,0 +1,403 @@
+//! The regrasp policies: `none`, `centroid` and `tactile`.
+
+use std::time::Instant;
+
+use regrasp_tactile::{Image, PadSide, SensorGeometry};
+
+use crate::model::{CandidateTensor, QualityModel};
+use crate::{HandMotion, PlannerError};
+
+/// Which regrasp policy to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Policy {
+    /// Keep the initial grasp (open-loop grasping).
+    None,
+    /// The paper's heuristic baseline: move the hand so that the mean contact centroid of the two
+    /// imprints lands at the pad centre (clamped to the candidate range).
+    Centroid,
+    /// The paper's policy: simulate every candidate's imprints, score them in one batch, take the
+    /// argmax (ties → the smallest motion).
+    Tactile,
+}
+
+impl Policy {
+    /// Every policy, in the order of the paper's table.
+    pub const ALL: [Self; 3] = [Self::None, Self::Centroid, Self::Tactile];
+
+    /// The command-line name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Centroid => "centroid",
+            Self::Tactile => "tactile",
+        }
+    }
+}
+
+impl std::fmt::Display for Policy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Policy {
+    type Err = PlannerError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| PlannerError::InvalidParameter {
+                name: "policy",
+                reason: format!("unknown policy {s:?} (expected none, centroid or tactile)"),
+            })
+    }
+}
+
+/// The two imprints of a grasp (sensor resolution, HWC `u8`), with optional no-contact
+/// background references for background subtraction.
+#[derive(Clone, Copy, Debug)]
+pub struct GraspImprints<'a> {
+    /// Left pad imprint.
+    pub left: &'a Image,
+    /// Right pad imprint.
+    pub right: &'a Image,
+    /// Left pad background (no contact), if known.
+    pub background_left: Option<&'a Image>,
+    /// Right pad background (no contact), if known.
+    pub background_right: Option<&'a Image>,
+}
+
+impl<'a> GraspImprints<'a> {
+    /// Imprints without backgrounds.
+    pub fn new(left: &'a Image, right: &'a Image) -> Self {
+        Self {
+            left,
+            right,
+            background_left: None,
+            background_right: None,
+        }
+    }
+
+    /// Adds the two background references.
+    pub fn with_backgrounds(mut self, left: &'a Image, right: &'a Image) -> Self {
+        self.background_left = Some(left);
+        self.background_right = Some(right);
+        self
+    }
+
+    /// Checks that all images share one shape and that backgrounds come in pairs.
+    pub fn validate(&self) -> Result<(), PlannerError> {
+        let shape = self.left.shape();
+        for other in [
+            Some(self.right),
+            self.background_left,
+            self.background_right,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            if other.shape() != shape {
+                return Err(
+                    regrasp_tactile::TactileError::ShapeMismatch(shape, other.shape()).into(),
+                );
+            }
+        }
+        if self.background_left.is_some() != self.background_right.is_some() {
+            return Err(PlannerError::InvalidParameter {
+                name: "background",
+                reason: "give both backgrounds or neither".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn image(&self, pad: PadSide) -> &'a Image {
+        match pad {
+            PadSide::Left => self.left,
+            PadSide::Right => self.right,
+        }
+    }
+
+    fn background(&self, pad: PadSide) -> Option<&'a Image> {
+        match pad {
+            PadSide::Left => self.background_left,
+            PadSide::Right => self.background_right,
+        }
+    }
+}
+
+/// One candidate with its predicted quality.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RankedCandidate {
+    /// The hand motion.
+    pub motion: HandMotion,
+    /// The model's predicted grasp quality after the motion, in [0, 1].
+    pub quality: f32,
+}
+
+/// Where the time of one plan went, seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlanTiming {
+    /// Filling the candidate tensor (shift + mirror + preprocessing, the tactile batch kernel).
+    pub kernel_s: f64,
+    /// The whole call into the model (bridge + forward pass).
+    pub score_s: f64,
+    /// The model's forward pass alone (as measured by the model; 0 if not measured).
+    pub model_s: f64,
+}
+
+impl PlanTiming {
+    /// Everything that is not the forward pass: kernel + bridge.
+    pub fn overhead_s(&self) -> f64 {
+        self.kernel_s + (self.score_s - self.model_s).max(0.0)
+    }
+
+    /// Kernel + score.
+    pub fn total_s(&self) -> f64 {
+        self.kernel_s + self.score_s
+    }
+}
+
+/// A policy's decision.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Plan {
+    /// The policy that decided.
+    pub policy: Policy,
+    /// The motion to execute (zero: keep the grasp).
+    pub chosen: HandMotion,
+    /// For `tactile`: every candidate, best first (ties: smaller motion first). Empty otherwise.
+    pub ranked: Vec<RankedCandidate>,
+    /// For `tactile`: the time split. Zero otherwise.
+    pub timing: PlanTiming,
+}
+
+impl Plan {
+    /// The predicted quality of the chosen motion (tactile policy only).
+    pub fn chosen_quality(&self) -> Option<f32> {
+        self.ranked.first().map(|r| r.quality)
+    }
+
+    /// The predicted quality of keeping the grasp (tactile policy only).
+    pub fn initial_quality(&self) -> Option<f32> {
+        self.ranked
+            .iter()
+            .find(|r| r.motion.is_zero())
+            .map(|r| r.quality)
+    }
+}
+
+/// Runs policies against one model and one candidate set.
+pub struct Planner<'m> {
+    model: &'m dyn QualityModel,
+    candidates: Vec<HandMotion>,
+}
+
+impl<'m> Planner<'m> {
+    /// A planner over `candidates` (must be non-empty and finite).
+    pub fn new(
+        model: &'m dyn QualityModel,
+        candidates: Vec<HandMotion>,
+    ) -> Result<Self, PlannerError> {
+        if candidates.is_empty() {
+            return Err(PlannerError::InvalidParameter {
+                name: "candidates",
+                reason: "no candidate motions".into(),
+            });
+        }
+        if let Some(bad) = candidates
+            .iter()
+            .find(|m| !(m.dy_m.is_finite() && m.dz_m.is_finite()))
+        {
+            return Err(PlannerError::InvalidParameter {
+                name: "candidates",
+                reason: format!("non-finite motion {bad:?}"),
+            });
+        }
+        Ok(Self { model, candidates })
+    }
+
+    /// The candidate motions.
+    pub fn candidates(&self) -> &[HandMotion] {
+        &self.candidates
+    }
+
+    /// The model.
+    pub fn model(&self) -> &'m dyn QualityModel {
+        self.model
+    }
+
+    /// The sensor geometry of these imprints: their resolution, the model's sensor's active area.
+    pub fn geometry_for(&self, imprints: &GraspImprints<'_>) -> SensorGeometry {
+        SensorGeometry {
+            resolution_px: [imprints.left.height_px(), imprints.left.width_px()],
+            active_area_m: self.model.spec().sensor.active_area_m,
+        }
+    }
+
+    /// Runs `policy` on one grasp.
+    pub fn plan(&self, policy: Policy, imprints: &GraspImprints<'_>) -> Result<Plan, PlannerError> {
+        imprints.validate()?;
+        match policy {
+            Policy::None => Ok(Plan {
+                policy,
+                chosen: HandMotion::ZERO,
+                ranked: Vec::new(),
+                timing: PlanTiming::default(),
+            }),
+            Policy::Centroid => {
+                let geometry = self.geometry_for(imprints);
+                let chosen = centroid_motion(imprints, &geometry, &self.candidates)?;
+                Ok(Plan {
+                    policy,
+                    chosen,
+                    ranked: Vec::new(),
+                    timing: PlanTiming::default(),
+                })
+            }
+            Policy::Tactile => {
+                let (ranked, timing) = self.rank(imprints)?;
+                Ok(Plan {
+                    policy,
+                    chosen: ranked[0].motion,
+                    ranked,
+                    timing,
+                })
+            }
+        }
+    }
+
+    /// Fills the candidate tensor for these imprints with the tactile batch kernel, one pair per
+    /// candidate in candidate order. Backgrounds are used iff the model's preprocessing subtracts
+    /// one (then they are required).
+    pub fn candidate_tensor(
+        &self,
+        imprints: &GraspImprints<'_>,
+    ) -> Result<CandidateTensor, PlannerError> {
+        imprints.validate()?;
+        let spec = self.model.spec();
+        let geometry = self.geometry_for(imprints);
+        let motions_in_hand_m: Vec<[f64; 2]> =
+            self.candidates.iter().map(|m| [m.dy_m, m.dz_m]).collect();
+        let mut tensor = CandidateTensor::zeros(self.candidates.len(), spec.input_chw);
+        crate::kernel::fill_candidate_tensor(
+            imprints,
+            &geometry,
+            &spec.preprocess,
+            &motions_in_hand_m,
+            tensor.as_mut_slice(),
+        )?;
+        Ok(tensor)
+    }
+
+    /// Scores every candidate; returns them best first (ties → smaller |motion|, then candidate
+    /// order) with the time split.
+    pub fn rank(
+        &self,
+        imprints: &GraspImprints<'_>,
+    ) -> Result<(Vec<RankedCandidate>, PlanTiming), PlannerError> {
+        let start = Instant::now();
+        let batch = self.candidate_tensor(imprints)?;
+        let kernel_s = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let scores = self.model.score(batch)?;
+        let score_s = start.elapsed().as_secs_f64();
+        let ranked = rank_candidates(&self.candidates, &scores.quality);
+        Ok((
+            ranked,
+            PlanTiming {
+                kernel_s,
+                score_s,
+                model_s: scores.model_time_s,
+            },
+        ))
+    }
+
+    /// The imprints the planner predicts after `motion` (shift + mirror at sensor resolution, no
+    /// preprocessing): what `regrasp plan --strip` draws, and what the eval compares with the
+    /// imprints actually recorded after the motion.
+    pub fn simulated_imprints(
+        &self,
+        imprints: &GraspImprints<'_>,
+        motion: HandMotion,
+    ) -> Result<[Image; 2], PlannerError> {
+        imprints.validate()?;
+        let geometry = self.geometry_for(imprints);
+        let mirror = self.model.spec().mirror_width_px();
+        let simulate = |pad: PadSide| -> Result<Image, PlannerError> {
+            let [du, dv] = geometry.pixel_shift_for_hand_motion(pad, [motion.dy_m, motion.dz_m]);
+            Ok(regrasp_tactile::shift_mirror(
+                imprints.image(pad).view(),
+                du,
+                dv,
+                mirror,
+            )?)
+        };
+        Ok([simulate(PadSide::Left)?, simulate(PadSide::Right)?])
+    }
+}
+
+/// Sorts candidates by predicted quality, best first; ties → smaller |motion|, then input order.
+fn rank_candidates(candidates: &[HandMotion], quality: &[f32]) -> Vec<RankedCandidate> {
+    let mut ranked: Vec<(usize, RankedCandidate)> = candidates
+        .iter()
+        .zip(quality)
+        .map(|(&motion, &quality)| RankedCandidate { motion, quality })
+        .enumerate()
+        .collect();
+    ranked.sort_by(|(ia, a), (ib, b)| {
+        b.quality
+            .total_cmp(&a.quality)
+            .then(a.motion.norm_m().total_cmp(&b.motion.norm_m()))
+            .then(ia.cmp(ib))
+    });
+    ranked.into_iter().map(|(_, r)| r).collect()
+}
+
+/// The centroid-centring motion (the paper's heuristic baseline): the hand motion that brings the
+/// mean contact centroid of the two imprints to the pad centre (the tactile crate's
+/// [`contact_centroid`](regrasp_tactile::contact_centroid) and
+/// [`centering_motion`](regrasp_tactile::centering_motion), default contact mask), restricted to
+/// the plane the candidates span and clamped to their range. No contact on either pad → the zero
+/// motion. Needs the no-contact backgrounds.
+pub fn centroid_motion(
+    imprints: &GraspImprints<'_>,
+    geometry: &SensorGeometry,
+    candidates: &[HandMotion],
+) -> Result<HandMotion, PlannerError> {
+    let mask = regrasp_tactile::ContactMask::default();
+    let mut centroids = [None, None];
+    for (slot, pad) in centroids.iter_mut().zip(PadSide::BOTH) {
+        let background = imprints
+            .background(pad)
+            .ok_or(PlannerError::InvalidParameter {
+                name: "background",
+                reason: "the centroid policy needs a no-contact background image per pad".into(),
+            })?;
+        *slot = regrasp_tactile::contact_centroid(
+            geometry,
+            pad,
+            imprints.image(pad).view(),
+            background.view(),
+            &mask,
+        )?;
+    }
+    let Some(target) =
+        regrasp_tactile::centering_motion(centroids[0].as_ref(), centroids[1].as_ref())
+    else {
+        return Ok(HandMotion::ZERO);
+    };
+    let range = |f: fn(&HandMotion) -> f64| {
+        candidates
+            .iter()
+            .map(f)
+            .fold((0.0f64, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)))
+    };
+    let (y_lo, y_hi) = range(|m| m.dy_m);
+    let (z_lo, z_hi) = range(|m| m.dz_m);
+    Ok(HandMotion::new(
+        target[0].clamp(y_lo, y_hi),
+        target[1].clamp(z_lo, z_hi),
+    ))
+}

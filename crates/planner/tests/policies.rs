@@ -1,0 +1,199 @@
+//! Policies on fake models: no Python involved.
+
+use regrasp_planner::{
+    CandidateLayout, FnModel, GraspImprints, HandMotion, ModelSpec, Planner, Policy,
+};
+use regrasp_tactile::{Image, Preprocess, SensorGeometry};
+
+const H: usize = 96;
+const W: usize = 128;
+
+/// A grey image with a bright vertical stripe over columns `u0..u0 + width` (all rows), and
+/// optionally a bright horizontal band over rows `v0..v0 + width`.
+fn stripe(u0: usize, width: usize) -> Image {
+    let mut img = Image::zeros(H, W, 3);
+    let bytes = img.as_bytes_mut();
+    for v in 0..H {
+        for u in 0..W {
+            let value = if (u0..u0 + width).contains(&u) {
+                250
+            } else {
+                20
+            };
+            for c in 0..3 {
+                bytes[(v * W + u) * 3 + c] = value;
+            }
+        }
+    }
+    img
+}
+
+fn patch(u0: usize, v0: usize, size: usize) -> Image {
+    let mut img = Image::zeros(H, W, 3);
+    let bytes = img.as_bytes_mut();
+    for v in v0..v0 + size {
+        for u in u0..u0 + size {
+            for c in 0..3 {
+                bytes[(v * W + u) * 3 + c] = 200;
+            }
+        }
+    }
+    img
+}
+
+fn spec() -> ModelSpec {
+    ModelSpec::new(
+        Preprocess::identity([H, W], 3).unwrap(),
+        SensorGeometry::default(), // 96 × 128 px over 24 × 32 mm: 4 px/mm
+    )
+}
+
+/// Quality = mean brightness of the two centre columns of both pads (identity preprocessing:
+/// values in [0, 1]).
+fn centre_brightness(left: &[f32], right: &[f32]) -> f32 {
+    let column = |img: &[f32], u: usize| (0..H).map(|v| img[v * W + u]).sum::<f32>() / H as f32;
+    (column(left, 63) + column(left, 64) + column(right, 63) + column(right, 64)) / 4.0
+}
+
+#[test]
+fn tactile_picks_the_motion_that_centres_the_contact() {
+    // Contact 6 mm along +y_hand: left pad column 64 + 24 (u along +y), right pad column
+    // 64 − 24 (u along −y). Moving the hand +6 mm centres it on both pads.
+    let (left, right) = (stripe(84, 8), stripe(36, 8));
+    let model = FnModel::new(spec(), centre_brightness);
+    let planner = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let plan = planner
+        .plan(Policy::Tactile, &GraspImprints::new(&left, &right))
+        .unwrap();
+    assert!((plan.chosen.dy_m - 0.006).abs() < 1e-9, "{:?}", plan.chosen);
+    assert_eq!(plan.chosen.dz_m, 0.0);
+    // The table holds every candidate, sorted, and its head is the argmax.
+    assert_eq!(plan.ranked.len(), 11);
+    assert!(plan.ranked.windows(2).all(|w| w[0].quality >= w[1].quality));
+    assert_eq!(plan.ranked[0].motion, plan.chosen);
+    assert!(plan.chosen_quality().unwrap() > plan.initial_quality().unwrap());
+    // The same score as scoring that candidate's simulated imprints directly.
+    let [sim_left, sim_right] = planner
+        .simulated_imprints(&GraspImprints::new(&left, &right), plan.chosen)
+        .unwrap();
+    let prep = &model_spec_preprocess();
+    let l = prep.apply(sim_left.view(), None).unwrap();
+    let r = prep.apply(sim_right.view(), None).unwrap();
+    assert!((centre_brightness(&l, &r) - plan.chosen_quality().unwrap()).abs() < 1e-6);
+}
+
+fn model_spec_preprocess() -> Preprocess {
+    spec().preprocess
+}
+
+#[test]
+fn tactile_ties_go_to_the_smallest_motion() {
+    let img = stripe(10, 4);
+    let model = FnModel::new(spec(), |_: &[f32], _: &[f32]| 0.5);
+    let planner = Planner::new(&model, CandidateLayout::Grid5x5.motions()).unwrap();
+    let plan = planner
+        .plan(Policy::Tactile, &GraspImprints::new(&img, &img))
+        .unwrap();
+    assert_eq!(plan.chosen, HandMotion::ZERO);
+    // Among equal scores, the table is ordered by |motion|.
+    assert!(plan
+        .ranked
+        .windows(2)
+        .all(|w| w[0].motion.norm_m() <= w[1].motion.norm_m() + 1e-12));
+}
+
+#[test]
+fn tactile_uses_the_vertical_axis_of_a_grid() {
+    // A bright horizontal band over rows 61..69, below the pad centre (rows run along −z_hand).
+    // The 11×11 grid's vertical step is 3.6 mm = 14.4 px → 14 px: moving the hand down one step
+    // lifts the band to rows 47..55, over the centre rows 47 and 48; no other step does.
+    let mut img = Image::zeros(H, W, 3);
+    for v in 61..69 {
+        for u in 0..W {
+            for c in 0..3 {
+                img.as_bytes_mut()[(v * W + u) * 3 + c] = 240;
+            }
+        }
+    }
+    let centre_rows = |left: &[f32], right: &[f32]| {
+        let row = |x: &[f32], v: usize| (0..W).map(|u| x[v * W + u]).sum::<f32>() / W as f32;
+        (row(left, 47) + row(left, 48) + row(right, 47) + row(right, 48)) / 4.0
+    };
+    let model = FnModel::new(spec(), centre_rows);
+    let planner = Planner::new(&model, CandidateLayout::Grid11x11.motions()).unwrap();
+    let plan = planner
+        .plan(Policy::Tactile, &GraspImprints::new(&img, &img))
+        .unwrap();
+    assert!(
+        (plan.chosen.dz_m + 0.0036).abs() < 1e-9,
+        "{:?}",
+        plan.chosen
+    );
+    assert!(plan.chosen.dy_m.abs() < 1e-9, "{:?}", plan.chosen);
+}
+
+#[test]
+fn none_keeps_the_grasp() {
+    let img = stripe(100, 8);
+    let model = FnModel::new(spec(), centre_brightness);
+    let planner = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let plan = planner
+        .plan(Policy::None, &GraspImprints::new(&img, &img))
+        .unwrap();
+    assert_eq!(plan.chosen, HandMotion::ZERO);
+    assert!(plan.ranked.is_empty());
+}
+
+#[test]
+fn centroid_moves_toward_the_patch() {
+    // A patch whose centre is 4 mm along +y_hand on both pads (left: column 64 + 16, right:
+    // column 64 − 16) and 2 mm below the centre (rows 8 px down).
+    let (left, right) = (patch(72, 48, 16), patch(40, 48, 16));
+    let background = Image::zeros(H, W, 3);
+    let model = FnModel::new(spec(), centre_brightness);
+    let planner = Planner::new(&model, CandidateLayout::Grid11x11.motions()).unwrap();
+    let imprints = GraspImprints::new(&left, &right).with_backgrounds(&background, &background);
+    let plan = planner.plan(Policy::Centroid, &imprints).unwrap();
+    assert!((plan.chosen.dy_m - 0.004).abs() < 5e-4, "{:?}", plan.chosen);
+    assert!((plan.chosen.dz_m + 0.002).abs() < 5e-4, "{:?}", plan.chosen);
+    // Lateral candidates only: the vertical part is dropped.
+    let lateral = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let plan = lateral.plan(Policy::Centroid, &imprints).unwrap();
+    assert!((plan.chosen.dy_m - 0.004).abs() < 5e-4, "{:?}", plan.chosen);
+    assert_eq!(plan.chosen.dz_m, 0.0);
+}
+
+#[test]
+fn centroid_is_clamped_to_the_candidate_range() {
+    // Contact near the +y edge (7 mm off) with candidates limited to ±3 mm.
+    let (left, right) = (patch(88, 40, 16), patch(24, 40, 16));
+    let background = Image::zeros(H, W, 3);
+    let model = FnModel::new(spec(), centre_brightness);
+    let candidates = regrasp_planner::lateral_candidates(0.003, 0.001).unwrap();
+    let planner = Planner::new(&model, candidates).unwrap();
+    let imprints = GraspImprints::new(&left, &right).with_backgrounds(&background, &background);
+    let plan = planner.plan(Policy::Centroid, &imprints).unwrap();
+    assert!(
+        (plan.chosen.dy_m - 0.003).abs() < 1e-12,
+        "{:?}",
+        plan.chosen
+    );
+}
+
+#[test]
+fn mismatched_shapes_and_empty_candidates_are_errors() {
+    let model = FnModel::new(spec(), centre_brightness);
+    assert!(Planner::new(&model, Vec::new()).is_err());
+    let planner = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let (a, b) = (Image::zeros(H, W, 3), Image::zeros(H, W - 1, 3));
+    assert!(planner
+        .plan(Policy::Tactile, &GraspImprints::new(&a, &b))
+        .is_err());
+    // A model that returns NaN is caught.
+    let nan = FnModel::new(spec(), |_: &[f32], _: &[f32]| f32::NAN);
+    let planner = Planner::new(&nan, CandidateLayout::Lateral11.motions()).unwrap();
+    let err = planner
+        .plan(Policy::Tactile, &GraspImprints::new(&a, &a))
+        .unwrap_err();
+    assert!(err.to_string().contains("outside [0, 1]"), "{err}");
+}
