@@ -25,6 +25,7 @@ N qualities in [0, 1]. It also exports ``features(x)`` (pre-pooling feature maps
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -75,7 +76,10 @@ def export_torchscript(model: GraspQualityNet, path: str | Path, metadata: dict[
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     model = model.cpu().eval()
-    scripted = torch.jit.script(model)
+    with warnings.catch_warnings():
+        # TorchScript is marked deprecated upstream; the planner's loader still reads it.
+        warnings.simplefilter("ignore", FutureWarning)
+        scripted = torch.jit.script(model)
     text = json.dumps(metadata, indent=2, sort_keys=True)
     scripted.save(str(path), _extra_files={"metadata.json": text})
     return path
@@ -90,7 +94,9 @@ def load_torchscript(path: str | Path) -> tuple[torch.jit.ScriptModule, dict[str
         raise RegraspInputError(f"{path}: model file not found")
     extra = {"metadata.json": ""}
     try:
-        module = torch.jit.load(str(path), map_location="cpu", _extra_files=extra)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)
+            module = torch.jit.load(str(path), map_location="cpu", _extra_files=extra)
     except Exception as err:
         raise RegraspInputError(f"{path}: not a TorchScript model: {err}") from None
     raw = extra["metadata.json"]

@@ -165,6 +165,33 @@ def predict(
     return np.concatenate(preds), np.concatenate(labels)
 
 
+@torch.no_grad()
+def recalibrate_batchnorm(
+    model: torch.nn.Module, dataset: GraspDataset, max_grasps: int = 256, batch_size: int = 64
+) -> None:
+    """Replaces every BatchNorm layer's running statistics by the exact average over (an evenly
+    spaced sample of at most ``max_grasps``) grasps of ``dataset`` under the current weights
+    ("precise BN"). The momentum-averaged statistics lag the weights, which on small datasets
+    makes eval-mode predictions collapse towards one class."""
+    norms = [m for m in model.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    if not norms:
+        return
+    saved = [(m, m.momentum) for m in norms]
+    for m in norms:
+        m.reset_running_stats()
+        m.momentum = None  # cumulative average
+    was_training = model.training
+    model.train()
+    n = len(dataset)
+    index = np.unique(np.linspace(0, n - 1, num=min(n, max_grasps)).round().astype(np.int64))
+    for start in range(0, len(index), batch_size):
+        left, right = dataset.tensors(index[start : start + batch_size])
+        model(left, right)
+    for m, momentum in saved:
+        m.momentum = momentum
+    model.train(was_training)
+
+
 def _bce(pred: np.ndarray, label: np.ndarray) -> float:
     p = np.clip(pred.astype(np.float64), 1e-7, 1 - 1e-7)
     return float(-np.mean(label * np.log(p) + (1 - label) * np.log(1 - p)))
@@ -233,6 +260,7 @@ def fit(
             loss_sum += float(loss.detach()) * n
             correct += int(((logits > 0) == (label > DECISION_BOUNDARY)).sum())
             seen += n
+        recalibrate_batchnorm(model, train_set)
         row: dict[str, float] = {
             "epoch": epoch,
             "train_loss": loss_sum / seen,

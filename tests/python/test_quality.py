@@ -1,0 +1,113 @@
+"""Table I (`python -m regrasp.quality`) and the CAM entry point on tiny synthetic sets."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from regrasp import _native
+from regrasp._cli import run_main
+from regrasp.dataset import synthetic_grasps
+from regrasp.quality import PAPER_UNKNOWN_ACCURACY, main
+
+
+@pytest.fixture
+def fake_file(tmp_path, monkeypatch):
+    """A synthetic grasp file; the binding's reader is routed to it (see test_train.py)."""
+    real_reader = _native.read_grasps
+    store = {}
+    monkeypatch.setattr(
+        _native, "read_grasps", lambda p: store[p] if p in store else real_reader(p)
+    )
+
+    def make(name, **kwargs):
+        data = synthetic_grasps(**kwargs)
+        path = tmp_path / f"{name}.npz"
+        np.savez(path, **data)
+        store[str(path)] = data
+        return path
+
+    return make
+
+
+def test_table1_writes_all_reports(fake_file, tmp_path, capsys):
+    data = fake_file("g", objects=("bar_a", "bar_b", "bar_c"), grasps_per_object=10, seed=2)
+    out = tmp_path / "table1"
+    argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "48", "64",
+            "--test-fraction", "0.3"]  # fmt: skip
+    assert run_main("regrasp eval quality", main, argv) == 0
+    report = json.loads((out / "table1.json").read_text())
+    known = report["known"]
+    assert known["train_grasps"] + known["test_grasps"] == 30
+    for key in ("train_accuracy", "test_accuracy", "test_majority_accuracy"):
+        assert 0.0 <= known[key] <= 1.0
+    rows = report["unknown"]["rows"]
+    assert [r["object"] for r in rows] == ["bar_a", "bar_b", "bar_c"]
+    assert all(r["grasps"] == 10 and r["paper_accuracy"] is None for r in rows)
+    assert report["unknown"]["mean_accuracy"] == pytest.approx(
+        np.mean([r["accuracy"] for r in rows])
+    )
+    with open(out / "table1.csv") as handle:
+        table = list(csv.DictReader(handle))
+    assert [r["name"] for r in table] == ["train", "test", "bar_a", "bar_b", "bar_c", "mean"]
+    md = (out / "table1.md").read_text()
+    assert "majority baseline" in md and "| bar_b | 10 |" in md
+    assert (out / "table1.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "Table I" in capsys.readouterr().out
+
+
+def test_paper_objects_are_used_in_table_order(fake_file, tmp_path):
+    names = ("tennis_container", "blue_tube", "not_in_paper")
+    data = fake_file("p", objects=names, grasps_per_object=6)
+    out = tmp_path / "t"
+    argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "32", "32",
+            "--skip-known"]  # fmt: skip
+    assert run_main("regrasp eval quality", main, argv) == 0
+    rows = json.loads((out / "table1.json").read_text())["unknown"]["rows"]
+    assert [r["object"] for r in rows] == ["blue_tube", "tennis_container"]
+    assert rows[0]["paper_accuracy"] == PAPER_UNKNOWN_ACCURACY["blue_tube"]
+    assert "known" not in json.loads((out / "table1.json").read_text())
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--objects", "bar_a", "ghost"], "unknown object"),
+        (["--objects", "bar_a"], "at least 2 objects"),
+        (["--skip-known", "--skip-unknown"], "nothing to do"),
+    ],
+)
+def test_table1_bad_input(fake_file, tmp_path, capsys, extra, message):
+    data = fake_file("b", grasps_per_object=3)
+    argv = ["--data", str(data), "--out", str(tmp_path / "o"), "--epochs", "1"] + extra
+    assert run_main("regrasp eval quality", main, argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_cam_entry_point(fake_file, tmp_path, capsys):
+    from regrasp import cam, train
+
+    data = fake_file("c", grasps_per_object=6, seed=4)
+    model = tmp_path / "m.pt"
+    argv = ["--data", str(data), "--out", str(model), "--epochs", "1", "--quiet",
+            "--input-size", "48", "64"]  # fmt: skip
+    assert run_main("regrasp train", train.main, argv) == 0
+    png = tmp_path / "cam.png"
+    argv = ["--model", str(model), "--data", str(data), "--grasp", "2", "--object", "bar_b",
+            "--out", str(png)]  # fmt: skip
+    assert run_main("regrasp cam", cam.main, argv) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert "bar_b grasp 2" in capsys.readouterr().out
+    # Ambiguous and unknown grasps are one-line errors.
+    argv = ["--model", str(model), "--data", str(data), "--grasp", "2", "--out", str(png)]
+    assert run_main("regrasp cam", cam.main, argv) == 2
+    assert "pick one with --object" in capsys.readouterr().err
+    argv = ["--model", str(model), "--data", str(data), "--grasp", "99", "--out", str(png)]
+    assert run_main("regrasp cam", cam.main, argv) == 2
+    assert "no grasp 99" in capsys.readouterr().err
+    argv = ["--model", str(tmp_path / "none.pt"), "--data", str(data), "--grasp", "1",
+            "--out", str(png)]  # fmt: skip
+    assert run_main("regrasp cam", cam.main, argv) == 2
+    assert "model file not found" in capsys.readouterr().err

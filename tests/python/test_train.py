@@ -1,0 +1,212 @@
+"""Training: preprocessing wiring, seeded splits, determinism, a tiny end-to-end run that must beat
+the majority-class baseline, the `python -m regrasp.train` entry point and its errors."""
+
+import hashlib
+import json
+
+import numpy as np
+import pytest
+import torch
+
+import regrasp
+from regrasp import _native
+from regrasp._cli import RegraspInputError, run_main
+from regrasp.dataset import (
+    GraspDataset,
+    PreprocessParams,
+    records_from_dict,
+    split_mask,
+    synthetic_grasps,
+)
+from regrasp.export import load_torchscript
+from regrasp.train import TrainConfig, accuracy, fit, main, majority_accuracy, predict
+
+
+@pytest.fixture
+def fake_files(tmp_path, monkeypatch):
+    """Writes synthetic grasp sets to files and routes the binding's reader to them (the real
+    reader is exercised by the collect-based test below and the binding's own tests)."""
+    real_reader = _native.read_grasps
+    store = {}
+
+    def reader(path):
+        if path in store:
+            return store[path]
+        return real_reader(path)
+
+    monkeypatch.setattr(_native, "read_grasps", reader)
+
+    def make(name, **kwargs):
+        path = tmp_path / name
+        data = synthetic_grasps(**kwargs)
+        np.savez(path, **data)
+        path = path.with_suffix(".npz")
+        store[str(path)] = data
+        return path
+
+    return make
+
+
+def test_dataset_applies_the_documented_preprocessing():
+    data = synthetic_grasps(grasps_per_object=2, seed=5)
+    prep = PreprocessParams(input_hw=(48, 32), mean=(0.01, 0.02, 0.03), std=(0.5, 0.25, 2.0))
+    ds = GraspDataset(records=records_from_dict(data, "synthetic"), preprocess=prep)
+    left, right, label, obj, gid = ds[3]
+    assert left.shape == (3, 48, 32) and left.dtype == torch.float32
+    assert label.dtype == torch.float32 and float(label) == pytest.approx(data["label"][3])
+    assert obj == data["object"][3] and gid == data["grasp_id"][3]
+    # ARCHITECTURE.md: ((img[src] - bg[src]) / 255 - mean) / std, nearest resize at pixel centres.
+    rows = ((2 * np.arange(48) + 1) * 96) // (2 * 48)
+    cols = ((2 * np.arange(32) + 1) * 128) // (2 * 32)
+    for pad, got in (("left", left), ("right", right)):
+        img = data[pad][3][rows][:, cols].astype(np.float32)
+        bg = data[f"{pad}_background"][3][rows][:, cols].astype(np.float32)
+        want = ((img - bg) / 255.0 - np.array(prep.mean)) / np.array(prep.std)
+        np.testing.assert_allclose(got.numpy(), want.transpose(2, 0, 1), rtol=1e-5, atol=1e-6)
+    # Without background subtraction the raw image is used.
+    none = ds.with_preprocess(PreprocessParams(input_hw=(96, 128), background="none"))
+    np.testing.assert_allclose(
+        none[0][0].numpy(), data["left"][0].transpose(2, 0, 1) / 255.0, rtol=1e-6
+    )
+    # The batched path (DataLoader's __getitems__) gives the same tensors.
+    items = ds.__getitems__([1, 3])
+    assert torch.equal(items[1][0], left) and torch.equal(items[1][1], right)
+
+
+def test_split_is_seeded_per_grasp_and_order_free():
+    objects = np.array(["a"] * 500 + ["b"] * 500)
+    ids = np.concatenate([np.arange(500), np.arange(500)])
+    m = split_mask(objects, ids, 0.2, seed=1)
+    assert 0.14 < m[:500].mean() < 0.26 and 0.14 < m[500:].mean() < 0.26
+    assert np.array_equal(m, split_mask(objects, ids, 0.2, seed=1))
+    assert not np.array_equal(m, split_mask(objects, ids, 0.2, seed=2))
+    perm = np.random.default_rng(0).permutation(1000)
+    assert np.array_equal(split_mask(objects[perm], ids[perm], 0.2, seed=1), m[perm])
+
+
+def test_accuracy_and_majority():
+    label = np.array([1.0, 0.2, 0.9, 0.5])
+    assert accuracy(np.array([0.9, 0.1, 0.4, 0.6]), label) == 0.5
+    assert majority_accuracy(np.array([1.0, 1.0, 0.0]), label) == 0.5
+    assert majority_accuracy(np.array([0.0, 0.0, 1.0]), label) == 0.5
+
+
+def _sets(n_train, n_test, seed=0):
+    train = records_from_dict(synthetic_grasps(grasps_per_object=n_train, seed=seed), "train")
+    test = records_from_dict(synthetic_grasps(grasps_per_object=n_test, seed=seed + 100), "test")
+    return GraspDataset(records=train), GraspDataset(records=test)
+
+
+def test_tiny_training_beats_majority_baseline():
+    train, test = _sets(40, 30)
+    config = TrainConfig(
+        epochs=3, batch_size=16, lr=3e-3, seed=0, progress=False, input_size_px=(48, 64)
+    )
+    result = fit(train, None, config)
+    pred, label = predict(result.model, test.with_preprocess(result.preprocess))
+    acc = accuracy(pred, label)
+    baseline = majority_accuracy(train.labels, label)
+    assert acc > baseline + 0.1, (acc, baseline)
+    assert len(result.history) == 3
+
+
+def test_same_seed_same_metrics_different_seed_different():
+    train, val = _sets(12, 6)
+    config = TrainConfig(epochs=2, batch_size=8, seed=3, progress=False, input_size_px=(48, 64))
+    a = fit(train, val, config).history
+    b = fit(train, val, config).history
+    strip = [{k: v for k, v in row.items() if k != "seconds"} for row in a]
+    assert strip == [{k: v for k, v in row.items() if k != "seconds"} for row in b]
+    c = fit(train, val, TrainConfig(**{**config.__dict__, "seed": 4})).history
+    assert c[-1]["train_loss"] != a[-1]["train_loss"]
+
+
+def test_early_stopping_keeps_the_best_epoch():
+    train, val = _sets(10, 6)
+    config = TrainConfig(
+        epochs=6, batch_size=8, lr=0.05, seed=0, patience=1, progress=False, input_size_px=(48, 64)
+    )
+    result = fit(train, val, config)
+    losses = [row["val_loss"] for row in result.history]
+    assert result.best_epoch == int(np.argmin(losses)) + 1
+    # It stopped one epoch after the last improvement (or ran out of epochs).
+    assert len(losses) == min(6, result.best_epoch + 1)
+
+
+def test_train_entry_point_writes_model_checkpoints_and_metrics(fake_files, tmp_path, capsys):
+    data = fake_files("grasps", grasps_per_object=12, seed=1)
+    out = tmp_path / "model.pt"
+    argv = ["--data", str(data), "--out", str(out), "--epochs", "2", "--seed", "5",
+            "--input-size", "48", "64", "--val-fraction", "0.25", "--quiet"]  # fmt: skip
+    assert run_main("regrasp train", main, argv) == 0
+    assert "wrote" in capsys.readouterr().out
+    module, meta = load_torchscript(out)
+    assert meta["preprocess"]["input_hw"] == [48, 64]
+    assert meta["preprocess"]["background"] == "subtract"
+    assert meta["preprocess"]["mirror_width_px"] == 15
+    assert meta["sensor"]["resolution_px"] == [96, 128]
+    assert meta["training"]["data_sha256"] == hashlib.sha256(data.read_bytes()).hexdigest()
+    assert meta["training"]["seed"] == 5 and meta["training"]["epochs"] == 2
+    assert set(meta["training"]["objects"]) == {"bar_a", "bar_b"}
+    metrics = json.loads((tmp_path / "model.pt.ckpt" / "metrics.json").read_text())
+    assert [row["epoch"] for row in metrics] == [1, 2]
+    ckpt = torch.load(tmp_path / "model.pt.ckpt" / "epoch_2.pt", weights_only=False)
+    assert ckpt["epoch"] == 2 and "model" in ckpt
+    # The exported model reproduces the eager weights of the last epoch.
+    from regrasp.model import GraspQualityNet
+
+    eager = GraspQualityNet("small")
+    eager.load_state_dict(ckpt["model"])
+    eager.eval()
+    x = torch.randn(2, 3, 48, 64)
+    with torch.no_grad():
+        torch.testing.assert_close(module(x, x), eager(x, x))
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--objects", "no_such_object"], "unknown object"),
+        (["--input-size", "4", "4"], "too small"),
+        (["--pretrained", "/nonexistent/w.pth", "--backbone", "resnet18"], "not found"),
+        (["--patience", "2", "--val-fraction", "0"], "needs a validation split"),
+    ],
+)
+def test_train_bad_input_is_one_line_and_exit_2(fake_files, tmp_path, capsys, extra, message):
+    data = fake_files("grasps", grasps_per_object=3)
+    argv = ["--data", str(data), "--out", str(tmp_path / "m.pt"), "--epochs", "1", "--quiet"]
+    assert run_main("regrasp train", main, argv + extra) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and err.startswith("regrasp train: error:")
+    assert "Traceback" not in err
+
+
+def test_missing_and_malformed_files_are_one_line(tmp_path, capsys):
+    missing = tmp_path / "missing.mcap"
+    assert run_main("regrasp train", main, ["--data", str(missing), "--out", "m.pt"]) == 2
+    err = capsys.readouterr().err
+    assert str(missing) in err and "not found" in err and err.count("\n") == 1
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"this is not an mcap file")
+    assert run_main("regrasp train", main, ["--data", str(junk), "--out", "m.pt"]) == 2
+    err = capsys.readouterr().err
+    assert str(junk) in err and err.count("\n") == 1
+
+
+def test_wrong_schema_and_empty_dataset():
+    data = synthetic_grasps(grasps_per_object=2)
+    bad = dict(data, left=data["left"][:, :, :, :1])
+    with pytest.raises(RegraspInputError, match="left images"):
+        records_from_dict(bad, "bad.mcap")
+    with pytest.raises(RegraspInputError, match="lacks field"):
+        records_from_dict({k: v for k, v in data.items() if k != "label"}, "bad.mcap")
+    with pytest.raises(RegraspInputError, match="labels"):
+        records_from_dict(dict(data, label=data["label"] * np.nan), "bad.mcap")
+    empty = records_from_dict(data, "e.mcap").select(np.zeros(4, dtype=bool))
+    with pytest.raises(RegraspInputError, match="empty dataset"):
+        GraspDataset(records=empty)
+
+
+def test_package_reexports():
+    assert regrasp.GraspDataset is GraspDataset
+    assert callable(regrasp.read_grasps)
