@@ -1,1 +1,838 @@
-//! (in progress)
+//! The simulated grasping cell in rapier3d: a bin standing on two load cells, the gripper (a
+//! kinematic hand moved as the arm would move it, two fingers on prismatic joints driven by
+//! force-limited motors), one object, a depth camera above the bin.
+//!
+//! World frame: z up, origin at the centre of the bin floor's top surface.
+//!
+//! # Physics choices (documented cell description)
+//!
+//! * Fixed time step [`CellConfig::dt_s`] (1 ms), [`CellConfig::solver_iterations`] (4), gravity
+//!   9.81 m/s² along −z. Same insertion order + same inputs → same bits (rapier's determinism on
+//!   one machine).
+//! * **Bin on load cells**: the bin is a dynamic body (floor + 4 walls, [`BinConfig`]) whose only
+//!   free motion is vertical (rotations and horizontal translations locked, as on a guided
+//!   load-cell mount); it rests on two fixed load-cell pads under its floor. Each load cell reads
+//!   the vertical component of the contact impulse between it and the bin over the step, divided
+//!   by `dt`: at rest they sum to the weight of bin + contents (tested to 2 %).
+//! * **Gripper**: the hand body is kinematic (position-based); each finger is a dynamic body on a
+//!   prismatic impulse joint with a force-based motor. Positioning uses a position motor with the
+//!   joint's `effort` limit; grasping uses a velocity motor whose force is limited to the grip
+//!   force (30 N), i.e. a constant squeeze once the finger is blocked, as the WSG-50's force
+//!   control does.
+//! * **Friction**: the gel colliders use the `Multiply` combine rule with `gel_friction` (1.0), so
+//!   the object's library friction is the friction against the gel. Everything else averages.
+//!
+//! The outcome of a shake depends on where the fingers hold the object only in a band of shake
+//! intensity and friction (see `dependency-facts.md`); the defaults here and in
+//! [`ShakeProfile`] are the tuned, documented values (BENCHMARKS.md, "Simulated cell").
+
+use std::sync::Arc;
+
+use rapier3d::prelude::*;
+
+use regrasp_tactile::render::GelModel;
+
+use crate::camera::DepthCameraConfig;
+use crate::grasp::{NoiseConfig, ProposalConfig};
+use crate::gripper::GripperSpec;
+use crate::label::DetectorConfig;
+use crate::objects::ObjectSpec;
+use crate::record::{ForceSample, HandPose, HandPoseSample};
+use crate::SimError;
+
+/// Gravitational acceleration, m/s².
+pub const GRAVITY_M_S2: f64 = 9.81;
+
+/// The bin and its two load cells.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BinConfig {
+    /// Inner floor size (x, y), metres.
+    pub inner_size_m: [f64; 2],
+    /// Wall height above the floor, metres.
+    pub wall_height_m: f64,
+    /// Wall and floor thickness, metres.
+    pub thickness_m: f64,
+    /// Mass of the bin, kilograms.
+    pub mass_kg: f64,
+    /// Friction of the bin's surfaces.
+    pub friction: f64,
+    /// x position of the two load cells under the floor (±), metres.
+    pub load_cell_x_m: f64,
+}
+
+impl Default for BinConfig {
+    fn default() -> Self {
+        Self {
+            inner_size_m: [0.40, 0.34],
+            wall_height_m: 0.07,
+            thickness_m: 0.01,
+            mass_kg: 1.5,
+            friction: 0.6,
+            load_cell_x_m: 0.15,
+        }
+    }
+}
+
+/// The shake used to test a grasp (T_s = 4 s in the paper).
+///
+/// The authors' robot shook 6 cycles of ±10 mm along the hand's y axis, then 6 along z, at the
+/// arm's top speed. Here each axis gets `duration_s / 2`, split into `cycles_per_axis` cycles of a
+/// triangle wave (constant top speed between the ±amplitude turning points) whose turning points
+/// are rounded over `reversal_s` (constant deceleration and acceleration): peak acceleration is
+/// `2·v_top/reversal_s`. Short reversals mean violent jerks; this is the knob that sets how much
+/// the outcome depends on the grasp (see BENCHMARKS.md).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ShakeProfile {
+    /// Total shake time T_s, seconds.
+    pub duration_s: f64,
+    /// Amplitude of each axis' motion, metres.
+    pub amplitude_m: f64,
+    /// Cycles per axis (first y_hand, then z_hand).
+    pub cycles_per_axis: u32,
+    /// Duration of each turn-around, seconds.
+    pub reversal_s: f64,
+}
+
+impl Default for ShakeProfile {
+    fn default() -> Self {
+        Self {
+            duration_s: 4.0,
+            amplitude_m: 0.010,
+            cycles_per_axis: 6,
+            reversal_s: 0.012,
+        }
+    }
+}
+
+impl ShakeProfile {
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for non-finite or non-positive values, or reversals longer
+    /// than a quarter cycle.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |name: &str, reason: &str| {
+            Err(SimError::InvalidParameter {
+                name: format!("shake.{name}"),
+                reason: reason.into(),
+            })
+        };
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+            return bad("duration_s", "must be positive");
+        }
+        if !(self.amplitude_m.is_finite() && self.amplitude_m >= 0.0) {
+            return bad("amplitude_m", "must be >= 0");
+        }
+        if self.cycles_per_axis == 0 {
+            return bad("cycles_per_axis", "must be at least 1");
+        }
+        let cycle = self.duration_s / 2.0 / self.cycles_per_axis as f64;
+        if !(self.reversal_s.is_finite() && self.reversal_s > 0.0 && self.reversal_s <= cycle / 4.0)
+        {
+            return bad("reversal_s", "must be positive and at most a quarter cycle");
+        }
+        Ok(())
+    }
+
+    /// Hand displacement `(dy, dz)` in the hand frame at time `t_s` after the shake started.
+    pub fn offset_m(&self, t_s: f64) -> [f64; 2] {
+        let half = self.duration_s / 2.0;
+        if !(0.0..self.duration_s).contains(&t_s) {
+            return [0.0, 0.0];
+        }
+        let (axis, t) = if t_s < half { (0, t_s) } else { (1, t_s - half) };
+        let period = half / self.cycles_per_axis as f64;
+        let x = self.wave(t % period, period);
+        if axis == 0 {
+            [x, 0.0]
+        } else {
+            [0.0, x]
+        }
+    }
+
+    /// Peak acceleration of the profile, m/s².
+    pub fn peak_acceleration_m_s2(&self) -> f64 {
+        2.0 * self.top_speed_m_s() / self.reversal_s
+    }
+
+    /// Constant speed between turning points, m/s: `4·A / period` (a cycle covers 4A of path
+    /// and the rounded turns lose exactly as much time as they save distance).
+    pub fn top_speed_m_s(&self) -> f64 {
+        let period = self.duration_s / 2.0 / self.cycles_per_axis as f64;
+        4.0 * self.amplitude_m / period
+    }
+
+    /// One cycle from rest at 0: accelerate, +v, turn at +A, −v, turn at −A, +v, stop at 0.
+    /// Every acceleration phase has magnitude `2·v/reversal_s`.
+    fn wave(&self, t: f64, period: f64) -> f64 {
+        let r = self.reversal_s;
+        let v = self.top_speed_m_s();
+        let a = 2.0 * v / r;
+        let seg = [
+            (r / 2.0, a),
+            (period / 4.0 - r / 2.0, 0.0),
+            (r, -a),
+            (period / 2.0 - r, 0.0),
+            (r, a),
+            (period / 4.0 - r / 2.0, 0.0),
+            (r / 2.0, -a),
+        ];
+        let mut x = 0.0;
+        let mut vel = 0.0;
+        let mut left = t;
+        for (dur, acc) in seg {
+            let dt = left.min(dur.max(0.0));
+            x += vel * dt + 0.5 * acc * dt * dt;
+            vel += acc * dt;
+            left -= dt;
+            if left <= 0.0 {
+                break;
+            }
+        }
+        x
+    }
+}
+
+/// Everything that defines the cell. `Default` is the documented, tuned cell.
+#[derive(Clone, Debug)]
+pub struct CellConfig {
+    /// The gripper (default: the built-in WSG-50-like gripper).
+    pub gripper: Arc<GripperSpec>,
+    /// The bin and load cells.
+    pub bin: BinConfig,
+    /// Physics time step, seconds.
+    pub dt_s: f64,
+    /// Solver iterations per step.
+    pub solver_iterations: usize,
+    /// Commanded grip force, newtons (30 N as in the paper).
+    pub grip_force_n: f64,
+    /// Finger closing speed before contact, m/s.
+    pub closing_speed_m_s: f64,
+    /// Hand (arm) speed for approach, lift and regrasp moves, m/s.
+    pub hand_speed_m_s: f64,
+    /// Lift height above the grasp pose before the shake, metres.
+    pub lift_height_m: f64,
+    /// The shake.
+    pub shake: ShakeProfile,
+    /// Rate of the recorded load-cell and hand-pose streams, Hz (≥ 200).
+    pub record_rate_hz: f64,
+    /// The depth camera over the bin.
+    pub camera: DepthCameraConfig,
+    /// The grasp proposal.
+    pub proposal: ProposalConfig,
+    /// The lateral noise infusion.
+    pub noise: NoiseConfig,
+    /// The load-cell impact detector.
+    pub detector: DetectorConfig,
+    /// The gel and optics of the imprint renderer.
+    pub gel: GelModel,
+    /// Seeds of the two pads' backgrounds (constant for the life of a sensor).
+    pub pad_seeds: [u64; 2],
+    /// Gap-field ray casts every `gap_stride_px` pixels, bilinearly upsampled (1 = every pixel).
+    pub gap_stride_px: usize,
+    /// Contact is felt during a descent when the load cells change by this much, newtons.
+    pub contact_threshold_n: f64,
+}
+
+impl CellConfig {
+    /// The default cell with the built-in gripper.
+    ///
+    /// # Errors
+    /// Only if the embedded gripper files are broken.
+    pub fn builtin() -> Result<Self, SimError> {
+        Ok(Self::with_gripper(GripperSpec::builtin()?))
+    }
+
+    /// The default cell with another gripper.
+    pub fn with_gripper(gripper: GripperSpec) -> Self {
+        Self {
+            gripper: Arc::new(gripper),
+            bin: BinConfig::default(),
+            dt_s: 0.001,
+            solver_iterations: 4,
+            grip_force_n: 30.0,
+            closing_speed_m_s: 0.1,
+            hand_speed_m_s: 0.25,
+            lift_height_m: 0.03,
+            shake: ShakeProfile::default(),
+            record_rate_hz: 250.0,
+            camera: DepthCameraConfig::default(),
+            proposal: ProposalConfig::default(),
+            noise: NoiseConfig::default(),
+            detector: DetectorConfig::default(),
+            gel: GelModel::default(),
+            pad_seeds: [1, 2],
+            gap_stride_px: 2,
+            contact_threshold_n: 1.0,
+        }
+    }
+
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming the first bad one.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(SimError::InvalidParameter {
+                    name: name.into(),
+                    reason: format!("must be positive and finite, got {v}"),
+                })
+            }
+        };
+        positive("dt_s", self.dt_s)?;
+        positive("grip_force_n", self.grip_force_n)?;
+        positive("closing_speed_m_s", self.closing_speed_m_s)?;
+        positive("hand_speed_m_s", self.hand_speed_m_s)?;
+        positive("lift_height_m", self.lift_height_m)?;
+        positive("bin.mass_kg", self.bin.mass_kg)?;
+        if self.record_rate_hz < 200.0 || self.record_rate_hz * self.dt_s > 1.0 {
+            return Err(SimError::InvalidParameter {
+                name: "record_rate_hz".into(),
+                reason: format!(
+                    "{} Hz: must be at least 200 Hz and at most 1/dt",
+                    self.record_rate_hz
+                ),
+            });
+        }
+        if self.gap_stride_px == 0 {
+            return Err(SimError::InvalidParameter {
+                name: "gap_stride_px".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        if !(self.noise.fraction_of_half_extent.is_finite() && self.noise.fraction_of_half_extent >= 0.0)
+        {
+            return Err(SimError::InvalidParameter {
+                name: "noise.fraction_of_half_extent".into(),
+                reason: "must be finite and >= 0".into(),
+            });
+        }
+        if self.solver_iterations == 0 {
+            return Err(SimError::InvalidParameter {
+                name: "solver_iterations".into(),
+                reason: "must be at least 1".into(),
+            });
+        }
+        self.shake.validate()
+    }
+}
+
+/// How a finger motor is driven.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FingerCommand {
+    /// Hold the joint at this position (metres from the open limit) with the joint's effort limit.
+    Position(f64),
+    /// Close at the configured speed with the force limited to this value (newtons).
+    Squeeze(f64),
+}
+
+/// The live cell: the rapier world plus handles, time and recorded streams.
+pub struct Cell {
+    /// The rapier world (public for inspection; change it only through [`Cell`]'s methods to keep
+    /// the recorded streams meaningful).
+    pub world: PhysicsWorld,
+    cfg: CellConfig,
+    hand: RigidBodyHandle,
+    palm: Vec<ColliderHandle>,
+    fingers: [RigidBodyHandle; 2],
+    finger_colliders: [Vec<ColliderHandle>; 2],
+    joints: [ImpulseJointHandle; 2],
+    pads: [ColliderHandle; 2],
+    bin: RigidBodyHandle,
+    bin_colliders: Vec<ColliderHandle>,
+    load_cells: [ColliderHandle; 2],
+    object: Option<(RigidBodyHandle, ColliderHandle)>,
+    object_mass_kg: f64,
+    t_s: f64,
+    world_from_hand: HandPose,
+    next_record_t_s: f64,
+    acc_force_n: [f64; 2],
+    acc_steps: usize,
+    loadcells: [Vec<ForceSample>; 2],
+    hand_poses: Vec<HandPoseSample>,
+    last_force_n: [f64; 2],
+}
+
+/// The pose of a [`HandPose`] as a rapier pose.
+pub fn hand_pose_to_pose(p: &HandPose) -> Pose {
+    Pose::from_parts(
+        Vector::new(
+            p.position_m[0] as f32,
+            p.position_m[1] as f32,
+            p.position_m[2] as f32,
+        ),
+        Rotation::from_rotation_z(p.yaw_rad as f32),
+    )
+}
+
+impl Cell {
+    /// Builds the cell with the hand parked at `park` (out of the camera's view) and no object.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for a bad configuration.
+    pub fn new(cfg: &CellConfig, park: HandPose) -> Result<Self, SimError> {
+        cfg.validate()?;
+        let mut world = PhysicsWorld {
+            gravity: Vector::new(0.0, 0.0, -GRAVITY_M_S2 as f32),
+            ..Default::default()
+        };
+        world.integration_parameters.dt = cfg.dt_s as f32;
+        world.integration_parameters.num_solver_iterations = cfg.solver_iterations;
+
+        // Load cells: fixed pads under the bin floor.
+        let b = &cfg.bin;
+        let t = b.thickness_m as f32;
+        let [ix, iy] = [b.inner_size_m[0] as f32, b.inner_size_m[1] as f32];
+        let mut load_cells = Vec::new();
+        for sx in [-1.0_f32, 1.0] {
+            let (_, c) = world.insert(
+                RigidBodyBuilder::fixed().translation(Vector::new(
+                    sx * b.load_cell_x_m as f32,
+                    0.0,
+                    -t - 0.01,
+                )),
+                ColliderBuilder::cuboid(0.02, iy * 0.4, 0.01).friction(1.0),
+            );
+            load_cells.push(c);
+        }
+        // The bin: floor top at z = 0.
+        let bin = world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .enabled_translations(false, false, true)
+                .lock_rotations()
+                .can_sleep(false)
+                .additional_mass_properties(MassProperties::new(
+                    Vector::new(0.0, 0.0, -t / 2.0),
+                    b.mass_kg as f32,
+                    Vector::splat(0.05),
+                )),
+        );
+        let h = b.wall_height_m as f32;
+        let walls = [
+            // (half extents, centre)
+            (
+                Vector::new(ix / 2.0 + t, iy / 2.0 + t, t / 2.0),
+                Vector::new(0.0, 0.0, -t / 2.0),
+            ),
+            (
+                Vector::new(t / 2.0, iy / 2.0 + t, h / 2.0),
+                Vector::new(ix / 2.0 + t / 2.0, 0.0, h / 2.0),
+            ),
+            (
+                Vector::new(t / 2.0, iy / 2.0 + t, h / 2.0),
+                Vector::new(-ix / 2.0 - t / 2.0, 0.0, h / 2.0),
+            ),
+            (
+                Vector::new(ix / 2.0, t / 2.0, h / 2.0),
+                Vector::new(0.0, iy / 2.0 + t / 2.0, h / 2.0),
+            ),
+            (
+                Vector::new(ix / 2.0, t / 2.0, h / 2.0),
+                Vector::new(0.0, -iy / 2.0 - t / 2.0, h / 2.0),
+            ),
+        ];
+        let mut bin_colliders = Vec::new();
+        for (half, centre) in walls {
+            bin_colliders.push(world.insert_collider(
+                ColliderBuilder::cuboid(half.x, half.y, half.z)
+                    .translation(centre)
+                    .density(0.0)
+                    .friction(b.friction as f32),
+                Some(bin),
+            ));
+        }
+
+        // The gripper.
+        let g = &cfg.gripper;
+        let world_from_hand = hand_pose_to_pose(&park);
+        let hand = world.insert_body(
+            RigidBodyBuilder::kinematic_position_based().pose(world_from_hand),
+        );
+        let mut palm = Vec::new();
+        for (p, s) in &g.palm_parts {
+            palm.push(world.insert_collider(
+                ColliderBuilder::new(s.clone()).position(*p).density(0.0),
+                Some(hand),
+            ));
+        }
+        let gel_mu = g.sensor.gel_friction as f32;
+        let mut fingers = Vec::new();
+        let mut joints = Vec::new();
+        let mut pads = Vec::new();
+        let mut finger_colliders = [Vec::new(), Vec::new()];
+        for (k, f) in g.fingers.iter().enumerate() {
+            // The finger body frame is the hand's orientation at the finger link's origin, so that
+            // the prismatic joint's axis is the same in both frames.
+            let anchor = f.hand_from_finger_open.translation;
+            let rot = f.hand_from_finger_open.rotation;
+            let body = world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .pose(world_from_hand * Pose::from_translation(anchor))
+                    .can_sleep(false)
+                    .additional_mass_properties(MassProperties::new(
+                        Vector::ZERO,
+                        f.mass_kg as f32,
+                        Vector::splat((f.mass_kg * 1e-4) as f32),
+                    )),
+            );
+            for (p, s) in &f.body_parts {
+                finger_colliders[k].push(world.insert_collider(
+                    ColliderBuilder::new(s.clone())
+                        .position(Pose::from_rotation(rot) * *p)
+                        .density(0.0)
+                        .friction(0.3),
+                    Some(body),
+                ));
+            }
+            let pad_shape = if f.pad_parts.len() == 1 {
+                f.pad_parts[0].1.clone()
+            } else {
+                SharedShape::compound(f.pad_parts.clone())
+            };
+            let pad_pose = if f.pad_parts.len() == 1 {
+                f.pad_parts[0].0
+            } else {
+                Pose::IDENTITY
+            };
+            let pad = world.insert_collider(
+                ColliderBuilder::new(pad_shape)
+                    .position(Pose::from_rotation(rot) * pad_pose)
+                    .density(0.0)
+                    .friction(gel_mu)
+                    .friction_combine_rule(CoefficientCombineRule::Multiply),
+                Some(body),
+            );
+            finger_colliders[k].push(pad);
+            let axis = f.closing_axis_in_hand;
+            let joint = PrismaticJointBuilder::new(axis)
+                .local_anchor1(anchor)
+                .local_anchor2(Vector::ZERO)
+                .limits([0.0, f.travel_m as f32])
+                .motor_model(MotorModel::ForceBased)
+                .contacts_enabled(false);
+            joints.push(world.insert_impulse_joint(hand, body, joint));
+            fingers.push(body);
+            pads.push(pad);
+        }
+        let mut cell = Self {
+            world,
+            cfg: cfg.clone(),
+            hand,
+            palm,
+            fingers: [fingers[0], fingers[1]],
+            finger_colliders,
+            joints: [joints[0], joints[1]],
+            pads: [pads[0], pads[1]],
+            bin,
+            bin_colliders,
+            load_cells: [load_cells[0], load_cells[1]],
+            object: None,
+            object_mass_kg: 0.0,
+            t_s: 0.0,
+            world_from_hand: park,
+            next_record_t_s: 0.0,
+            acc_force_n: [0.0; 2],
+            acc_steps: 0,
+            loadcells: [Vec::new(), Vec::new()],
+            hand_poses: Vec::new(),
+            last_force_n: [0.0; 2],
+        };
+        let open = cell.cfg.gripper.fingers[0].travel_m * 0.0;
+        cell.command_fingers(FingerCommand::Position(open));
+        Ok(cell)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &CellConfig {
+        &self.cfg
+    }
+
+    /// Drops `object` at `world_from_object` (at rest). Replaces any previous object.
+    pub fn add_object(&mut self, object: &ObjectSpec, world_from_object: Pose) {
+        if let Some((b, _)) = self.object.take() {
+            self.world.remove_body_with_colliders(b, true);
+        }
+        let body = self.world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .pose(world_from_object)
+                .can_sleep(false)
+                .additional_mass_properties(object.mass_properties()),
+        );
+        let c = self.world.insert_collider(
+            ColliderBuilder::new(object.shape())
+                .density(0.0)
+                .friction(object.friction as f32),
+            Some(body),
+        );
+        self.object = Some((body, c));
+        self.object_mass_kg = object.mass_kg;
+    }
+
+    /// The object's body and collider, if one was added.
+    pub fn object_handles(&self) -> Option<(RigidBodyHandle, ColliderHandle)> {
+        self.object
+    }
+
+    /// The object's pose in the world.
+    pub fn world_from_object(&self) -> Option<Pose> {
+        self.object.map(|(b, _)| *self.world.bodies[b].position())
+    }
+
+    /// The object's centre of mass in the world, metres.
+    pub fn object_com_m(&self) -> Option<[f64; 3]> {
+        self.object.map(|(b, _)| {
+            let c = self.world.bodies[b].center_of_mass();
+            [c.x as f64, c.y as f64, c.z as f64]
+        })
+    }
+
+    /// The object's linear and angular speed (m/s, rad/s).
+    pub fn object_speed(&self) -> Option<(f64, f64)> {
+        self.object.map(|(b, _)| {
+            let rb = &self.world.bodies[b];
+            (rb.linvel().length() as f64, rb.angvel().length() as f64)
+        })
+    }
+
+    /// The hand and finger bodies (to exclude from camera rays).
+    pub fn gripper_bodies(&self) -> [RigidBodyHandle; 3] {
+        [self.hand, self.fingers[0], self.fingers[1]]
+    }
+
+    /// The bin's colliders (floor first, then the walls).
+    pub fn bin_colliders(&self) -> &[ColliderHandle] {
+        &self.bin_colliders
+    }
+
+    /// The bin body.
+    pub fn bin_body(&self) -> RigidBodyHandle {
+        self.bin
+    }
+
+    /// The two pad (gel) colliders, left then right.
+    pub fn pad_colliders(&self) -> [ColliderHandle; 2] {
+        self.pads
+    }
+
+    /// Sim time since the cell was built, seconds.
+    pub fn time_s(&self) -> f64 {
+        self.t_s
+    }
+
+    /// The commanded hand pose (`world_from_hand`).
+    pub fn hand_pose(&self) -> HandPose {
+        self.world_from_hand
+    }
+
+    /// Sets the hand pose the arm goes to during the next step (kinematic).
+    pub fn set_hand_pose(&mut self, pose: HandPose) {
+        self.world_from_hand = pose;
+    }
+
+    /// Sets both finger motors.
+    pub fn command_fingers(&mut self, cmd: FingerCommand) {
+        for k in 0..2 {
+            let f = &self.cfg.gripper.fingers[k];
+            let effort = f.max_force_n as f32;
+            let travel = f.travel_m;
+            let speed = self.cfg.closing_speed_m_s as f32;
+            let mass = f.mass_kg as f32;
+            if let Some(j) = self.world.impulse_joints.get_mut(self.joints[k], true) {
+                match cmd {
+                    FingerCommand::Position(q) => {
+                        let q = q.clamp(0.0, travel) as f32;
+                        // Critically damped position servo, natural frequency ~60 rad/s.
+                        let w = 60.0_f32;
+                        j.data.set_motor(
+                            JointAxis::LinX,
+                            q,
+                            0.0,
+                            mass * w * w,
+                            2.0 * mass * w,
+                        );
+                        j.data.set_motor_max_force(JointAxis::LinX, effort);
+                    }
+                    FingerCommand::Squeeze(force_n) => {
+                        // Velocity motor: the force saturates at the limit once blocked.
+                        let factor = 20.0 * force_n as f32 / speed;
+                        j.data
+                            .set_motor_velocity(JointAxis::LinX, speed, factor)
+                            .set_motor_max_force(JointAxis::LinX, force_n as f32);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Joint positions of the two fingers, metres from the open limit.
+    pub fn finger_positions_m(&self) -> [f64; 2] {
+        let hand = *self.world.bodies[self.hand].position();
+        std::array::from_fn(|k| {
+            let f = &self.cfg.gripper.fingers[k];
+            let p = self.world.bodies[self.fingers[k]].translation();
+            let local = hand.inverse_transform_point(p) - f.hand_from_finger_open.translation;
+            local.dot(f.closing_axis_in_hand) as f64
+        })
+    }
+
+    /// Advances the physics by one step, moving the hand to the commanded pose, and records the
+    /// load cells and hand pose.
+    pub fn step(&mut self) {
+        let target = hand_pose_to_pose(&self.world_from_hand);
+        if let Some(h) = self.world.bodies.get_mut(self.hand) {
+            h.set_next_kinematic_position(target);
+        }
+        self.world.step();
+        self.t_s += self.cfg.dt_s;
+        let f = self.read_load_cells();
+        self.last_force_n = f;
+        self.acc_force_n[0] += f[0];
+        self.acc_force_n[1] += f[1];
+        self.acc_steps += 1;
+        if self.t_s + 1e-9 >= self.next_record_t_s {
+            let n = self.acc_steps.max(1) as f64;
+            for (k, stream) in self.loadcells.iter_mut().enumerate() {
+                stream.push(ForceSample {
+                    t_s: self.t_s,
+                    force_n: self.acc_force_n[k] / n,
+                });
+            }
+            self.hand_poses.push(HandPoseSample {
+                t_s: self.t_s,
+                world_from_hand: self.world_from_hand,
+            });
+            self.acc_force_n = [0.0; 2];
+            self.acc_steps = 0;
+            self.next_record_t_s += 1.0 / self.cfg.record_rate_hz;
+        }
+    }
+
+    /// Steps for `duration_s`.
+    pub fn run_for(&mut self, duration_s: f64) {
+        let n = (duration_s / self.cfg.dt_s).round() as usize;
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// The vertical force each load cell carries now (from the contact impulses of the last step),
+    /// newtons.
+    pub fn read_load_cells(&self) -> [f64; 2] {
+        let dt = self.cfg.dt_s;
+        std::array::from_fn(|k| {
+            let lc = self.load_cells[k];
+            let mut fz = 0.0_f64;
+            for pair in self.world.contact_pairs_with(lc) {
+                fz += pair.total_impulse().z.abs() as f64;
+            }
+            fz / dt
+        })
+    }
+
+    /// The last step's load-cell readings, newtons.
+    pub fn last_load_cells_n(&self) -> [f64; 2] {
+        self.last_force_n
+    }
+
+    /// The recorded load-cell streams so far.
+    pub fn loadcell_streams(&self) -> &[Vec<ForceSample>; 2] {
+        &self.loadcells
+    }
+
+    /// The recorded hand poses so far.
+    pub fn hand_pose_stream(&self) -> &[HandPoseSample] {
+        &self.hand_poses
+    }
+
+    /// Takes the recorded streams out of the cell.
+    pub fn take_streams(&mut self) -> ([Vec<ForceSample>; 2], Vec<HandPoseSample>) {
+        (
+            std::mem::take(&mut self.loadcells),
+            std::mem::take(&mut self.hand_poses),
+        )
+    }
+
+    /// Normal force on each pad from its contacts with the object (along the pad normal), newtons.
+    pub fn pad_normal_forces_n(&self) -> [f64; 2] {
+        let Some((_, obj)) = self.object else {
+            return [0.0; 2];
+        };
+        let dt = self.cfg.dt_s;
+        let hand_rot = self.world.bodies[self.hand].position().rotation;
+        std::array::from_fn(|k| {
+            let Some(pair) = self.world.contact_pair(self.pads[k], obj) else {
+                return 0.0;
+            };
+            let normal = hand_rot * self.cfg.gripper.fingers[k].closing_axis_in_hand;
+            (pair.total_impulse().dot(normal).abs() as f64) / dt
+        })
+    }
+
+    /// Whether the object touches pad `k` (an active contact).
+    pub fn object_touches_pad(&self, k: usize) -> bool {
+        let Some((_, obj)) = self.object else {
+            return false;
+        };
+        self.world
+            .contact_pair(self.pads[k], obj)
+            .is_some_and(|p| p.has_any_active_contact())
+    }
+
+    /// Whether the object touches any part of the gripper.
+    pub fn object_touches_gripper(&self) -> bool {
+        let Some((_, obj)) = self.object else {
+            return false;
+        };
+        self.finger_colliders
+            .iter()
+            .flatten()
+            .chain(&self.palm)
+            .any(|&c| {
+                self.world
+                    .contact_pair(c, obj)
+                    .is_some_and(|p| p.has_any_active_contact())
+            })
+    }
+
+    /// Whether the object touches the bin.
+    pub fn object_touches_bin(&self) -> bool {
+        let Some((_, obj)) = self.object else {
+            return false;
+        };
+        self.bin_colliders.iter().any(|&c| {
+            self.world
+                .contact_pair(c, obj)
+                .is_some_and(|p| p.has_any_active_contact())
+        })
+    }
+
+    /// Whether the gripper (fingers or palm) touches the bin.
+    pub fn gripper_touches_bin(&self) -> bool {
+        self.bin_colliders.iter().any(|&b| {
+            self.finger_colliders
+                .iter()
+                .flatten()
+                .chain(&self.palm)
+                .any(|&c| {
+                    self.world
+                        .contact_pair(c, b)
+                        .is_some_and(|p| p.has_any_active_contact())
+                })
+        })
+    }
+
+    /// World pose of pad `k`'s frame (from the finger body's actual pose).
+    pub fn world_from_pad(&self, k: usize) -> Pose {
+        let f = &self.cfg.gripper.fingers[k];
+        let body = *self.world.bodies[self.fingers[k]].position();
+        body * Pose::from_rotation(f.hand_from_finger_open.rotation) * f.finger_from_pad
+    }
+
+    /// Mass of bin + object, kilograms (for checks).
+    pub fn bin_and_object_mass_kg(&self) -> f64 {
+        self.cfg.bin.mass_kg + self.object_mass_kg
+    }
+}

@@ -1,1 +1,281 @@
-//! (in progress)
+//! Top-down antipodal grasp proposals from the point cloud (the paper's vision baseline, after
+//! Zeng et al. 2017), and the lateral noise infusion.
+//!
+//! # Proposal
+//!
+//! 1. Object points: cloud points more than [`ProposalConfig::min_height_m`] above the bin floor
+//!    and inside the bin's inner area (the wall tops are not the object).
+//! 2. Candidate closing directions: [`ProposalConfig::yaw_candidates`] yaws over 180°, starting
+//!    from the minor principal axis of the object points (nalgebra eigen-decomposition).
+//! 3. For each yaw: the points in the band the fingers would sweep (`|lateral| ≤` finger half
+//!    width around the centroid) give the width along the closing axis. The candidate is kept if
+//!    the opening (width + 2 × clearance) fits the gripper, the fingers (opening + finger depth)
+//!    stay clear of the bin walls, and the two extreme regions are antipodal: the horizontal
+//!    components of their (camera-side) normals, `n₊·x_hand` and `n₋·x_hand`, must not point
+//!    inwards by more than the friction cone (`atan(μ_assumed)`); flat tops (normals up) are taken
+//!    as vertical side faces. The narrowest feasible width wins (ties: the more antipodal).
+//! 4. The hand goes to the band's middle along the closing axis and to the centroid along the
+//!    lateral axis, at the height that puts the pads' centre at half the object's height, but no
+//!    lower than the fingertip clearance above the floor and no lower than what keeps the palm
+//!    above the object's top.
+//!
+//! # Noise infusion
+//!
+//! The proposal is offset along `y_hand` by `u · fraction · half_extent` with `u` uniform in
+//! `[−1, 1]` (from the episode's RNG) and `half_extent` the object's half size along `y_hand`
+//! measured from the cloud, so that grasps near the object's ends happen while successes and
+//! failures stay balanced ([`NoiseConfig`]).
+
+use nalgebra::{Matrix2, SymmetricEigen, Vector2};
+
+use crate::camera::PointCloud;
+use crate::cell::BinConfig;
+use crate::gripper::GripperSpec;
+use crate::record::{GraspProposal, HandPose};
+
+/// Parameters of the proposal.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProposalConfig {
+    /// Points this far above the floor belong to the object, metres.
+    pub min_height_m: f64,
+    /// Number of yaws tried over 180°.
+    pub yaw_candidates: usize,
+    /// Free space each side of the object when opening, metres.
+    pub clearance_m: f64,
+    /// Friction coefficient the planner assumes for the antipodal test.
+    pub assumed_friction: f64,
+    /// Minimum fingertip height above the floor, metres.
+    pub fingertip_clearance_m: f64,
+}
+
+impl Default for ProposalConfig {
+    fn default() -> Self {
+        Self {
+            min_height_m: 0.004,
+            yaw_candidates: 12,
+            clearance_m: 0.012,
+            assumed_friction: 0.5,
+            fingertip_clearance_m: 0.003,
+        }
+    }
+}
+
+/// Lateral noise infusion.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NoiseConfig {
+    /// Noise amplitude as a fraction of the object's half size along `y_hand`.
+    pub fraction_of_half_extent: f64,
+    /// If set, this offset (metres) replaces the random one (tests, evaluation).
+    pub fixed_offset_m: Option<f64>,
+}
+
+impl Default for NoiseConfig {
+    fn default() -> Self {
+        Self {
+            fraction_of_half_extent: 1.0,
+            fixed_offset_m: None,
+        }
+    }
+}
+
+/// A proposal plus what the noise infusion needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Proposal {
+    /// The grasp (hand pose at closing, opening).
+    pub grasp: GraspProposal,
+    /// The object's half size along `y_hand` from the cloud, metres.
+    pub lateral_half_extent_m: f64,
+    /// Highest object point, metres above the floor.
+    pub top_z_m: f64,
+    /// Number of object points used.
+    pub object_points: usize,
+}
+
+/// Proposes an antipodal top-down grasp, or says why none exists.
+///
+/// # Errors
+/// A reason string (too few object points, nothing fits the stroke, ...).
+pub fn propose(
+    cloud: &PointCloud,
+    bin: &BinConfig,
+    gripper: &GripperSpec,
+    cfg: &ProposalConfig,
+) -> Result<Proposal, String> {
+    let hx = bin.inner_size_m[0] / 2.0 - 0.004;
+    let hy = bin.inner_size_m[1] / 2.0 - 0.004;
+    let idx: Vec<usize> = (0..cloud.points_m.len())
+        .filter(|&i| {
+            let p = cloud.points_m[i];
+            p[2] > cfg.min_height_m && p[0].abs() < hx && p[1].abs() < hy
+        })
+        .collect();
+    if idx.len() < 15 {
+        return Err(format!("only {} object points in view", idx.len()));
+    }
+    let n = idx.len() as f64;
+    let mut c = Vector2::zeros();
+    let mut top_z: f64 = 0.0;
+    for &i in &idx {
+        let p = cloud.points_m[i];
+        c += Vector2::new(p[0], p[1]);
+        top_z = top_z.max(p[2]);
+    }
+    c /= n;
+    let mut cov = Matrix2::zeros();
+    for &i in &idx {
+        let p = cloud.points_m[i];
+        let d = Vector2::new(p[0], p[1]) - c;
+        cov += d * d.transpose();
+    }
+    cov /= n;
+    let eig = SymmetricEigen::new(cov);
+    let minor = if eig.eigenvalues[0] <= eig.eigenvalues[1] {
+        eig.eigenvectors.column(0).into_owned()
+    } else {
+        eig.eigenvectors.column(1).into_owned()
+    };
+    let yaw0 = minor.y.atan2(minor.x);
+    let [finger_half_y, finger_depth] = gripper.finger_footprint_m();
+    let max_open = gripper.max_opening_m();
+    let cone_sin = (cfg.assumed_friction.atan()).sin();
+
+    let mut best: Option<(f64, f64, f64, GraspProposal)> = None;
+    for k in 0..cfg.yaw_candidates.max(1) {
+        let yaw = yaw0 + std::f64::consts::PI * k as f64 / cfg.yaw_candidates.max(1) as f64;
+        let a = Vector2::new(yaw.cos(), yaw.sin());
+        let l = Vector2::new(-yaw.sin(), yaw.cos());
+        let mut smin = f64::INFINITY;
+        let mut smax = f64::NEG_INFINITY;
+        let mut band = Vec::new();
+        for &i in &idx {
+            let p = cloud.points_m[i];
+            let d = Vector2::new(p[0], p[1]) - c;
+            if d.dot(&l).abs() <= finger_half_y {
+                let s = d.dot(&a);
+                smin = smin.min(s);
+                smax = smax.max(s);
+                band.push((i, s));
+            }
+        }
+        if band.len() < 5 {
+            continue;
+        }
+        let width = smax - smin;
+        let opening = width + 2.0 * cfg.clearance_m;
+        if opening > max_open {
+            continue;
+        }
+        // Antipodal check on the extreme regions.
+        let mean_h = |pick: &dyn Fn(f64) -> bool| {
+            let mut h = 0.0;
+            let mut m = 0;
+            for &(i, s) in &band {
+                if pick(s) {
+                    let nrm = cloud.normals[i];
+                    h += nrm[0] * a.x + nrm[1] * a.y;
+                    m += 1;
+                }
+            }
+            if m == 0 {
+                0.0
+            } else {
+                h / m as f64
+            }
+        };
+        let h_plus = mean_h(&|s| s >= smax - 0.004);
+        let h_minus = mean_h(&|s| s <= smin + 0.004);
+        if h_plus < -cone_sin || h_minus > cone_sin {
+            continue;
+        }
+        let antipodal = (h_plus - h_minus) / 2.0;
+        let centre = c + a * ((smin + smax) / 2.0);
+        // Fingers clear of the walls (both fingers, both lateral edges).
+        let reach = opening / 2.0 + finger_depth;
+        let clear = [-1.0, 1.0].iter().all(|&sx| {
+            [-1.0, 1.0].iter().all(|&sy| {
+                let q = centre + a * (sx * reach) + l * (sy * finger_half_y);
+                q.x.abs() < bin.inner_size_m[0] / 2.0 - 0.002
+                    && q.y.abs() < bin.inner_size_m[1] / 2.0 - 0.002
+            })
+        });
+        if !clear {
+            continue;
+        }
+        let z = (top_z / 2.0)
+            .max(cfg.fingertip_clearance_m - gripper.fingertip_z_m())
+            .max(top_z - gripper.palm_bottom_z_m() + 0.005);
+        let grasp = GraspProposal {
+            world_from_hand: HandPose {
+                position_m: [centre.x, centre.y, z],
+                yaw_rad: wrap_yaw(yaw),
+            },
+            width_m: opening,
+        };
+        // Lateral half extent of the whole object along l.
+        let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &i in &idx {
+            let p = cloud.points_m[i];
+            let d = Vector2::new(p[0], p[1]) - c;
+            lmin = lmin.min(d.dot(&l));
+            lmax = lmax.max(d.dot(&l));
+        }
+        let half_extent = (lmax - lmin) / 2.0;
+        let score = width - 0.01 * antipodal;
+        if best.as_ref().is_none_or(|b| score < b.0) {
+            best = Some((score, half_extent, width, grasp));
+        }
+    }
+    let Some((_, half_extent, _, grasp)) = best else {
+        return Err("no yaw gives an antipodal grasp that fits the stroke and clears the bin".into());
+    };
+    Ok(Proposal {
+        grasp,
+        lateral_half_extent_m: half_extent,
+        top_z_m: top_z,
+        object_points: idx.len(),
+    })
+}
+
+/// Wraps a yaw into `(−π/2, π/2]` (a parallel-jaw grasp is symmetric under a half turn).
+fn wrap_yaw(yaw: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let mut y = yaw % pi;
+    if y <= -pi / 2.0 {
+        y += pi;
+    }
+    if y > pi / 2.0 {
+        y -= pi;
+    }
+    y
+}
+
+/// The hand pose offset by `dy` along `y_hand` and `dz` along `z_hand`.
+pub fn offset_pose(pose: &HandPose, dy_m: f64, dz_m: f64) -> HandPose {
+    let (s, c) = pose.yaw_rad.sin_cos();
+    HandPose {
+        position_m: [
+            pose.position_m[0] - s * dy_m,
+            pose.position_m[1] + c * dy_m,
+            pose.position_m[2] + dz_m,
+        ],
+        yaw_rad: pose.yaw_rad,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offset_moves_along_the_lateral_axis() {
+        let p = HandPose {
+            position_m: [0.0, 0.0, 0.1],
+            yaw_rad: std::f64::consts::FRAC_PI_2,
+        };
+        // Hand x along world y, so y_hand is world −x.
+        let q = offset_pose(&p, 0.01, 0.002);
+        assert!((q.position_m[0] + 0.01).abs() < 1e-12);
+        assert!(q.position_m[1].abs() < 1e-12);
+        assert!((q.position_m[2] - 0.102).abs() < 1e-12);
+    }
+}

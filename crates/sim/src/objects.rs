@@ -1,1 +1,686 @@
-//! (in progress)
+//! The object library: the paper's 20 objects (shipped as URDF files in `assets/objects/`, embedded
+//! in the binary) and the user's own URDF objects.
+//!
+//! # URDF conventions for objects
+//!
+//! * One rigid object per file. Several links are allowed when they are joined by `fixed` joints;
+//!   they are merged into one body (any other joint type is an error).
+//! * Collisions: `box`, `cylinder` (axis along the part's z, as in URDF), `sphere`, `capsule`
+//!   (axis along z) and `mesh` (OBJ or STL, path relative to the URDF's folder; `package://pkg/`
+//!   and `file://` prefixes are stripped; the `scale` attribute is honoured). Meshes are split into
+//!   convex parts with parry's VHACD.
+//! * `<inertial>`: the mass (must be positive in total, never negative), the centre of mass (the
+//!   `<origin>`, which is where the object really has it: off-centre masses make off-centre grasps
+//!   fail) and the inertia about the centre of mass. An all-zero inertia is replaced by the one of
+//!   the collision shapes at uniform density scaled to the mass.
+//! * Friction is not part of standard URDF. The built-in objects carry it in
+//!   `assets/objects/library.json`; for a user's URDF a `<lateral_friction value="μ"/>` element
+//!   (e.g. inside a `<contact>` tag of the link, the PyBullet convention) is read, else
+//!   [`DEFAULT_FRICTION`]. The friction coefficient is the one against the gel (the pads combine
+//!   it multiplicatively with `gel_friction` of the sensor config, 1.0 by default).
+//!
+//! ```
+//! use regrasp_sim::objects::ObjectLibrary;
+//! let library = ObjectLibrary::builtin().unwrap();
+//! assert_eq!(library.objects().len(), 20);
+//! let brush = library.get("conair_brush").unwrap();
+//! assert!((brush.mass_kg - 0.058).abs() < 1e-9);
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use rapier3d::math::{Mat3, Pose, Rotation, Vector};
+use rapier3d::parry::bounding_volume::Aabb;
+use rapier3d::parry::mass_properties::MassProperties;
+use rapier3d::parry::shape::SharedShape;
+use serde::Deserialize;
+
+use crate::record::ObjectSet;
+use crate::SimError;
+
+/// Friction coefficient (against the gel) of a user's object that does not give one.
+pub const DEFAULT_FRICTION: f64 = 0.5;
+
+/// One rigid object: its collision parts, mass properties and friction.
+#[derive(Clone)]
+pub struct ObjectSpec {
+    /// snake_case name (`dog_bone`).
+    pub name: String,
+    /// Train, test or user object.
+    pub set: ObjectSet,
+    /// Total mass, kilograms.
+    pub mass_kg: f64,
+    /// Centre of mass in the object frame, metres.
+    pub com_in_object_m: [f64; 3],
+    /// Inertia tensor about the centre of mass, object-frame axes, kg·m².
+    pub inertia_kg_m2: [[f64; 3]; 3],
+    /// Friction coefficient against the gel (and everything else in the cell).
+    pub friction: f64,
+    /// Convex or primitive collision parts, each with its pose in the object frame.
+    pub parts: Vec<(Pose, SharedShape)>,
+    /// Where the description came from (file path or `builtin:<name>`).
+    pub source: String,
+}
+
+impl std::fmt::Debug for ObjectSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ObjectSpec")
+            .field("name", &self.name)
+            .field("set", &self.set)
+            .field("mass_kg", &self.mass_kg)
+            .field("com_in_object_m", &self.com_in_object_m)
+            .field("friction", &self.friction)
+            .field("parts", &self.parts.len())
+            .field("source", &self.source)
+            .finish()
+    }
+}
+
+impl ObjectSpec {
+    /// Loads a user's object URDF (primitives or OBJ/STL meshes); its set is [`ObjectSet::User`]
+    /// and its name the robot's `name` attribute (or the file stem).
+    ///
+    /// # Errors
+    /// [`SimError::Io`] for an unreadable file, [`SimError::Urdf`] naming the file for malformed
+    /// XML, a non-positive mass, a missing or unreadable mesh, a non-fixed joint or no collision.
+    pub fn from_urdf_file(path: &Path) -> Result<Self, SimError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        let friction = find_lateral_friction(&text).unwrap_or(DEFAULT_FRICTION);
+        let mut spec = Self::from_urdf_str(&text, path, &base, ObjectSet::User, friction)?;
+        if spec.name.is_empty() {
+            spec.name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "user_object".into());
+        }
+        Ok(spec)
+    }
+
+    /// Parses an object URDF from text. `label` names the source in errors; `base_dir` resolves
+    /// mesh paths.
+    ///
+    /// # Errors
+    /// As [`ObjectSpec::from_urdf_file`].
+    pub fn from_urdf_str(
+        text: &str,
+        label: &Path,
+        base_dir: &Path,
+        set: ObjectSet,
+        friction: f64,
+    ) -> Result<Self, SimError> {
+        let err = |reason: String| SimError::Urdf {
+            path: label.to_path_buf(),
+            reason,
+        };
+        if !(friction.is_finite() && friction >= 0.0) {
+            return Err(err(format!("friction {friction} must be finite and >= 0")));
+        }
+        let robot = urdf_rs::read_from_string(text)
+            .map_err(|e| err(format!("malformed URDF: {e}")))?;
+        if robot.links.is_empty() {
+            return Err(err("no <link> in the file".into()));
+        }
+        let object_from_link = link_poses(&robot).map_err(err)?;
+
+        let mut parts = Vec::new();
+        let mut mass_kg = 0.0_f64;
+        let mut com_sum = [0.0_f64; 3];
+        let mut links_inertia: Vec<(f64, [f64; 3], [[f64; 3]; 3])> = Vec::new();
+        for (link, pose) in robot.links.iter().zip(&object_from_link) {
+            let m = link.inertial.mass.value;
+            if !m.is_finite() || m < 0.0 {
+                return Err(err(format!(
+                    "link '{}': non-positive or invalid mass {m} kg",
+                    link.name
+                )));
+            }
+            for c in &link.collision {
+                let link_from_part = urdf_pose(&c.origin);
+                let object_from_part = *pose * link_from_part;
+                for (p, s) in geometry_shapes(&c.geometry, base_dir, label)? {
+                    parts.push((object_from_part * p, s));
+                }
+            }
+            if m > 0.0 {
+                let com_in_link = link.inertial.origin.xyz.0;
+                let com = pose.transform_point(v3(com_in_link));
+                let rot = pose.rotation * urdf_pose(&link.inertial.origin).rotation;
+                let i = &link.inertial.inertia;
+                let local = [
+                    [i.ixx, i.ixy, i.ixz],
+                    [i.ixy, i.iyy, i.iyz],
+                    [i.ixz, i.iyz, i.izz],
+                ];
+                let r = Mat3::from_quat(rot);
+                let rm: [[f64; 3]; 3] = std::array::from_fn(|a| {
+                    std::array::from_fn(|b| r.col(b)[a] as f64)
+                });
+                // R I Rᵀ
+                let mut world = [[0.0; 3]; 3];
+                for a in 0..3 {
+                    for b in 0..3 {
+                        let mut s = 0.0;
+                        for k in 0..3 {
+                            for l in 0..3 {
+                                s += rm[a][k] * local[k][l] * rm[b][l];
+                            }
+                        }
+                        world[a][b] = s;
+                    }
+                }
+                let c = [com.x as f64, com.y as f64, com.z as f64];
+                for k in 0..3 {
+                    com_sum[k] += m * c[k];
+                }
+                mass_kg += m;
+                links_inertia.push((m, c, world));
+            }
+        }
+        if mass_kg <= 0.0 {
+            return Err(err(format!(
+                "non-positive mass: the <inertial> masses sum to {mass_kg} kg"
+            )));
+        }
+        if parts.is_empty() {
+            return Err(err("no <collision> geometry".into()));
+        }
+        let com = com_sum.map(|s| s / mass_kg);
+        // Parallel-axis sum about the common centre of mass.
+        let mut inertia = [[0.0_f64; 3]; 3];
+        for (m, c, i) in &links_inertia {
+            let d = [c[0] - com[0], c[1] - com[1], c[2] - com[2]];
+            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            for a in 0..3 {
+                for b in 0..3 {
+                    let delta = if a == b { 1.0 } else { 0.0 };
+                    inertia[a][b] += i[a][b] + m * (d2 * delta - d[a] * d[b]);
+                }
+            }
+        }
+        let own_inertia_zero = links_inertia
+            .iter()
+            .all(|(_, _, i)| i.iter().flatten().all(|x| *x == 0.0));
+        if own_inertia_zero {
+            inertia = shape_inertia(&parts, mass_kg, com);
+        }
+        if inertia.iter().flatten().any(|x| !x.is_finite())
+            || (0..3).any(|k| inertia[k][k] <= 0.0)
+        {
+            return Err(err("inertia must be finite with positive diagonal".into()));
+        }
+        Ok(Self {
+            name: robot.name.clone(),
+            set,
+            mass_kg,
+            com_in_object_m: com,
+            inertia_kg_m2: inertia,
+            friction,
+            parts,
+            source: label.display().to_string(),
+        })
+    }
+
+    /// The collision shape: a compound of all parts, in the object frame.
+    pub fn shape(&self) -> SharedShape {
+        SharedShape::compound(self.parts.clone())
+    }
+
+    /// The object's mass properties for rapier (centre of mass, mass, inertia tensor).
+    pub fn mass_properties(&self) -> MassProperties {
+        let i = self.inertia_kg_m2;
+        let m = Mat3::from_cols_array(&[
+            i[0][0] as f32,
+            i[1][0] as f32,
+            i[2][0] as f32,
+            i[0][1] as f32,
+            i[1][1] as f32,
+            i[2][1] as f32,
+            i[0][2] as f32,
+            i[1][2] as f32,
+            i[2][2] as f32,
+        ]);
+        MassProperties::with_inertia_matrix(v3(self.com_in_object_m), self.mass_kg as f32, m)
+    }
+
+    /// The axis-aligned bounds of the collision parts in the object frame.
+    pub fn local_aabb(&self) -> Aabb {
+        self.shape().compute_local_aabb()
+    }
+
+    /// Size of the object's axis-aligned bounding box in its own frame, metres.
+    pub fn size_m(&self) -> [f64; 3] {
+        let e = self.local_aabb().extents();
+        [e.x as f64, e.y as f64, e.z as f64]
+    }
+}
+
+/// The paper's object library (or any list of objects).
+#[derive(Clone, Debug)]
+pub struct ObjectLibrary {
+    objects: Vec<ObjectSpec>,
+}
+
+#[derive(Deserialize)]
+struct LibraryFile {
+    objects: Vec<LibraryEntry>,
+}
+
+#[derive(Deserialize)]
+struct LibraryEntry {
+    name: String,
+    set: String,
+    urdf: String,
+    friction: f64,
+}
+
+/// The built-in object files, embedded at compile time (`assets/objects/`).
+const BUILTIN_LIBRARY_JSON: &str = include_str!("../../../assets/objects/library.json");
+
+macro_rules! builtin_urdfs {
+    ($($name:literal),* $(,)?) => {
+        &[$(($name, include_str!(concat!("../../../assets/objects/", $name, ".urdf")))),*]
+    };
+}
+
+const BUILTIN_URDFS: &[(&str, &str)] = builtin_urdfs!(
+    "air_freshener",
+    "blue_tube",
+    "conair_brush",
+    "dawn_soap",
+    "dog_bone",
+    "elmers_glue",
+    "glucose_bottle",
+    "dorcy_flashlight",
+    "extension_cord",
+    "staples_box",
+    "speed_stick",
+    "tennis_container",
+    "black_pepper",
+    "heavy_playdoh",
+    "logitech_mouse",
+    "metal_bar",
+    "satin_care",
+    "soy_milk",
+    "tomato_can",
+    "zzzquil_bottle",
+);
+
+impl ObjectLibrary {
+    /// The paper's 20 objects, from the copies of `assets/objects/` embedded in the binary.
+    ///
+    /// # Errors
+    /// Only if the embedded files are broken (a build of a modified tree).
+    pub fn builtin() -> Result<Self, SimError> {
+        let label = Path::new("assets/objects/library.json");
+        Self::parse(BUILTIN_LIBRARY_JSON, label, |file| {
+            let stem = file.trim_end_matches(".urdf");
+            BUILTIN_URDFS
+                .iter()
+                .find(|(n, _)| *n == stem)
+                .map(|(_, t)| (t.to_string(), PathBuf::from("assets/objects").join(file)))
+                .ok_or_else(|| SimError::Format {
+                    path: label.to_path_buf(),
+                    reason: format!("'{file}' is not embedded"),
+                })
+        })
+    }
+
+    /// Loads a library from a folder holding `library.json` and the URDFs it names.
+    ///
+    /// # Errors
+    /// [`SimError::Io`]/[`SimError::Format`]/[`SimError::Urdf`] naming the file at fault.
+    pub fn load_dir(dir: &Path) -> Result<Self, SimError> {
+        let path = dir.join("library.json");
+        let text = std::fs::read_to_string(&path).map_err(|source| SimError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        Self::parse(&text, &path, |file| {
+            let p = dir.join(file);
+            std::fs::read_to_string(&p)
+                .map(|t| (t, p.clone()))
+                .map_err(|source| SimError::Io { path: p, source })
+        })
+    }
+
+    fn parse(
+        text: &str,
+        label: &Path,
+        read: impl Fn(&str) -> Result<(String, PathBuf), SimError>,
+    ) -> Result<Self, SimError> {
+        let file: LibraryFile = serde_json::from_str(text).map_err(|e| SimError::Format {
+            path: label.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        let mut objects = Vec::new();
+        for entry in file.objects {
+            let set = match entry.set.as_str() {
+                "train" => ObjectSet::Train,
+                "test" => ObjectSet::Test,
+                "user" => ObjectSet::User,
+                other => {
+                    return Err(SimError::Format {
+                        path: label.to_path_buf(),
+                        reason: format!("object '{}': unknown set '{other}'", entry.name),
+                    })
+                }
+            };
+            let (urdf, path) = read(&entry.urdf)?;
+            let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+            let mut spec = ObjectSpec::from_urdf_str(&urdf, &path, &base, set, entry.friction)?;
+            spec.name = entry.name;
+            objects.push(spec);
+        }
+        Ok(Self { objects })
+    }
+
+    /// All objects, in library order (the 12 training objects first for the built-in library).
+    pub fn objects(&self) -> &[ObjectSpec] {
+        &self.objects
+    }
+
+    /// The object of that name.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] listing the known names.
+    pub fn get(&self, name: &str) -> Result<&ObjectSpec, SimError> {
+        self.objects
+            .iter()
+            .find(|o| o.name == name)
+            .ok_or_else(|| SimError::InvalidParameter {
+                name: "object".into(),
+                reason: format!(
+                    "unknown object '{name}' (known: {})",
+                    self.objects
+                        .iter()
+                        .map(|o| o.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            })
+    }
+
+    /// The objects of one set.
+    pub fn of_set(&self, set: ObjectSet) -> impl Iterator<Item = &ObjectSpec> {
+        self.objects.iter().filter(move |o| o.set == set)
+    }
+}
+
+pub(crate) fn v3(a: [f64; 3]) -> Vector {
+    Vector::new(a[0] as f32, a[1] as f32, a[2] as f32)
+}
+
+/// A URDF `<origin xyz rpy>` as a pose (rpy = fixed-axis roll, pitch, yaw: R = Rz·Ry·Rx).
+pub(crate) fn urdf_pose(p: &urdf_rs::Pose) -> Pose {
+    let [r, pi, y] = p.rpy.0;
+    let rot = Rotation::from_euler(
+        rapier3d::glamx::EulerRot::ZYX,
+        y as f32,
+        pi as f32,
+        r as f32,
+    );
+    Pose::from_parts(v3(p.xyz.0), rot)
+}
+
+/// Pose of every link (in `robot.links` order) in the root link's frame, through fixed joints.
+fn link_poses(robot: &urdf_rs::Robot) -> Result<Vec<Pose>, String> {
+    for j in &robot.joints {
+        if j.joint_type != urdf_rs::JointType::Fixed {
+            return Err(format!(
+                "joint '{}' is {:?}: an object must be rigid (fixed joints only)",
+                j.name, j.joint_type
+            ));
+        }
+    }
+    let index = |name: &str| robot.links.iter().position(|l| l.name == name);
+    let mut parent: Vec<Option<(usize, Pose)>> = vec![None; robot.links.len()];
+    for j in &robot.joints {
+        let c = index(&j.child.link)
+            .ok_or_else(|| format!("joint '{}': unknown child link '{}'", j.name, j.child.link))?;
+        let p = index(&j.parent.link).ok_or_else(|| {
+            format!("joint '{}': unknown parent link '{}'", j.name, j.parent.link)
+        })?;
+        parent[c] = Some((p, urdf_pose(&j.origin)));
+    }
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&i| parent[i].is_none()).collect();
+    if roots.len() != 1 {
+        return Err(format!(
+            "{} root links (links that are no joint's child); an object needs exactly one",
+            roots.len()
+        ));
+    }
+    let mut poses = Vec::with_capacity(robot.links.len());
+    for i in 0..robot.links.len() {
+        let mut pose = Pose::IDENTITY;
+        let mut cur = i;
+        let mut depth = 0;
+        while let Some((p, origin)) = parent[cur] {
+            pose = origin * pose;
+            cur = p;
+            depth += 1;
+            if depth > robot.links.len() {
+                return Err("the joints form a cycle".into());
+            }
+        }
+        poses.push(pose);
+    }
+    Ok(poses)
+}
+
+/// The collision shape(s) of one URDF geometry, each with its pose in the geometry's frame.
+pub(crate) fn geometry_shapes(
+    g: &urdf_rs::Geometry,
+    base_dir: &Path,
+    label: &Path,
+) -> Result<Vec<(Pose, SharedShape)>, SimError> {
+    let err = |reason: String| SimError::Urdf {
+        path: label.to_path_buf(),
+        reason,
+    };
+    let positive = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v as f32)
+        } else {
+            Err(err(format!("{name} must be positive, got {v}")))
+        }
+    };
+    // parry's cylinders and capsules run along y; URDF's along z.
+    let z_from_y = Pose::from_rotation(Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2));
+    Ok(match g {
+        urdf_rs::Geometry::Box { size } => {
+            let h = [
+                positive("box size", size.0[0])? / 2.0,
+                positive("box size", size.0[1])? / 2.0,
+                positive("box size", size.0[2])? / 2.0,
+            ];
+            vec![(Pose::IDENTITY, SharedShape::cuboid(h[0], h[1], h[2]))]
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => vec![(
+            z_from_y,
+            SharedShape::cylinder(
+                positive("cylinder length", *length)? / 2.0,
+                positive("cylinder radius", *radius)?,
+            ),
+        )],
+        urdf_rs::Geometry::Capsule { radius, length } => vec![(
+            z_from_y,
+            SharedShape::capsule_y(
+                positive("capsule length", *length)? / 2.0,
+                positive("capsule radius", *radius)?,
+            ),
+        )],
+        urdf_rs::Geometry::Sphere { radius } => vec![(
+            Pose::IDENTITY,
+            SharedShape::ball(positive("sphere radius", *radius)?),
+        )],
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let scale = scale.map(|s| s.0).unwrap_or([1.0; 3]);
+            let path = resolve_mesh(filename, base_dir);
+            let (vertices, indices) = read_mesh(&path, scale).map_err(|reason| SimError::Urdf {
+                path: label.to_path_buf(),
+                reason: format!("mesh '{}': {reason}", path.display()),
+            })?;
+            let decomposed = SharedShape::convex_decomposition(&vertices, &indices);
+            match decomposed.as_compound() {
+                Some(c) => c.shapes().to_vec(),
+                None => vec![(Pose::IDENTITY, decomposed)],
+            }
+        }
+    })
+}
+
+fn resolve_mesh(filename: &str, base_dir: &Path) -> PathBuf {
+    let stripped = if let Some(rest) = filename.strip_prefix("package://") {
+        rest.split_once('/').map(|(_, p)| p).unwrap_or(rest)
+    } else if let Some(rest) = filename.strip_prefix("file://") {
+        rest
+    } else {
+        filename
+    };
+    let p = Path::new(stripped);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        base_dir.join(p)
+    }
+}
+
+type MeshData = (Vec<Vector>, Vec<[u32; 3]>);
+
+fn read_mesh(path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
+    if !path.exists() {
+        return Err("file not found".into());
+    }
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let s = |p: [f32; 3]| {
+        Vector::new(
+            p[0] * scale[0] as f32,
+            p[1] * scale[1] as f32,
+            p[2] * scale[2] as f32,
+        )
+    };
+    let (vertices, indices): MeshData = match ext.as_str() {
+        "obj" => {
+            let options = tobj::LoadOptions {
+                triangulate: true,
+                single_index: true,
+                ..Default::default()
+            };
+            let (models, _) = tobj::load_obj(path, &options).map_err(|e| e.to_string())?;
+            let mut vertices = Vec::new();
+            let mut indices = Vec::new();
+            for m in models {
+                let offset = vertices.len() as u32;
+                vertices.extend(
+                    m.mesh
+                        .positions
+                        .chunks_exact(3)
+                        .map(|p| s([p[0], p[1], p[2]])),
+                );
+                indices.extend(
+                    m.mesh
+                        .indices
+                        .chunks_exact(3)
+                        .map(|t| [t[0] + offset, t[1] + offset, t[2] + offset]),
+                );
+            }
+            (vertices, indices)
+        }
+        "stl" => {
+            let mut file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+            let mesh = stl_io::read_stl(&mut file).map_err(|e| e.to_string())?;
+            let vertices = mesh.vertices.iter().map(|v| s([v[0], v[1], v[2]])).collect();
+            let indices = mesh
+                .faces
+                .iter()
+                .map(|f| f.vertices.map(|i| i as u32))
+                .collect();
+            (vertices, indices)
+        }
+        other => return Err(format!("unsupported mesh format '.{other}' (use OBJ or STL)")),
+    };
+    if indices.is_empty() || vertices.iter().any(|v| !v.is_finite()) {
+        return Err("no triangles, or non-finite vertices".into());
+    }
+    if indices
+        .iter()
+        .flatten()
+        .any(|&i| i as usize >= vertices.len())
+    {
+        return Err("a face index is out of range".into());
+    }
+    Ok((vertices, indices))
+}
+
+/// Inertia about `com` of the parts at uniform density, scaled to `mass_kg`.
+fn shape_inertia(parts: &[(Pose, SharedShape)], mass_kg: f64, com: [f64; 3]) -> [[f64; 3]; 3] {
+    let mut total = MassProperties::default();
+    for (pose, shape) in parts {
+        total += shape.mass_properties(1.0).transform_by(pose);
+    }
+    if total.mass() <= 0.0 {
+        return [[0.0; 3]; 3];
+    }
+    let scale = mass_kg / total.mass() as f64;
+    let m = total.reconstruct_inertia_matrix();
+    let c = total.local_com;
+    let d = [
+        c.x as f64 - com[0],
+        c.y as f64 - com[1],
+        c.z as f64 - com[2],
+    ];
+    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    std::array::from_fn(|a| {
+        std::array::from_fn(|b| {
+            let delta = if a == b { 1.0 } else { 0.0 };
+            m.col(b)[a] as f64 * scale + mass_kg * (d2 * delta - d[a] * d[b])
+        })
+    })
+}
+
+/// Finds `<lateral_friction value="μ"/>` in a URDF text.
+fn find_lateral_friction(text: &str) -> Option<f64> {
+    let start = text.find("<lateral_friction")?;
+    let rest = &text[start..];
+    let end = rest.find('>')?;
+    let tag = &rest[..end];
+    let v = tag.find("value")?;
+    let after = &tag[v + 5..];
+    let q1 = after.find(['"', '\''])?;
+    let quote = after[q1..].chars().next()?;
+    let inner = &after[q1 + 1..];
+    let q2 = inner.find(quote)?;
+    inner[..q2].trim().parse().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn friction_tag_is_found() {
+        let t = r#"<link><contact><lateral_friction value="0.8"/></contact></link>"#;
+        assert_eq!(find_lateral_friction(t), Some(0.8));
+        assert_eq!(find_lateral_friction("<link/>"), None);
+    }
+
+    #[test]
+    fn builtin_library_has_the_papers_masses() {
+        let lib = ObjectLibrary::builtin().unwrap();
+        assert_eq!(lib.of_set(ObjectSet::Train).count(), 12);
+        assert_eq!(lib.of_set(ObjectSet::Test).count(), 8);
+        assert!((lib.get("tomato_can").unwrap().mass_kg - 0.367).abs() < 1e-9);
+        for o in lib.objects() {
+            let s = o.size_m();
+            // Graspable across at least one horizontal axis within the 110 mm stroke.
+            assert!(s.iter().any(|&d| d < 0.1), "{}: {s:?}", o.name);
+        }
+    }
+}
