@@ -22,7 +22,7 @@ import json
 import math
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,7 +30,6 @@ from typing import Any
 import numpy as np
 import torch
 import torch.nn.functional as F
-from torch.utils.data import DataLoader
 
 from regrasp._cli import (
     RegraspInputError,
@@ -131,24 +130,36 @@ def majority_accuracy(train_label: np.ndarray, test_label: np.ndarray) -> float:
     return float(np.mean((test_label > DECISION_BOUNDARY) == success))
 
 
-def _collate(items: list[tuple[Any, ...]]) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    left = torch.stack([it[0] for it in items])
-    right = torch.stack([it[1] for it in items])
-    label = torch.stack([it[2] for it in items])
-    return left, right, label
+class Batches:
+    """Mini-batches ``(left, right, label)`` of a :class:`GraspDataset`, each preprocessed in one
+    pass (no per-item collation). With ``shuffle`` the order is a fresh permutation per pass,
+    drawn from a generator seeded once with ``seed``, so the whole run is reproducible."""
 
+    def __init__(self, dataset: GraspDataset, batch_size: int, shuffle: bool, seed: int) -> None:
+        self.dataset = dataset
+        self.batch_size = batch_size
+        self.shuffle = shuffle
+        self.generator = torch.Generator()
+        self.generator.manual_seed(seed)
 
-def _loader(dataset: GraspDataset, batch_size: int, shuffle: bool, seed: int) -> DataLoader:
-    generator = torch.Generator()
-    generator.manual_seed(seed)
-    return DataLoader(
-        dataset,
-        batch_size=batch_size,
-        shuffle=shuffle,
-        generator=generator,
-        num_workers=0,
-        collate_fn=_collate,
-    )
+    def __len__(self) -> int:
+        return (len(self.dataset) + self.batch_size - 1) // self.batch_size
+
+    def __iter__(self) -> Iterator[tuple[torch.Tensor, torch.Tensor, torch.Tensor]]:
+        n = len(self.dataset)
+        if self.shuffle:
+            order = torch.randperm(n, generator=self.generator).numpy()
+        else:
+            order = np.arange(n)
+        labels = torch.from_numpy(np.ascontiguousarray(self.dataset.labels, dtype=np.float32))
+        for start in range(0, n, self.batch_size):
+            index = order[start : start + self.batch_size]
+            left, right = self.dataset.tensors(index)
+            if self.dataset.transform is not None:
+                pairs = [self.dataset.transform(a, b) for a, b in zip(left, right, strict=True)]
+                left = torch.stack([a for a, _ in pairs])
+                right = torch.stack([b for _, b in pairs])
+            yield left, right, labels[torch.from_numpy(index)]
 
 
 @torch.no_grad()
@@ -159,7 +170,7 @@ def predict(
     labels, as float32 arrays in dataset order."""
     model.eval()
     preds, labels = [], []
-    for left, right, label in _loader(dataset, batch_size, shuffle=False, seed=0):
+    for left, right, label in Batches(dataset, batch_size, shuffle=False, seed=0):
         preds.append(model(left, right).float().numpy())
         labels.append(label.numpy())
     return np.concatenate(preds), np.concatenate(labels)
@@ -231,7 +242,7 @@ def fit(
     torch.manual_seed(config.seed)
     model = GraspQualityNet(config.backbone, pretrained=config.pretrained)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
-    loader = _loader(train_set, config.batch_size, shuffle=True, seed=config.seed)
+    loader = Batches(train_set, config.batch_size, shuffle=True, seed=config.seed)
 
     result = TrainResult(model=model, preprocess=preprocess)
     best_loss = math.inf
