@@ -108,24 +108,27 @@ impl PadPlane {
         }
         let pixels = height * width;
         let mut plane = vec![0.0f32; channels * pixels];
-        let src = image.as_bytes();
-        for (c, out) in plane.chunks_exact_mut(pixels.max(1)).enumerate() {
-            let (mean, std) = (prep.mean[c], prep.std[c]);
-            let values = src.iter().skip(c).step_by(channels);
-            match background {
-                Some(bg) => {
-                    let bgs = bg.as_bytes().iter().skip(c).step_by(channels);
-                    for ((o, &x), &b) in out.iter_mut().zip(values).zip(bgs) {
-                        *o = ((f32::from(x) - f32::from(b)) / 255.0 - mean) / std;
-                    }
+        // Per channel, a lookup table over every possible difference `x − b` in −255..=255:
+        // 511 evaluations of the formula instead of H·W, with bitwise the same result (the
+        // difference of two u8 is exact in f32).
+        if pixels > 0 {
+            for (c, out) in plane.chunks_exact_mut(pixels).enumerate() {
+                let mut lut = [0.0f32; 511];
+                for (entry, d) in lut.iter_mut().zip(-255i16..=255) {
+                    *entry = (f32::from(d) / 255.0 - prep.mean[c]) / prep.std[c];
                 }
-                None => {
-                    // A per-channel lookup table: 256 divisions instead of H·W.
-                    let lut: Vec<f32> = (0..=255u8)
-                        .map(|x| (f32::from(x) / 255.0 - mean) / std)
-                        .collect();
-                    for (o, &x) in out.iter_mut().zip(values) {
-                        *o = lut[usize::from(x)];
+                let src = image.as_bytes().chunks_exact(channels);
+                match background {
+                    Some(bg) => {
+                        let bgs = bg.as_bytes().chunks_exact(channels);
+                        for ((o, px), bpx) in out.iter_mut().zip(src).zip(bgs) {
+                            *o = lut[255 + usize::from(px[c]) - usize::from(bpx[c])];
+                        }
+                    }
+                    None => {
+                        for (o, px) in out.iter_mut().zip(src) {
+                            *o = lut[255 + usize::from(px[c])];
+                        }
                     }
                 }
             }

@@ -154,7 +154,11 @@ pub fn centering_motion(
     left: Option<&ContactCentroid>,
     right: Option<&ContactCentroid>,
 ) -> Option<[f64; 2]> {
-    let present: Vec<[f64; 2]> = [left, right].into_iter().flatten().map(|c| c.in_hand_m).collect();
+    let present: Vec<[f64; 2]> = [left, right]
+        .into_iter()
+        .flatten()
+        .map(|c| c.in_hand_m)
+        .collect();
     if present.is_empty() {
         return None;
     }
@@ -194,10 +198,19 @@ mod tests {
             *b = b.saturating_add((i % 7) as u8);
         }
         let bg = Image::zeros(96, 128, 3);
-        let c = contact_centroid(&g, PadSide::Right, img.view(), bg.view(), &ContactMask::default())
-            .unwrap()
-            .unwrap();
-        assert!((c.pixel_uv[0] - 30.0).abs() < 0.15 && (c.pixel_uv[1] - 60.0).abs() < 0.15, "{c:?}");
+        let c = contact_centroid(
+            &g,
+            PadSide::Right,
+            img.view(),
+            bg.view(),
+            &ContactMask::default(),
+        )
+        .unwrap()
+        .unwrap();
+        assert!(
+            (c.pixel_uv[0] - 30.0).abs() < 0.15 && (c.pixel_uv[1] - 60.0).abs() < 0.15,
+            "{c:?}"
+        );
         assert!(c.area_px > 100 && c.area_px < 130, "{}", c.area_px);
         // Right pad: a contact left of the image centre (u < 63.5) is at +y_hand; below the
         // centre (v > 47.5) is at −z_hand.
@@ -210,15 +223,19 @@ mod tests {
         let g = SensorGeometry::default();
         let bg = disc(96, 128, [64.0, 48.0], 80.0, 90); // a non-uniform reference
         let mask = ContactMask::default();
-        assert!(contact_centroid(&g, PadSide::Left, bg.view(), bg.view(), &mask)
-            .unwrap()
-            .is_none());
+        assert!(
+            contact_centroid(&g, PadSide::Left, bg.view(), bg.view(), &mask)
+                .unwrap()
+                .is_none()
+        );
         // A few isolated pixels are not a contact.
         let mut img = bg.clone();
         img.as_bytes_mut()[0] = 255;
-        assert!(contact_centroid(&g, PadSide::Left, img.view(), bg.view(), &mask)
-            .unwrap()
-            .is_none());
+        assert!(
+            contact_centroid(&g, PadSide::Left, img.view(), bg.view(), &mask)
+                .unwrap()
+                .is_none()
+        );
         let small = Image::zeros(10, 10, 3);
         assert!(contact_centroid(&g, PadSide::Left, small.view(), small.view(), &mask).is_err());
         assert!(contact_magnitude(img.view(), small.view()).is_err());

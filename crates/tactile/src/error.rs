@@ -5,7 +5,9 @@
 #[non_exhaustive]
 pub enum TactileError {
     /// An image buffer does not match its declared shape.
-    #[error("image buffer has {actual} bytes, but {height_px}x{width_px}x{channels} needs {expected}")]
+    #[error(
+        "image buffer has {actual} bytes, but {height_px}x{width_px}x{channels} needs {expected}"
+    )]
     BufferSize {
         /// Declared rows.
         height_px: usize,

@@ -100,7 +100,10 @@ impl SensorGeometry {
         if self.resolution_px.contains(&0) {
             return Err(TactileError::InvalidParameter {
                 name: "resolution_px",
-                reason: format!("must be at least 1 px per axis, got {:?}", self.resolution_px),
+                reason: format!(
+                    "must be at least 1 px per axis, got {:?}",
+                    self.resolution_px
+                ),
             });
         }
         if !self.active_area_m.iter().all(|w| w.is_finite() && *w > 0.0) {
@@ -138,7 +141,11 @@ impl SensorGeometry {
     /// metres produces on `pad`, rounded to the nearest pixel (halves away from zero, so that the
     /// two pads always get opposite `Δu`). This is the `(dx, dy)` to give
     /// [`shift_mirror`](crate::shift_mirror). Non-finite or huge motions saturate.
-    pub fn pixel_shift_for_hand_motion(&self, pad: PadSide, motion_in_hand_m: [f64; 2]) -> [i64; 2] {
+    pub fn pixel_shift_for_hand_motion(
+        &self,
+        pad: PadSide,
+        motion_in_hand_m: [f64; 2],
+    ) -> [i64; 2] {
         let [du, dv] = self.pixel_shift_for_hand_motion_f64(pad, motion_in_hand_m);
         // `as` saturates (and maps NaN to 0); callers validate motions before trusting this.
         [du.round() as i64, dv.round() as i64]

@@ -86,7 +86,10 @@ impl Preprocess {
     ) -> Result<Self, TactileError> {
         let bad = |name, reason: String| Err(TactileError::InvalidParameter { name, reason });
         if input_hw.contains(&0) {
-            return bad("input_hw", format!("must be at least 1x1, got {input_hw:?}"));
+            return bad(
+                "input_hw",
+                format!("must be at least 1x1, got {input_hw:?}"),
+            );
         }
         if mean.is_empty() || mean.len() != std.len() {
             return bad(
@@ -253,7 +256,12 @@ mod tests {
         let expect = |v: usize, u: usize, c: usize| {
             ((img[(v * 4 + u) * 2 + c] as f32 - 5.0) / 255.0 - p.mean[c]) / p.std[c]
         };
-        let want = [expect(1, 1, 0), expect(1, 3, 0), expect(1, 1, 1), expect(1, 3, 1)];
+        let want = [
+            expect(1, 1, 0),
+            expect(1, 3, 0),
+            expect(1, 1, 1),
+            expect(1, 3, 1),
+        ];
         for (a, b) in out.iter().zip(want) {
             assert!((a - b).abs() < 1e-6, "{out:?} vs {want:?}");
         }

@@ -221,7 +221,14 @@ mod tests {
     fn shifts_leaving_no_content_are_errors() {
         let data = vec![0u8; 4 * 5 * 3];
         let img = ImageView::new(4, 5, 3, &data).unwrap();
-        for (dx, dy) in [(5, 0), (-5, 0), (0, 4), (0, -4), (i64::MIN, 0), (0, i64::MAX)] {
+        for (dx, dy) in [
+            (5, 0),
+            (-5, 0),
+            (0, 4),
+            (0, -4),
+            (i64::MIN, 0),
+            (0, i64::MAX),
+        ] {
             let err = shift_mirror(img, dx, dy, 15).unwrap_err();
             assert!(
                 matches!(err, TactileError::NoContentLeft { .. }),
