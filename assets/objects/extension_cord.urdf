@@ -5,79 +5,79 @@
     <inertial>
       <origin xyz="0.0000 0.0000 0.0000"/>
       <mass value="0.137"/>
-      <inertia ixx="1.823e-04" ixy="0" ixz="0" iyy="3.248e-04" iyz="0" izz="4.961e-04"/>
+      <inertia ixx="8.814e-05" ixy="0" ixz="0" iyy="1.767e-04" iyz="0" izz="2.557e-04"/>
     </inertial>
     <visual name="extension_cord_0">
-      <origin xyz="0.0500 0.0000 0.0000" rpy="0.000000 1.570796 1.570796"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="0.0300 0.0000 0.0000" rpy="0.000000 1.570796 1.570796"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </visual>
     <collision name="extension_cord_0">
-      <origin xyz="0.0500 0.0000 0.0000" rpy="0.000000 1.570796 1.570796"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="0.0300 0.0000 0.0000" rpy="0.000000 1.570796 1.570796"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </collision>
     <visual name="extension_cord_1">
-      <origin xyz="0.0354 0.0354 0.0000" rpy="0.000000 1.570796 2.356194"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="0.0212 0.0212 0.0000" rpy="0.000000 1.570796 2.356194"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </visual>
     <collision name="extension_cord_1">
-      <origin xyz="0.0354 0.0354 0.0000" rpy="0.000000 1.570796 2.356194"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="0.0212 0.0212 0.0000" rpy="0.000000 1.570796 2.356194"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </collision>
     <visual name="extension_cord_2">
-      <origin xyz="0.0000 0.0500 0.0000" rpy="0.000000 1.570796 3.141593"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="0.0000 0.0300 0.0000" rpy="0.000000 1.570796 3.141593"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </visual>
     <collision name="extension_cord_2">
-      <origin xyz="0.0000 0.0500 0.0000" rpy="0.000000 1.570796 3.141593"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="0.0000 0.0300 0.0000" rpy="0.000000 1.570796 3.141593"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </collision>
     <visual name="extension_cord_3">
-      <origin xyz="-0.0354 0.0354 0.0000" rpy="0.000000 1.570796 3.926991"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="-0.0212 0.0212 0.0000" rpy="0.000000 1.570796 3.926991"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </visual>
     <collision name="extension_cord_3">
-      <origin xyz="-0.0354 0.0354 0.0000" rpy="0.000000 1.570796 3.926991"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="-0.0212 0.0212 0.0000" rpy="0.000000 1.570796 3.926991"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </collision>
     <visual name="extension_cord_4">
-      <origin xyz="-0.0500 0.0000 0.0000" rpy="0.000000 1.570796 4.712389"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="-0.0300 0.0000 0.0000" rpy="0.000000 1.570796 4.712389"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </visual>
     <collision name="extension_cord_4">
-      <origin xyz="-0.0500 0.0000 0.0000" rpy="0.000000 1.570796 4.712389"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="-0.0300 0.0000 0.0000" rpy="0.000000 1.570796 4.712389"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </collision>
     <visual name="extension_cord_5">
-      <origin xyz="-0.0354 -0.0354 0.0000" rpy="0.000000 1.570796 5.497787"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="-0.0212 -0.0212 0.0000" rpy="0.000000 1.570796 5.497787"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </visual>
     <collision name="extension_cord_5">
-      <origin xyz="-0.0354 -0.0354 0.0000" rpy="0.000000 1.570796 5.497787"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="-0.0212 -0.0212 0.0000" rpy="0.000000 1.570796 5.497787"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </collision>
     <visual name="extension_cord_6">
-      <origin xyz="-0.0000 -0.0500 0.0000" rpy="0.000000 1.570796 6.283185"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="-0.0000 -0.0300 0.0000" rpy="0.000000 1.570796 6.283185"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </visual>
     <collision name="extension_cord_6">
-      <origin xyz="-0.0000 -0.0500 0.0000" rpy="0.000000 1.570796 6.283185"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="-0.0000 -0.0300 0.0000" rpy="0.000000 1.570796 6.283185"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </collision>
     <visual name="extension_cord_7">
-      <origin xyz="0.0354 -0.0354 0.0000" rpy="0.000000 1.570796 7.068583"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="0.0212 -0.0212 0.0000" rpy="0.000000 1.570796 7.068583"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </visual>
     <collision name="extension_cord_7">
-      <origin xyz="0.0354 -0.0354 0.0000" rpy="0.000000 1.570796 7.068583"/>
-      <geometry><capsule radius="0.0110" length="0.0320"/></geometry>
+      <origin xyz="0.0212 -0.0212 0.0000" rpy="0.000000 1.570796 7.068583"/>
+      <geometry><capsule radius="0.0100" length="0.0210"/></geometry>
     </collision>
     <visual name="extension_cord_8">
-      <origin xyz="0.0850 0.0000 0.0000" rpy="0.000000 0.000000 0.000000"/>
-      <geometry><box size="0.0400 0.0300 0.0220"/></geometry>
+      <origin xyz="0.0600 0.0000 0.0000" rpy="0.000000 0.000000 0.000000"/>
+      <geometry><box size="0.0400 0.0300 0.0200"/></geometry>
     </visual>
     <collision name="extension_cord_8">
-      <origin xyz="0.0850 0.0000 0.0000" rpy="0.000000 0.000000 0.000000"/>
-      <geometry><box size="0.0400 0.0300 0.0220"/></geometry>
+      <origin xyz="0.0600 0.0000 0.0000" rpy="0.000000 0.000000 0.000000"/>
+      <geometry><box size="0.0400 0.0300 0.0200"/></geometry>
     </collision>
   </link>
 </robot>

@@ -61,10 +61,10 @@ OBJECTS = {
         ("cylinder", (0.027, 0.05), (0.08, 0, 0), Y90),  # head
     ] + [("cylinder", (0.0225, 0.005), (-0.085 + 0.016 * i, 0, 0), Y90) for i in range(8)]),  # ridges
     "extension_cord": ("train", 0.137, 0.7, (0, 0, 0), [
-        ("capsule", (0.011, 0.032), (0.05 * math.cos(a), 0.05 * math.sin(a), 0.0),
+        ("capsule", (0.01, 0.021), (0.03 * math.cos(a), 0.03 * math.sin(a), 0.0),
          (0.0, math.pi / 2, a + math.pi / 2))
         for a in [i * math.pi / 4 for i in range(8)]
-    ] + [("box", (0.04, 0.03, 0.022), (0.085, 0, 0), (0, 0, 0))]),  # plug
+    ] + [("box", (0.04, 0.03, 0.02), (0.06, 0, 0), (0, 0, 0))]),  # plug
     "staples_box": ("train", 0.158, 0.45, (0, 0, 0), [
         ("box", (0.15, 0.066, 0.042), (0, 0, 0), (0, 0, 0)),
     ]),

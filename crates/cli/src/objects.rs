@@ -1,10 +1,52 @@
-//! (in progress)
+//! `regrasp objects`: the object library as a table (name, set, mass, size, friction).
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
 
 /// Arguments.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Only this set: `train`, `test` or `all`.
+    #[arg(long, default_value = "all")]
+    set: String,
+    /// Also list a user's object URDF (primitives or OBJ/STL meshes).
+    #[arg(long = "object-urdf", value_name = "PATH")]
+    object_urdf: Vec<PathBuf>,
+}
 
 /// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not built yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let library = ObjectLibrary::builtin().context("loading the built-in object library")?;
+    let mut rows: Vec<ObjectSpec> = match args.set.as_str() {
+        "all" => library.objects().to_vec(),
+        "train" | "test" => library
+            .objects()
+            .iter()
+            .filter(|o| o.set.as_str() == args.set)
+            .cloned()
+            .collect(),
+        other => anyhow::bail!("--set must be train, test or all, got '{other}'"),
+    };
+    for path in &args.object_urdf {
+        rows.push(ObjectSpec::from_urdf_file(path)?);
+    }
+    println!(
+        "{:<18} {:<5} {:>8} {:>18} {:>8} {:>6}",
+        "name", "set", "mass_g", "size_mm (x*y*z)", "friction", "parts"
+    );
+    for o in &rows {
+        let s = o.size_m();
+        println!(
+            "{:<18} {:<5} {:>8.0} {:>18} {:>8.2} {:>6}",
+            o.name,
+            o.set.as_str(),
+            o.mass_kg * 1000.0,
+            format!("{:.0}x{:.0}x{:.0}", s[0] * 1e3, s[1] * 1e3, s[2] * 1e3),
+            o.friction,
+            o.parts.len()
+        );
+    }
+    Ok(())
 }

@@ -3,7 +3,8 @@
 //!
 //! ```text
 //! cargo run --release -p regrasp-sim --example label_stats -- [--per-object N] [--seed S]
-//!     [--set train|test|all] [--objects a,b,..] [--threads T] [--noise F] [--verbose]
+//!     [--set train|test|all] [--objects a,b,..] [--threads T] [--noise F] [--dt S]
+//!     [--reversal S] [--verbose]
 //! ```
 
 use std::time::Instant;
@@ -21,6 +22,8 @@ struct Args {
     objects: Option<Vec<String>>,
     threads: usize,
     noise: Option<f64>,
+    dt: Option<f64>,
+    reversal: Option<f64>,
     verbose: bool,
 }
 
@@ -32,6 +35,8 @@ fn parse() -> Args {
         objects: None,
         threads: 2,
         noise: None,
+        dt: None,
+        reversal: None,
         verbose: false,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
@@ -45,6 +50,8 @@ fn parse() -> Args {
             "--objects" => a.objects = Some(v.split(',').map(String::from).collect()),
             "--threads" => a.threads = v.parse().expect("--threads T"),
             "--noise" => a.noise = Some(v.parse().expect("--noise F")),
+            "--dt" => a.dt = Some(v.parse().expect("--dt S")),
+            "--reversal" => a.reversal = Some(v.parse().expect("--reversal S")),
             "--verbose" => {
                 a.verbose = true;
                 i += 1;
@@ -62,6 +69,12 @@ fn main() {
     let mut cfg = CellConfig::builtin().expect("built-in cell");
     if let Some(f) = args.noise {
         cfg.noise.fraction_of_half_extent = f;
+    }
+    if let Some(dt) = args.dt {
+        cfg.dt_s = dt;
+    }
+    if let Some(r) = args.reversal {
+        cfg.shake.reversal_s = r;
     }
     let lib = ObjectLibrary::builtin().expect("built-in library");
     let objects: Vec<_> = lib

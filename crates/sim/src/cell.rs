@@ -204,6 +204,12 @@ pub struct CellConfig {
     pub dt_s: f64,
     /// Solver iterations per step.
     pub solver_iterations: usize,
+    /// rapier's `length_unit` (scales its tolerances), metres.
+    pub length_unit_m: f64,
+    /// Natural frequency of rapier's contact springs, Hz (stiffness scales with mass).
+    pub contact_frequency_hz: f64,
+    /// Coulomb friction per contact point (else rapier's simplified model with a twist term).
+    pub coulomb_friction: bool,
     /// Commanded grip force, newtons (30 N as in the paper).
     pub grip_force_n: f64,
     /// Finger closing speed before contact, m/s.
@@ -250,6 +256,9 @@ impl CellConfig {
             bin: BinConfig::default(),
             dt_s: 0.001,
             solver_iterations: 4,
+            length_unit_m: 0.1,
+            coulomb_friction: true,
+            contact_frequency_hz: 300.0,
             grip_force_n: 30.0,
             closing_speed_m_s: 0.1,
             hand_speed_m_s: 0.25,
@@ -354,6 +363,7 @@ pub struct Cell {
     loadcells: [Vec<ForceSample>; 2],
     hand_poses: Vec<HandPoseSample>,
     last_force_n: [f64; 2],
+    squeeze_n: Option<f64>,
 }
 
 /// The pose of a [`HandPose`] as a rapier pose.
@@ -381,6 +391,20 @@ impl Cell {
         };
         world.integration_parameters.dt = cfg.dt_s as f32;
         world.integration_parameters.num_solver_iterations = cfg.solver_iterations;
+        // Centimetre-scale scene: rapier's tolerances scale with `length_unit` (allowed
+        // penetration, prediction distance). Contact recycling would keep contact points stale
+        // over several millimetres of motion, which ruins a quasi-static squeeze: off.
+        world.integration_parameters.length_unit = cfg.length_unit_m as f32;
+        world.integration_parameters.contact_recycling = false;
+        // rapier's contacts are mass-scaled springs (30 Hz by default): a 30 N squeeze between
+        // 0.1 kg fingers would sink ~8 mm into the object. Stiffen them to near-rigid (≈0.1 mm).
+        world.integration_parameters.contact_softness =
+            SpringCoefficients::new(cfg.contact_frequency_hz as f32, 1.0);
+        world.integration_parameters.static_contact_softness =
+            SpringCoefficients::new(cfg.contact_frequency_hz as f32, 1.0);
+        if cfg.coulomb_friction {
+            world.integration_parameters.friction_model = FrictionModel::Coulomb;
+        }
 
         // Load cells: fixed pads under the bin floor.
         let b = &cfg.bin;
@@ -539,6 +563,7 @@ impl Cell {
             loadcells: [Vec::new(), Vec::new()],
             hand_poses: Vec::new(),
             last_force_n: [0.0; 2],
+            squeeze_n: None,
         };
         let open = cell.cfg.gripper.fingers[0].travel_m * 0.0;
         cell.command_fingers(FingerCommand::Position(open));
@@ -569,6 +594,16 @@ impl Cell {
         );
         self.object = Some((body, c));
         self.object_mass_kg = object.mass_kg;
+    }
+
+    /// Sets the object's linear and angular velocity damping (1/s).
+    pub fn set_object_damping(&mut self, linear: f64, angular: f64) {
+        if let Some((b, _)) = self.object {
+            if let Some(rb) = self.world.bodies.get_mut(b) {
+                rb.set_linear_damping(linear as f32);
+                rb.set_angular_damping(angular as f32);
+            }
+        }
     }
 
     /// The object's body and collider, if one was added.
@@ -656,12 +691,28 @@ impl Cell {
                         j.data.set_motor_max_force(JointAxis::LinX, effort);
                     }
                     FingerCommand::Squeeze(force_n) => {
-                        // Velocity motor: the force saturates at the limit once blocked.
-                        let factor = 20.0 * force_n as f32 / speed;
+                        // Force control: a constant force along the closing axis (applied in
+                        // `step`) plus the motor as a pure damper (target velocity 0), so the
+                        // finger closes at ~F/damping and, once blocked, pushes with exactly F.
+                        let damping = force_n as f32 / speed;
                         j.data
-                            .set_motor_velocity(JointAxis::LinX, speed, factor)
-                            .set_motor_max_force(JointAxis::LinX, force_n as f32);
+                            .set_motor_velocity(JointAxis::LinX, 0.0, damping)
+                            .set_motor_max_force(JointAxis::LinX, effort);
                     }
+                }
+            }
+        }
+        self.squeeze_n = match cmd {
+            FingerCommand::Squeeze(f) => Some(f),
+            FingerCommand::Position(_) => None,
+        };
+        let hand_rot = self.world.bodies[self.hand].position().rotation;
+        for k in 0..2 {
+            let axis = hand_rot * self.cfg.gripper.fingers[k].closing_axis_in_hand;
+            if let Some(b) = self.world.bodies.get_mut(self.fingers[k]) {
+                b.reset_forces(true);
+                if let Some(f) = self.squeeze_n {
+                    b.add_force(axis * f as f32, true);
                 }
             }
         }
@@ -684,6 +735,15 @@ impl Cell {
         let target = hand_pose_to_pose(&self.world_from_hand);
         if let Some(h) = self.world.bodies.get_mut(self.hand) {
             h.set_next_kinematic_position(target);
+        }
+        if let Some(f) = self.squeeze_n {
+            for k in 0..2 {
+                let axis = target.rotation * self.cfg.gripper.fingers[k].closing_axis_in_hand;
+                if let Some(b) = self.world.bodies.get_mut(self.fingers[k]) {
+                    b.reset_forces(false);
+                    b.add_force(axis * f as f32, false);
+                }
+            }
         }
         self.world.step();
         self.t_s += self.cfg.dt_s;
@@ -776,9 +836,7 @@ impl Cell {
         let Some((_, obj)) = self.object else {
             return false;
         };
-        self.world
-            .contact_pair(self.pads[k], obj)
-            .is_some_and(|p| p.has_any_active_contact())
+        self.pair_touches(self.pads[k], obj)
     }
 
     /// Whether the object touches any part of the gripper.
@@ -790,11 +848,7 @@ impl Cell {
             .iter()
             .flatten()
             .chain(&self.palm)
-            .any(|&c| {
-                self.world
-                    .contact_pair(c, obj)
-                    .is_some_and(|p| p.has_any_active_contact())
-            })
+            .any(|&c| self.pair_touches(c, obj))
     }
 
     /// Whether the object touches the bin.
@@ -802,11 +856,15 @@ impl Cell {
         let Some((_, obj)) = self.object else {
             return false;
         };
-        self.bin_colliders.iter().any(|&c| {
-            self.world
-                .contact_pair(c, obj)
-                .is_some_and(|p| p.has_any_active_contact())
-        })
+        self.bin_colliders.iter().any(|&c| self.pair_touches(c, obj))
+    }
+
+    /// Two colliders touch when their contacts carried an impulse in the last step (speculative
+    /// and recycled contacts carry none).
+    fn pair_touches(&self, a: ColliderHandle, b: ColliderHandle) -> bool {
+        self.world
+            .contact_pair(a, b)
+            .is_some_and(|p| p.total_impulse_magnitude() > 1e-6)
     }
 
     /// Whether the gripper (fingers or palm) touches the bin.
@@ -816,11 +874,7 @@ impl Cell {
                 .iter()
                 .flatten()
                 .chain(&self.palm)
-                .any(|&c| {
-                    self.world
-                        .contact_pair(c, b)
-                        .is_some_and(|p| p.has_any_active_contact())
-                })
+                .any(|&c| self.pair_touches(c, b))
         })
     }
 

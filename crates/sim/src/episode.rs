@@ -44,7 +44,7 @@ use regrasp_tactile::render::{GapField, ImprintRenderer};
 
 use crate::camera::{point_cloud, render_depth, DepthImage, PointCloud};
 use crate::cell::{Cell, CellConfig, FingerCommand};
-use crate::grasp::{offset_pose, propose, Proposal};
+use crate::grasp::{clear_opening_m, offset_pose, propose, Proposal};
 use crate::label::{detect, eq1_label, Detection};
 use crate::objects::ObjectSpec;
 use crate::record::{GraspInfo, GraspRecord, HandPose, ImprintPair, RegraspInfo};
@@ -265,7 +265,9 @@ impl Episode {
                 "grasp_initial() must be the first call after Episode::new".into(),
             ));
         }
-        let opening = self.proposal.grasp.width_m;
+        // Approach as wide open as the bin walls allow (the noise may put the fingers where the
+        // object is wider than the proposal's opening).
+        let opening = self.approach_opening_m(&self.grasp_pose.clone());
         self.set_opening(opening);
         let above = offset_pose(&self.grasp_pose, 0.0, 0.12);
         self.cell.set_hand_pose(above);
@@ -309,11 +311,11 @@ impl Episode {
                 reason: format!("({dy_m}, {dz_m}) is not finite"),
             });
         }
-        let opening = self.proposal.grasp.width_m;
+        let target = offset_pose(&self.grasp_pose, dy_m, dz_m);
+        let opening = self.approach_opening_m(&target);
         self.set_opening(opening);
         self.cell.run_for(0.25);
         let reference = self.load_total();
-        let target = offset_pose(&self.grasp_pose, dy_m, dz_m);
         self.move_hand(target, Some(reference));
         self.grasp_pose = self.cell.hand_pose();
         self.close_and_capture()?;
@@ -357,6 +359,21 @@ impl Episode {
             gt.track(&self.cell, left_bin);
         }
         let t0 = self.cell.time_s();
+        if std::env::var_os("REGRASP_SIM_DEBUG").is_some() {
+            let com = self.cell.object_com_m();
+            eprintln!(
+                "{:?} t0 {t0:.3}: com {com:?} hand {:?} touches bin {} gripper {} pads {} {} forces {:?} q {:?} loads {:?}",
+                self.proposal,
+                self.cell.hand_pose().position_m,
+                self.cell.object_touches_bin(),
+                self.cell.object_touches_gripper(),
+                self.cell.object_touches_pad(0),
+                self.cell.object_touches_pad(1),
+                self.cell.pad_normal_forces_n(),
+                self.cell.finger_positions_m(),
+                self.cell.last_load_cells_n(),
+            );
+        }
         let held_at_t0 = !self.cell.object_touches_bin() && self.cell.object_touches_gripper();
         let gt_fell_before = !held_at_t0;
         let steps = (cfg.shake.duration_s / dt).round() as usize;
@@ -491,6 +508,11 @@ impl Episode {
             loadcells,
             hand_poses,
         }
+    }
+
+    fn approach_opening_m(&self, pose: &HandPose) -> f64 {
+        let cfg = self.cell.config();
+        clear_opening_m(pose, &cfg.bin, &cfg.gripper, self.proposal.grasp.width_m, 0.003)
     }
 
     fn load_total(&self) -> f64 {
@@ -644,10 +666,12 @@ fn drop_object(cell: &mut Cell, object: &ObjectSpec, rng: &mut ChaCha8Rng) {
         q,
     );
     cell.add_object(object, pose);
+    // Rolling resistance while settling (a cylinder on a rigid floor would roll for seconds).
+    cell.set_object_damping(2.0, 2.0);
     let dt = cell.config().dt_s;
     let mut calm = 0.0;
     let mut t = 0.0;
-    while t < 3.0 {
+    while t < 2.0 {
         cell.step();
         t += dt;
         let (v, w) = cell.object_speed().unwrap_or((0.0, 0.0));
@@ -656,6 +680,7 @@ fn drop_object(cell: &mut Cell, object: &ObjectSpec, rng: &mut ChaCha8Rng) {
             break;
         }
     }
+    cell.set_object_damping(0.0, 0.0);
 }
 
 /// Ground truth of a drop from contacts: the last time the object touched the gripper before it

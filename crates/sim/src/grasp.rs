@@ -236,6 +236,37 @@ pub fn propose(
     })
 }
 
+/// The widest finger opening (up to the gripper's maximum) at `pose` that keeps both fingers
+/// `margin_m` inside the bin's inner walls; at least `min_opening_m`.
+pub fn clear_opening_m(
+    pose: &HandPose,
+    bin: &BinConfig,
+    gripper: &GripperSpec,
+    min_opening_m: f64,
+    margin_m: f64,
+) -> f64 {
+    let [half_y, depth] = gripper.finger_footprint_m();
+    let (s, c) = pose.yaw_rad.sin_cos();
+    let a = Vector2::new(c, s);
+    let l = Vector2::new(-s, c);
+    let centre = Vector2::new(pose.position_m[0], pose.position_m[1]);
+    let fits = |opening: f64| {
+        [-1.0, 1.0].iter().all(|&sx| {
+            [-1.0, 1.0].iter().all(|&sy| {
+                let q = centre + a * (sx * (opening / 2.0 + depth)) + l * (sy * half_y);
+                q.x.abs() < bin.inner_size_m[0] / 2.0 - margin_m
+                    && q.y.abs() < bin.inner_size_m[1] / 2.0 - margin_m
+            })
+        })
+    };
+    let max = gripper.max_opening_m();
+    let mut o = max;
+    while o > min_opening_m && !fits(o) {
+        o -= 0.002;
+    }
+    o.max(min_opening_m).min(max)
+}
+
 /// Wraps a yaw into `(−π/2, π/2]` (a parallel-jaw grasp is symmetric under a half turn).
 fn wrap_yaw(yaw: f64) -> f64 {
     let pi = std::f64::consts::PI;
