@@ -125,9 +125,17 @@ def preprocess_batch(
     out = np.empty((len(images), 3, *params.input_hw), dtype=np.float32)
     h, w = params.input_hw
     for index in range(len(images)):
-        bg = backgrounds[index] if backgrounds is not None and params.subtract_background else None
+        bg = None
+        if backgrounds is not None and params.subtract_background:
+            bg = np.ascontiguousarray(backgrounds[index])
         out[index] = _native.preprocess(
-            images[index], bg, height_px=h, width_px=w, mean=list(params.mean), std=list(params.std)
+            np.ascontiguousarray(images[index]),
+            bg,
+            height_px=h,
+            width_px=w,
+            mean=list(params.mean),
+            std=list(params.std),
+            mirror_width_px=params.mirror_width_px,
         )
     return out
 

@@ -210,3 +210,25 @@ def test_wrong_schema_and_empty_dataset():
 def test_package_reexports():
     assert regrasp.GraspDataset is GraspDataset
     assert callable(regrasp.read_grasps)
+
+
+def test_real_mcap_reader_path(tmp_path, capsys):
+    # An MCAP grasp log written by the Rust log writer (synthetic records, no physics), read back
+    # through the binding: the whole train entry point on the real file format.
+    path = tmp_path / "grasps.mcap"
+    _native._write_synthetic_dataset(str(path), 12, objects=["mug", "bar"], seed=3)
+    ds = GraspDataset([path])
+    assert len(ds) == 12 and set(ds.objects) == {"mug", "bar"}
+    assert sorted(ds.records.grasp_ids[ds.objects == "mug"].tolist()) == list(range(6))
+    left, right, label, obj, gid = ds[0]
+    assert left.shape == (3, 96, 128) and 0.0 <= float(label) <= 1.0
+    out = tmp_path / "m.pt"
+    argv = ["--data", str(path), "--out", str(out), "--epochs", "1", "--quiet",
+            "--val-fraction", "0", "--input-size", "48", "64"]  # fmt: skip
+    assert run_main("regrasp train", main, argv) == 0
+    _, meta = load_torchscript(out)
+    assert meta["training"]["data_sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
+    assert meta["training"]["objects"] == ["bar", "mug"]
+    # Objects filter: an unknown name lists the known ones.
+    with pytest.raises(RegraspInputError, match="the data has bar, mug"):
+        GraspDataset([path], objects=["cup"])
