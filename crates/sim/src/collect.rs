@@ -1,1 +1,451 @@
-//! (in progress)
+//! The collection runner: episodes in parallel, written to one MCAP log in a fixed order.
+//!
+//! The grasps of a run are the `(object, index)` pairs in object-major order (`objects[0]/0`,
+//! `objects[0]/1`, ..., `objects[1]/0`, ...). Episodes run on a rayon pool of `threads` workers
+//! that take the next grasp in that order; the calling thread writes each record as soon as all
+//! earlier ones are written (at most a few per worker wait in memory), so the file is the same
+//! whatever the number of threads. With `resume`, the complete grasps of an existing file are
+//! copied into a fresh file (temporary file + rename: nothing already written is ever lost) and
+//! the run continues from the next grasp.
+//!
+//! ```
+//! use regrasp_sim::collect::{collect, CollectPlan};
+//! use regrasp_sim::log::synthetic_record;
+//! # fn main() -> Result<(), regrasp_sim::SimError> {
+//! let dir = tempfile::tempdir().unwrap();
+//! let plan = CollectPlan {
+//!     objects: vec!["mug".into(), "box".into()],
+//!     grasps_per_object: 3,
+//!     seed: 1,
+//!     threads: 2,
+//!     out: dir.path().join("run.mcap"),
+//!     resume: false,
+//! };
+//! let summary = collect(
+//!     &plan,
+//!     |task| Ok(synthetic_record(&task.object, task.index, task.seed)),
+//!     |_progress| {},
+//! )?;
+//! assert_eq!(summary.objects.len(), 2);
+//! assert_eq!(summary.objects[0].grasps, 3);
+//! # Ok(())
+//! # }
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{mpsc, Condvar, Mutex};
+
+use crate::log::{read_raw_log, LogWriter};
+use crate::record::{GraspInfo, GraspRecord};
+use crate::SimError;
+
+/// What to collect and where.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollectPlan {
+    /// Object names, in collection order (no duplicates).
+    pub objects: Vec<String>,
+    /// Grasps per object (> 0).
+    pub grasps_per_object: u32,
+    /// Run seed; grasp `(object, index)` is derived from `(seed, object, index)` alone.
+    pub seed: u64,
+    /// Worker threads (> 0).
+    pub threads: usize,
+    /// The MCAP file to write.
+    pub out: PathBuf,
+    /// Continue an interrupted run in `out` instead of starting afresh.
+    pub resume: bool,
+}
+
+/// One grasp to run.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GraspTask {
+    /// Position of the grasp in the run (0-based, object-major).
+    pub sequence: usize,
+    /// Position of the object in [`CollectPlan::objects`].
+    pub object_index: usize,
+    /// Object name.
+    pub object: String,
+    /// Grasp index within the object.
+    pub index: u32,
+    /// Run seed.
+    pub seed: u64,
+}
+
+/// Progress after each written grasp.
+#[derive(Clone, Debug)]
+pub struct Progress<'a> {
+    /// Grasps in the file so far (resumed ones included).
+    pub done: usize,
+    /// Grasps the run will have in the end.
+    pub total: usize,
+    /// How many of `done` were copied from the file being resumed.
+    pub resumed: usize,
+    /// Grasps so far with label 1 (held through the shake).
+    pub successes: usize,
+    /// The grasp just written.
+    pub last: &'a GraspInfo,
+}
+
+impl Progress<'_> {
+    /// Running success rate, in `[0, 1]` (0 before any grasp).
+    pub fn success_rate(&self) -> f64 {
+        if self.done == 0 {
+            0.0
+        } else {
+            self.successes as f64 / self.done as f64
+        }
+    }
+}
+
+/// Per-object totals of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectSummary {
+    /// Object name.
+    pub object: String,
+    /// Grasps in the file.
+    pub grasps: usize,
+    /// Grasps with label 1.
+    pub successes: usize,
+    /// Mean Eq. 1 label.
+    pub mean_label: f64,
+}
+
+impl ObjectSummary {
+    /// `successes / grasps` (0 for no grasps).
+    pub fn success_rate(&self) -> f64 {
+        if self.grasps == 0 {
+            0.0
+        } else {
+            self.successes as f64 / self.grasps as f64
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollectSummary {
+    /// One row per object, in plan order.
+    pub objects: Vec<ObjectSummary>,
+    /// Grasps copied from the resumed file.
+    pub resumed: usize,
+    /// Grasps run in this call.
+    pub collected: usize,
+    /// With `resume`: what was wrong with the old file's tail, if anything (e.g. an unfinished
+    /// grasp cut by a kill), which was dropped.
+    pub resume_note: Option<String>,
+}
+
+/// Whether a label counts as a success (held through the whole shake).
+pub fn is_success(label: f64) -> bool {
+    label >= 1.0
+}
+
+impl CollectPlan {
+    /// Checks the plan's parameters.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] for no objects, a duplicate object, zero grasps or zero
+    /// threads.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |name: &str, reason: String| SimError::InvalidParameter {
+            name: name.into(),
+            reason,
+        };
+        if self.objects.is_empty() {
+            return Err(bad("objects", "no objects to collect".into()));
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            if o.is_empty() {
+                return Err(bad("objects", "empty object name".into()));
+            }
+            if self.objects[..i].contains(o) {
+                return Err(bad("objects", format!("object '{o}' listed twice")));
+            }
+        }
+        if self.grasps_per_object == 0 {
+            return Err(bad("grasps-per-object", "must be at least 1".into()));
+        }
+        if self.threads == 0 {
+            return Err(bad("threads", "must be at least 1".into()));
+        }
+        Ok(())
+    }
+
+    /// Every grasp of the run, in file order.
+    pub fn tasks(&self) -> Vec<GraspTask> {
+        let mut out = Vec::with_capacity(self.objects.len() * self.grasps_per_object as usize);
+        for (object_index, object) in self.objects.iter().enumerate() {
+            for index in 0..self.grasps_per_object {
+                out.push(GraspTask {
+                    sequence: out.len(),
+                    object_index,
+                    object: object.clone(),
+                    index,
+                    seed: self.seed,
+                });
+            }
+        }
+        out
+    }
+}
+
+fn matches_task(info: &GraspInfo, task: &GraspTask) -> bool {
+    info.object == task.object && info.index == task.index && info.seed == task.seed
+}
+
+/// A sibling path for the resume rewrite (`run.mcap` → `run.mcap.resume-tmp`).
+fn temp_path(out: &Path) -> PathBuf {
+    let mut name = out.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(".resume-tmp");
+    out.with_file_name(name)
+}
+
+struct Tally {
+    grasps: Vec<(usize, usize, f64)>,
+    successes: usize,
+}
+
+impl Tally {
+    fn add(&mut self, object_index: usize, label: f64) {
+        let row = &mut self.grasps[object_index];
+        row.0 += 1;
+        if is_success(label) {
+            row.1 += 1;
+            self.successes += 1;
+        }
+        row.2 += label;
+    }
+}
+
+/// Opens the output: a fresh file, or (resume) a rewrite of the old file's complete grasps.
+/// Returns the writer, the number of grasps already there and the resume note.
+fn open_output(
+    plan: &CollectPlan,
+    tasks: &[GraspTask],
+    tally: &mut Tally,
+    progress: &mut impl FnMut(&Progress),
+) -> Result<(LogWriter, usize, Option<String>), SimError> {
+    let out = &plan.out;
+    let existing = plan.resume && std::fs::metadata(out).is_ok_and(|m| m.len() > 0);
+    if !existing {
+        return Ok((LogWriter::create(out)?, 0, None));
+    }
+    let old = read_raw_log(out)?;
+    if old.grasps.len() > tasks.len() {
+        return Err(SimError::InvalidParameter {
+            name: "resume".into(),
+            reason: format!(
+                "{} already holds {} grasps, more than this run's {}",
+                out.display(),
+                old.grasps.len(),
+                tasks.len()
+            ),
+        });
+    }
+    let tmp = temp_path(out);
+    let mut writer = LogWriter::create(&tmp)?;
+    let total = tasks.len();
+    for (k, raw) in old.grasps.iter().enumerate() {
+        let info = raw.info(out)?;
+        let task = &tasks[k];
+        if !matches_task(&info, task) {
+            return Err(SimError::InvalidParameter {
+                name: "resume".into(),
+                reason: format!(
+                    "{}: grasp {k} is {} with seed {}, but this run's grasp {k} is {}/{} with \
+                     seed {} (different --seed, objects or --grasps-per-object?)",
+                    out.display(),
+                    info.grasp_id,
+                    info.seed,
+                    task.object,
+                    task.index,
+                    task.seed
+                ),
+            });
+        }
+        writer.write_raw(raw)?;
+        tally.add(task.object_index, info.label);
+        progress(&Progress {
+            done: k + 1,
+            total,
+            resumed: k + 1,
+            successes: tally.successes,
+            last: &info,
+        });
+    }
+    std::fs::rename(&tmp, out).map_err(|source| SimError::Io {
+        path: out.clone(),
+        source,
+    })?;
+    let note = old.tail.map(|e| e.to_string());
+    Ok((writer, old.grasps.len(), note))
+}
+
+/// Runs the plan: every grasp not yet in the file is produced by `run_episode` (in parallel,
+/// on `plan.threads` workers) and appended in order; `progress` is called on the calling thread
+/// after each written grasp.
+///
+/// `run_episode` must return the record of exactly the task it is given (same object, index
+/// and seed); it typically wraps [`crate::episode::run_episode`].
+///
+/// # Errors
+/// Invalid plan, unreadable/unwritable files (naming them), a resumed file that belongs to a
+/// different run, or the first error of an episode (grasps before it are in the file).
+pub fn collect<F, P>(
+    plan: &CollectPlan,
+    run_episode: F,
+    mut progress: P,
+) -> Result<CollectSummary, SimError>
+where
+    F: Fn(&GraspTask) -> Result<GraspRecord, SimError> + Sync,
+    P: FnMut(&Progress),
+{
+    plan.validate()?;
+    let tasks = plan.tasks();
+    let total = tasks.len();
+    let mut tally = Tally {
+        grasps: vec![(0, 0, 0.0); plan.objects.len()],
+        successes: 0,
+    };
+    let (mut writer, resumed, resume_note) =
+        open_output(plan, &tasks, &mut tally, &mut progress)?;
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(plan.threads)
+        .build()
+        .map_err(|e| SimError::InvalidParameter {
+            name: "threads".into(),
+            reason: format!("cannot start {} worker threads: {e}", plan.threads),
+        })?;
+    // Workers wait rather than run more than `window` grasps ahead of the writer.
+    let window = plan.threads * 4;
+    let next_task = AtomicUsize::new(resumed);
+    let written = Mutex::new(resumed);
+    let written_changed = Condvar::new();
+    let abort = AtomicBool::new(false);
+    let (tx, rx) = mpsc::channel::<(usize, Result<GraspRecord, SimError>)>();
+
+    let mut failure: Option<SimError> = None;
+    std::thread::scope(|scope| {
+        let worker_tx = tx;
+        let (tasks, run_episode, next_task, written, written_changed, abort) = (
+            &tasks,
+            &run_episode,
+            &next_task,
+            &written,
+            &written_changed,
+            &abort,
+        );
+        scope.spawn(move || {
+            pool.broadcast(|_| {
+                let tx = worker_tx.clone();
+                loop {
+                    if abort.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let i = next_task.fetch_add(1, Ordering::SeqCst);
+                    if i >= tasks.len() {
+                        break;
+                    }
+                    {
+                        let mut w = written.lock().unwrap_or_else(|p| p.into_inner());
+                        while i >= *w + window && !abort.load(Ordering::SeqCst) {
+                            w = written_changed
+                                .wait(w)
+                                .unwrap_or_else(|p| p.into_inner());
+                        }
+                    }
+                    if abort.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let result = run_episode(&tasks[i]);
+                    if tx.send((i, result)).is_err() {
+                        break;
+                    }
+                }
+            });
+            drop(worker_tx);
+        });
+
+        let mut pending: BTreeMap<usize, Result<GraspRecord, SimError>> = BTreeMap::new();
+        let mut next_write = resumed;
+        let stop = |failure: &mut Option<SimError>, e: SimError| {
+            *failure = Some(e);
+            abort.store(true, Ordering::SeqCst);
+            written_changed.notify_all();
+        };
+        'receive: for (i, result) in rx.iter() {
+            pending.insert(i, result);
+            while let Some(result) = pending.remove(&next_write) {
+                let task = &tasks[next_write];
+                let record = match result {
+                    Ok(r) if matches_task(&r.info, task) => r,
+                    Ok(r) => {
+                        stop(
+                            &mut failure,
+                            SimError::InvalidParameter {
+                                name: "episode".into(),
+                                reason: format!(
+                                    "asked for {}/{} (seed {}), got record {} (seed {})",
+                                    task.object, task.index, task.seed, r.info.grasp_id, r.info.seed
+                                ),
+                            },
+                        );
+                        break 'receive;
+                    }
+                    Err(e) => {
+                        stop(&mut failure, e);
+                        break 'receive;
+                    }
+                };
+                if let Err(e) = writer.write_grasp(&record) {
+                    stop(&mut failure, e);
+                    break 'receive;
+                }
+                tally.add(task.object_index, record.info.label);
+                next_write += 1;
+                {
+                    let mut w = written.lock().unwrap_or_else(|p| p.into_inner());
+                    *w = next_write;
+                }
+                written_changed.notify_all();
+                progress(&Progress {
+                    done: next_write,
+                    total,
+                    resumed,
+                    successes: tally.successes,
+                    last: &record.info,
+                });
+            }
+        }
+    });
+    if let Some(e) = failure {
+        // Keep the complete grasps: the writer's summary is written on drop.
+        drop(writer);
+        return Err(e);
+    }
+    writer.finish()?;
+    let objects = plan
+        .objects
+        .iter()
+        .zip(&tally.grasps)
+        .map(|(object, &(grasps, successes, label_sum))| ObjectSummary {
+            object: object.clone(),
+            grasps,
+            successes,
+            mean_label: if grasps == 0 {
+                0.0
+            } else {
+                label_sum / grasps as f64
+            },
+        })
+        .collect();
+    Ok(CollectSummary {
+        objects,
+        resumed,
+        collected: total - resumed,
+        resume_note,
+    })
+}

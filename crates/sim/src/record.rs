@@ -32,7 +32,11 @@
 //!     regrasp: None,
 //! };
 //! assert_eq!(info.grasp_id, "mug/3");
-//! let pair = || ImprintPair { left: Image::zeros(96, 128, 3), right: Image::zeros(96, 128, 3) };
+//! let pair = || ImprintPair {
+//!     left: Image::zeros(96, 128, 3),
+//!     right: Image::zeros(96, 128, 3),
+//!     captured_t_s: 2.5,
+//! };
 //! let record = GraspRecord {
 //!     info,
 //!     imprints: pair(),
@@ -45,10 +49,11 @@
 //! ```
 
 use regrasp_tactile::Image;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Which part of the object library an object comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ObjectSet {
     /// One of the paper's known (training) objects.
@@ -72,7 +77,7 @@ impl ObjectSet {
 
 /// A top-down hand pose in the world frame (`world_from_hand`): a translation plus a rotation
 /// about world z (see `ARCHITECTURE.md`, "Frames and naming").
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct HandPose {
     /// Origin of the hand frame in the world frame, metres.
     pub position_m: [f64; 3],
@@ -81,7 +86,7 @@ pub struct HandPose {
 }
 
 /// A grasp proposal (before noise is added): where the hand goes and how far the fingers open.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct GraspProposal {
     /// The planned hand pose at closing, `world_from_hand`.
     pub world_from_hand: HandPose,
@@ -90,7 +95,7 @@ pub struct GraspProposal {
 }
 
 /// One load-cell reading.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ForceSample {
     /// Episode sim time, seconds.
     pub t_s: f64,
@@ -99,7 +104,7 @@ pub struct ForceSample {
 }
 
 /// The hand pose at one instant.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct HandPoseSample {
     /// Episode sim time, seconds.
     pub t_s: f64,
@@ -109,7 +114,7 @@ pub struct HandPoseSample {
 
 /// The scalar part of a regrasp: the motion performed and its outcome (same conventions as the
 /// first grasp: a second shake, labelled by Eq. 1).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RegraspInfo {
     /// The hand motion `(dy, dz)` in the hand frame, metres (`motion_in_hand_m`).
     pub motion_in_hand_m: [f64; 2],
@@ -124,7 +129,7 @@ pub struct RegraspInfo {
 }
 
 /// The scalar part of a grasp: exactly the JSON body of the `/grasp` message.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct GraspInfo {
     /// `"<object>/<index>"`, see [`GraspInfo::make_id`].
     pub grasp_id: String,
@@ -164,13 +169,16 @@ impl GraspInfo {
     }
 }
 
-/// The left and right imprints (RGB, HWC, `regrasp_tactile::Image`).
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// The left and right imprints (RGB, HWC, `regrasp_tactile::Image`) and when they were taken.
+#[derive(Clone, Debug, PartialEq)]
 pub struct ImprintPair {
     /// Image of the pad on the finger at −x_hand.
     pub left: Image,
     /// Image of the pad on the finger at +x_hand.
     pub right: Image,
+    /// Episode sim time at which both images were captured, seconds (0 for the background
+    /// images if they were rendered before the episode).
+    pub captured_t_s: f64,
 }
 
 /// Everything recorded for one grasp.
@@ -203,6 +211,8 @@ impl GraspRecord {
             return Err("empty grasp id or object name".into());
         }
         let finite = [
+            ("imprints.captured_t_s", self.imprints.captured_t_s),
+            ("background.captured_t_s", self.background.captured_t_s),
             ("object_mass_kg", info.object_mass_kg),
             ("noise_offset_m", info.noise_offset_m),
             ("grip_force_n", info.grip_force_n),
