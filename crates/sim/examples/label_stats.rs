@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release -p regrasp-sim --example label_stats -- [--per-object N] [--seed S]
 //!     [--set train|test|all] [--objects a,b,..] [--threads T] [--noise F] [--dt S]
-//!     [--reversal S] [--verbose]
+//!     [--reversal S] [--gel-friction F] [--verbose]
 //! ```
 
 use std::time::Instant;
@@ -24,6 +24,7 @@ struct Args {
     noise: Option<f64>,
     dt: Option<f64>,
     reversal: Option<f64>,
+    gel_friction: Option<f64>,
     verbose: bool,
 }
 
@@ -37,6 +38,7 @@ fn parse() -> Args {
         noise: None,
         dt: None,
         reversal: None,
+        gel_friction: None,
         verbose: false,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
@@ -52,6 +54,7 @@ fn parse() -> Args {
             "--noise" => a.noise = Some(v.parse().expect("--noise F")),
             "--dt" => a.dt = Some(v.parse().expect("--dt S")),
             "--reversal" => a.reversal = Some(v.parse().expect("--reversal S")),
+            "--gel-friction" => a.gel_friction = Some(v.parse().expect("--gel-friction F")),
             "--verbose" => {
                 a.verbose = true;
                 i += 1;
@@ -72,6 +75,11 @@ fn main() {
     }
     if let Some(dt) = args.dt {
         cfg.dt_s = dt;
+    }
+    if let Some(mu) = args.gel_friction {
+        let mut g = (*cfg.gripper).clone();
+        g.sensor.gel_friction = mu;
+        cfg.gripper = std::sync::Arc::new(g);
     }
     if let Some(r) = args.reversal {
         cfg.shake.reversal_s = r;
@@ -97,17 +105,18 @@ fn main() {
         .build()
         .expect("thread pool");
     let start = Instant::now();
-    let results: Vec<(usize, u32, Result<(Outcome, Option<f64>, f64), String>)> = pool.install(|| {
-        jobs.par_iter()
-            .map(|&(o, i)| {
-                let t = Instant::now();
-                let r = run_episode_with_outcome(&cfg, objects[o], args.seed, i)
-                    .map(|(_, out, off)| (out, off, t.elapsed().as_secs_f64()))
-                    .map_err(|e| e.to_string());
-                (o, i, r)
-            })
-            .collect()
-    });
+    let results: Vec<(usize, u32, Result<(Outcome, Option<f64>, f64), String>)> =
+        pool.install(|| {
+            jobs.par_iter()
+                .map(|&(o, i)| {
+                    let t = Instant::now();
+                    let r = run_episode_with_outcome(&cfg, objects[o], args.seed, i)
+                        .map(|(_, out, off)| (out, off, t.elapsed().as_secs_f64()))
+                        .map_err(|e| e.to_string());
+                    (o, i, r)
+                })
+                .collect()
+        });
     let wall_s = start.elapsed().as_secs_f64();
 
     let mut cpu_s = 0.0;
@@ -196,7 +205,10 @@ fn main() {
         );
     }
     ti_err_ms.sort_by(f64::total_cmp);
-    let median = ti_err_ms.get(ti_err_ms.len() / 2).copied().unwrap_or(f64::NAN);
+    let median = ti_err_ms
+        .get(ti_err_ms.len() / 2)
+        .copied()
+        .unwrap_or(f64::NAN);
     println!(
         "detector vs ground truth: agreement {:.2}% on fail/success; median |ti - drop| {:.1} ms over {} drops",
         100.0 * agree as f64 / n_ok.max(1) as f64,

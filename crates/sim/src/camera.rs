@@ -86,7 +86,8 @@ pub fn render_depth(cell: &Cell, cam: &DepthCameraConfig) -> DepthImage {
         .unwrap_or_else(Matrix3::identity);
     let [w, h] = cam.size_px;
     let excluded = cell.gripper_bodies();
-    let predicate = |_: ColliderHandle, c: &Collider| c.parent().is_none_or(|p| !excluded.contains(&p));
+    let predicate =
+        |_: ColliderHandle, c: &Collider| c.parent().is_none_or(|p| !excluded.contains(&p));
     let filter = QueryFilter::default().predicate(&predicate);
     let qp = cell.world.query_pipeline_with_filter(filter);
     let origin = Vector::new(

@@ -6,7 +6,7 @@
 //!
 //! # Physics choices (documented cell description)
 //!
-//! * Fixed time step [`CellConfig::dt_s`] (1 ms), [`CellConfig::solver_iterations`] (4), gravity
+//! * Fixed time step [`CellConfig::dt_s`] (2 ms), [`CellConfig::solver_iterations`] (4), gravity
 //!   9.81 m/s² along −z. Same insertion order + same inputs → same bits (rapier's determinism on
 //!   one machine).
 //! * **Bin on load cells**: the bin is a dynamic body (floor + 4 walls, [`BinConfig`]) whose only
@@ -140,7 +140,11 @@ impl ShakeProfile {
         if !(0.0..self.duration_s).contains(&t_s) {
             return [0.0, 0.0];
         }
-        let (axis, t) = if t_s < half { (0, t_s) } else { (1, t_s - half) };
+        let (axis, t) = if t_s < half {
+            (0, t_s)
+        } else {
+            (1, t_s - half)
+        };
         let period = half / self.cycles_per_axis as f64;
         let x = self.wave(t % period, period);
         if axis == 0 {
@@ -254,7 +258,7 @@ impl CellConfig {
         Self {
             gripper: Arc::new(gripper),
             bin: BinConfig::default(),
-            dt_s: 0.001,
+            dt_s: 0.002,
             solver_iterations: 4,
             length_unit_m: 0.1,
             coulomb_friction: true,
@@ -272,7 +276,7 @@ impl CellConfig {
             gel: GelModel::default(),
             pad_seeds: [1, 2],
             gap_stride_px: 2,
-            contact_threshold_n: 1.0,
+            contact_threshold_n: 1.5,
         }
     }
 
@@ -312,7 +316,8 @@ impl CellConfig {
                 reason: "must be at least 1".into(),
             });
         }
-        if !(self.noise.fraction_of_half_extent.is_finite() && self.noise.fraction_of_half_extent >= 0.0)
+        if !(self.noise.fraction_of_half_extent.is_finite()
+            && self.noise.fraction_of_half_extent >= 0.0)
         {
             return Err(SimError::InvalidParameter {
                 name: "noise.fraction_of_half_extent".into(),
@@ -460,21 +465,22 @@ impl Cell {
         ];
         let mut bin_colliders = Vec::new();
         for (half, centre) in walls {
-            bin_colliders.push(world.insert_collider(
-                ColliderBuilder::cuboid(half.x, half.y, half.z)
-                    .translation(centre)
-                    .density(0.0)
-                    .friction(b.friction as f32),
-                Some(bin),
-            ));
+            bin_colliders.push(
+                world.insert_collider(
+                    ColliderBuilder::cuboid(half.x, half.y, half.z)
+                        .translation(centre)
+                        .density(0.0)
+                        .friction(b.friction as f32),
+                    Some(bin),
+                ),
+            );
         }
 
         // The gripper.
         let g = &cfg.gripper;
         let world_from_hand = hand_pose_to_pose(&park);
-        let hand = world.insert_body(
-            RigidBodyBuilder::kinematic_position_based().pose(world_from_hand),
-        );
+        let hand =
+            world.insert_body(RigidBodyBuilder::kinematic_position_based().pose(world_from_hand));
         let mut palm = Vec::new();
         for (p, s) in &g.palm_parts {
             palm.push(world.insert_collider(
@@ -503,13 +509,15 @@ impl Cell {
                     )),
             );
             for (p, s) in &f.body_parts {
-                finger_colliders[k].push(world.insert_collider(
-                    ColliderBuilder::new(s.clone())
-                        .position(Pose::from_rotation(rot) * *p)
-                        .density(0.0)
-                        .friction(0.3),
-                    Some(body),
-                ));
+                finger_colliders[k].push(
+                    world.insert_collider(
+                        ColliderBuilder::new(s.clone())
+                            .position(Pose::from_rotation(rot) * *p)
+                            .density(0.0)
+                            .friction(0.3),
+                        Some(body),
+                    ),
+                );
             }
             let pad_shape = if f.pad_parts.len() == 1 {
                 f.pad_parts[0].1.clone()
@@ -681,13 +689,8 @@ impl Cell {
                         let q = q.clamp(0.0, travel) as f32;
                         // Critically damped position servo, natural frequency ~60 rad/s.
                         let w = 60.0_f32;
-                        j.data.set_motor(
-                            JointAxis::LinX,
-                            q,
-                            0.0,
-                            mass * w * w,
-                            2.0 * mass * w,
-                        );
+                        j.data
+                            .set_motor(JointAxis::LinX, q, 0.0, mass * w * w, 2.0 * mass * w);
                         j.data.set_motor_max_force(JointAxis::LinX, effort);
                     }
                     FingerCommand::Squeeze(force_n) => {
@@ -856,7 +859,9 @@ impl Cell {
         let Some((_, obj)) = self.object else {
             return false;
         };
-        self.bin_colliders.iter().any(|&c| self.pair_touches(c, obj))
+        self.bin_colliders
+            .iter()
+            .any(|&c| self.pair_touches(c, obj))
     }
 
     /// Two colliders touch when their contacts carried an impulse in the last step (speculative

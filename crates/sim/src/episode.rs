@@ -344,7 +344,9 @@ impl Episode {
         // Lift: the object may still touch the bin at first; the ground truth starts once it has
         // left the bin.
         let start = self.cell.hand_pose();
-        let n = ((cfg.lift_height_m / cfg.hand_speed_m_s) / dt).ceil().max(1.0) as usize;
+        let n = ((cfg.lift_height_m / cfg.hand_speed_m_s) / dt)
+            .ceil()
+            .max(1.0) as usize;
         let mut left_bin = false;
         for i in 1..=n {
             let s = smoothstep(i as f64 / n as f64);
@@ -359,21 +361,6 @@ impl Episode {
             gt.track(&self.cell, left_bin);
         }
         let t0 = self.cell.time_s();
-        if std::env::var_os("REGRASP_SIM_DEBUG").is_some() {
-            let com = self.cell.object_com_m();
-            eprintln!(
-                "{:?} t0 {t0:.3}: com {com:?} hand {:?} touches bin {} gripper {} pads {} {} forces {:?} q {:?} loads {:?}",
-                self.proposal,
-                self.cell.hand_pose().position_m,
-                self.cell.object_touches_bin(),
-                self.cell.object_touches_gripper(),
-                self.cell.object_touches_pad(0),
-                self.cell.object_touches_pad(1),
-                self.cell.pad_normal_forces_n(),
-                self.cell.finger_positions_m(),
-                self.cell.last_load_cells_n(),
-            );
-        }
         let held_at_t0 = !self.cell.object_touches_bin() && self.cell.object_touches_gripper();
         let gt_fell_before = !held_at_t0;
         let steps = (cfg.shake.duration_s / dt).round() as usize;
@@ -440,12 +427,13 @@ impl Episode {
     pub fn into_record(self) -> Result<GraspRecord, SimError> {
         if self.regrasp.is_some() {
             return Err(SimError::EpisodeState(
-                "a regrasped episode needs the first grasp's outcome: use into_record_paired".into(),
+                "a regrasped episode needs the first grasp's outcome: use into_record_paired"
+                    .into(),
             ));
         }
-        let outcome = self
-            .outcome
-            .ok_or_else(|| SimError::EpisodeState("into_record() before lift_and_shake()".into()))?;
+        let outcome = self.outcome.ok_or_else(|| {
+            SimError::EpisodeState("into_record() before lift_and_shake()".into())
+        })?;
         Ok(self.build_record(outcome, None))
     }
 
@@ -512,7 +500,13 @@ impl Episode {
 
     fn approach_opening_m(&self, pose: &HandPose) -> f64 {
         let cfg = self.cell.config();
-        clear_opening_m(pose, &cfg.bin, &cfg.gripper, self.proposal.grasp.width_m, 0.003)
+        clear_opening_m(
+            pose,
+            &cfg.bin,
+            &cfg.gripper,
+            self.proposal.grasp.width_m,
+            0.003,
+        )
     }
 
     fn load_total(&self) -> f64 {
@@ -523,7 +517,8 @@ impl Episode {
     fn set_opening(&mut self, opening_m: f64) {
         let g = &self.cell.config().gripper;
         let max = g.max_opening_m();
-        let q = ((max - opening_m) / 2.0).clamp(0.0, g.fingers[0].travel_m.min(g.fingers[1].travel_m));
+        let q =
+            ((max - opening_m) / 2.0).clamp(0.0, g.fingers[0].travel_m.min(g.fingers[1].travel_m));
         self.cell.command_fingers(FingerCommand::Position(q));
     }
 
@@ -546,7 +541,9 @@ impl Episode {
             self.cell.set_hand_pose(lerp_pose(&start, &target, s));
             self.cell.step();
             if let Some(r) = reference {
-                if (self.load_total() - r).abs() > threshold {
+                // Pushing on the object or the bin adds load (a settling object's small rocking
+                // must not stop the arm, so only an increase counts).
+                if self.load_total() - r > threshold {
                     let back = offset_pose(&self.cell.hand_pose(), 0.0, 0.002);
                     self.cell.set_hand_pose(back);
                     self.cell.run_for(0.02);
@@ -638,7 +635,12 @@ pub fn gap_field_for(
         let origin = Vector::new(p[0] as f32, -(p[1] as f32), -(GAP_BACK_OFF_M as f32));
         let ray = Ray::new(origin, Vector::Z);
         shape
-            .cast_ray(pad_from_shape, &ray, (GAP_BACK_OFF_M + GAP_MAX_M) as f32, true)
+            .cast_ray(
+                pad_from_shape,
+                &ray,
+                (GAP_BACK_OFF_M + GAP_MAX_M) as f32,
+                true,
+            )
             .map(|toi| toi as f64 - GAP_BACK_OFF_M)
     })
 }
@@ -661,10 +663,7 @@ fn drop_object(cell: &mut Cell, object: &ObjectSpec, rng: &mut ChaCha8Rng) {
         let s = object.size_m();
         0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt()
     };
-    let pose = Pose::from_parts(
-        Vector::new(x as f32, y as f32, (radius + 0.01) as f32),
-        q,
-    );
+    let pose = Pose::from_parts(Vector::new(x as f32, y as f32, (radius + 0.01) as f32), q);
     cell.add_object(object, pose);
     // Rolling resistance while settling (a cylinder on a rigid floor would roll for seconds).
     cell.set_object_damping(2.0, 2.0);
@@ -675,7 +674,11 @@ fn drop_object(cell: &mut Cell, object: &ObjectSpec, rng: &mut ChaCha8Rng) {
         cell.step();
         t += dt;
         let (v, w) = cell.object_speed().unwrap_or((0.0, 0.0));
-        calm = if v < 0.005 && w < 0.05 { calm + dt } else { 0.0 };
+        calm = if v < 0.005 && w < 0.05 {
+            calm + dt
+        } else {
+            0.0
+        };
         if t > 0.3 && calm >= 0.1 {
             break;
         }
@@ -709,7 +712,9 @@ fn smoothstep(s: f64) -> f64 {
 
 fn lerp_pose(a: &HandPose, b: &HandPose, s: f64) -> HandPose {
     HandPose {
-        position_m: std::array::from_fn(|k| a.position_m[k] + (b.position_m[k] - a.position_m[k]) * s),
+        position_m: std::array::from_fn(|k| {
+            a.position_m[k] + (b.position_m[k] - a.position_m[k]) * s
+        }),
         yaw_rad: a.yaw_rad + (b.yaw_rad - a.yaw_rad) * s,
     }
 }

@@ -226,7 +226,9 @@ pub fn propose(
         }
     }
     let Some((_, half_extent, _, grasp)) = best else {
-        return Err("no yaw gives an antipodal grasp that fits the stroke and clears the bin".into());
+        return Err(
+            "no yaw gives an antipodal grasp that fits the stroke and clears the bin".into(),
+        );
     };
     Ok(Proposal {
         grasp,

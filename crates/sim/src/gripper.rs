@@ -249,8 +249,7 @@ impl GripperSpec {
                     joint.name
                 )));
             }
-            let hand_from_finger_open =
-                Pose::from_translation(axis * lo as f32) * origin;
+            let hand_from_finger_open = Pose::from_translation(axis * lo as f32) * origin;
             // Collect the finger's subtree through fixed joints.
             let mut stack = vec![(joint.child.link.as_str(), Pose::IDENTITY)];
             let mut body_parts = Vec::new();
@@ -291,7 +290,9 @@ impl GripperSpec {
                 )));
             };
             if pad_parts.is_empty() {
-                return Err(err(format!("pad link '{pad_name}' has no collision (the gel)")));
+                return Err(err(format!(
+                    "pad link '{pad_name}' has no collision (the gel)"
+                )));
             }
             if !(mass_kg > 0.0) {
                 return Err(err(format!(
@@ -377,7 +378,10 @@ impl GripperSpec {
                 * f.finger_from_pad;
             p.translation.x as f64
         };
-        [x(&self.fingers[0], q_left_m), x(&self.fingers[1], q_right_m)]
+        [
+            x(&self.fingers[0], q_left_m),
+            x(&self.fingers[1], q_right_m),
+        ]
     }
 
     /// Pad-to-pad opening when fully open, metres.

@@ -119,8 +119,8 @@ impl ObjectSpec {
         if !(friction.is_finite() && friction >= 0.0) {
             return Err(err(format!("friction {friction} must be finite and >= 0")));
         }
-        let robot = urdf_rs::read_from_string(text)
-            .map_err(|e| err(format!("malformed URDF: {e}")))?;
+        let robot =
+            urdf_rs::read_from_string(text).map_err(|e| err(format!("malformed URDF: {e}")))?;
         if robot.links.is_empty() {
             return Err(err("no <link> in the file".into()));
         }
@@ -156,9 +156,8 @@ impl ObjectSpec {
                     [i.ixz, i.iyz, i.izz],
                 ];
                 let r = Mat3::from_quat(rot);
-                let rm: [[f64; 3]; 3] = std::array::from_fn(|a| {
-                    std::array::from_fn(|b| r.col(b)[a] as f64)
-                });
+                let rm: [[f64; 3]; 3] =
+                    std::array::from_fn(|a| std::array::from_fn(|b| r.col(b)[a] as f64));
                 // R I Rᵀ
                 let mut world = [[0.0; 3]; 3];
                 for a in 0..3 {
@@ -207,8 +206,7 @@ impl ObjectSpec {
         if own_inertia_zero {
             inertia = shape_inertia(&parts, mass_kg, com);
         }
-        if inertia.iter().flatten().any(|x| !x.is_finite())
-            || (0..3).any(|k| inertia[k][k] <= 0.0)
+        if inertia.iter().flatten().any(|x| !x.is_finite()) || (0..3).any(|k| inertia[k][k] <= 0.0)
         {
             return Err(err("inertia must be finite with positive diagonal".into()));
         }
@@ -442,11 +440,16 @@ fn link_poses(robot: &urdf_rs::Robot) -> Result<Vec<Pose>, String> {
         let c = index(&j.child.link)
             .ok_or_else(|| format!("joint '{}': unknown child link '{}'", j.name, j.child.link))?;
         let p = index(&j.parent.link).ok_or_else(|| {
-            format!("joint '{}': unknown parent link '{}'", j.name, j.parent.link)
+            format!(
+                "joint '{}': unknown parent link '{}'",
+                j.name, j.parent.link
+            )
         })?;
         parent[c] = Some((p, urdf_pose(&j.origin)));
     }
-    let roots: Vec<usize> = (0..robot.links.len()).filter(|&i| parent[i].is_none()).collect();
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&i| parent[i].is_none())
+        .collect();
     if roots.len() != 1 {
         return Err(format!(
             "{} root links (links that are no joint's child); an object needs exactly one",
@@ -596,7 +599,11 @@ fn read_mesh(path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
         "stl" => {
             let mut file = std::fs::File::open(path).map_err(|e| e.to_string())?;
             let mesh = stl_io::read_stl(&mut file).map_err(|e| e.to_string())?;
-            let vertices = mesh.vertices.iter().map(|v| s([v[0], v[1], v[2]])).collect();
+            let vertices = mesh
+                .vertices
+                .iter()
+                .map(|v| s([v[0], v[1], v[2]]))
+                .collect();
             let indices = mesh
                 .faces
                 .iter()
@@ -604,7 +611,11 @@ fn read_mesh(path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
                 .collect();
             (vertices, indices)
         }
-        other => return Err(format!("unsupported mesh format '.{other}' (use OBJ or STL)")),
+        other => {
+            return Err(format!(
+                "unsupported mesh format '.{other}' (use OBJ or STL)"
+            ))
+        }
     };
     if indices.is_empty() || vertices.iter().any(|v| !v.is_finite()) {
         return Err("no triangles, or non-finite vertices".into());

@@ -26,10 +26,7 @@ fn load_cells_at_rest_read_bin_plus_object_weight_within_2_percent() {
         "empty bin: {empty} N vs {expected_empty} N"
     );
     // Place the can off-centre so that the two cells carry different shares.
-    cell.add_object(
-        obj,
-        Pose::from_translation(Vector::new(0.08, 0.02, 0.06)),
-    );
+    cell.add_object(obj, Pose::from_translation(Vector::new(0.08, 0.02, 0.06)));
     cell.run_for(1.0);
     let f = cell.read_load_cells();
     let total = f[0] + f[1];
@@ -63,7 +60,10 @@ fn dropped_object_gives_an_impact_at_the_free_fall_time() {
     let height_m = 0.25;
     let p = *cell.world.bodies[body].position();
     cell.world.bodies[body].set_position(
-        Pose::from_parts(p.translation + Vector::new(0.0, 0.0, height_m as f32), p.rotation),
+        Pose::from_parts(
+            p.translation + Vector::new(0.0, 0.0, height_m as f32),
+            p.rotation,
+        ),
         true,
     );
     cell.world.bodies[body].set_linvel(Vector::ZERO, true);

@@ -38,7 +38,10 @@ fn malformed_xml_names_the_file_and_says_malformed() {
     let dir = tempfile::tempdir().unwrap();
     let p = write(dir.path(), "broken.urdf", "<robot name='x'><link name='a'>");
     let msg = ObjectSpec::from_urdf_file(&p).unwrap_err().to_string();
-    assert!(msg.contains("broken.urdf") && msg.contains("malformed"), "{msg}");
+    assert!(
+        msg.contains("broken.urdf") && msg.contains("malformed"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -51,7 +54,10 @@ fn non_positive_mass_is_rejected() {
             &object_urdf(mass, r#"<box size="0.05 0.05 0.05"/>"#),
         );
         let msg = ObjectSpec::from_urdf_file(&p).unwrap_err().to_string();
-        assert!(msg.contains("heavy.urdf") && msg.contains("non-positive"), "{msg}");
+        assert!(
+            msg.contains("heavy.urdf") && msg.contains("non-positive"),
+            "{msg}"
+        );
     }
 }
 
@@ -61,10 +67,16 @@ fn missing_mesh_names_the_mesh() {
     let p = write(
         dir.path(),
         "meshy.urdf",
-        &object_urdf("0.2", r#"<mesh filename="package://pkg/meshes/nothere.stl"/>"#),
+        &object_urdf(
+            "0.2",
+            r#"<mesh filename="package://pkg/meshes/nothere.stl"/>"#,
+        ),
     );
     let msg = ObjectSpec::from_urdf_file(&p).unwrap_err().to_string();
-    assert!(msg.contains("meshy.urdf") && msg.contains("nothere.stl"), "{msg}");
+    assert!(
+        msg.contains("meshy.urdf") && msg.contains("nothere.stl"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -82,7 +94,10 @@ fn primitive_object_loads_with_its_mass_com_and_friction() {
     assert!((o.friction - 0.8).abs() < 1e-12);
     // URDF cylinders run along z.
     let s = o.size_m();
-    assert!((s[2] - 0.12).abs() < 1e-4 && (s[0] - 0.06).abs() < 1e-4, "{s:?}");
+    assert!(
+        (s[2] - 0.12).abs() < 1e-4 && (s[0] - 0.06).abs() < 1e-4,
+        "{s:?}"
+    );
 }
 
 #[test]
@@ -127,7 +142,10 @@ fn obj_mesh_is_decomposed_into_convex_parts() {
     let o = ObjectSpec::from_urdf_file(&p).unwrap();
     assert!(!o.parts.is_empty());
     let s = o.size_m();
-    assert!((s[0] - 0.04).abs() < 2e-3 && (s[2] - 0.02).abs() < 2e-3, "{s:?}");
+    assert!(
+        (s[0] - 0.04).abs() < 2e-3 && (s[2] - 0.02).abs() < 2e-3,
+        "{s:?}"
+    );
 }
 
 #[test]
@@ -141,7 +159,10 @@ fn non_fixed_joint_in_an_object_is_rejected() {
 </robot>"#;
     let p = write(dir.path(), "hinged.urdf", text);
     let msg = ObjectSpec::from_urdf_file(&p).unwrap_err().to_string();
-    assert!(msg.contains("hinged.urdf") && msg.contains("hinge"), "{msg}");
+    assert!(
+        msg.contains("hinged.urdf") && msg.contains("hinge"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -168,7 +189,10 @@ fn gripper_sensor_config_must_name_existing_pads() {
         r#"{"left_pad_link": "left_pad", "right_pad_link": "right_pad", "resolution_px": [96, 128], "active_area_m": [0.024, 0.032]}"#,
     );
     let msg = GripperSpec::from_files(&u2, &s2).unwrap_err().to_string();
-    assert!(msg.contains("flipped.urdf") && msg.contains("left pad frame"), "{msg}");
+    assert!(
+        msg.contains("flipped.urdf") && msg.contains("left pad frame"),
+        "{msg}"
+    );
     // The shipped files load.
     let g = GripperSpec::from_files(&u, &s2).unwrap();
     assert!((g.stroke_m() - 0.11).abs() < 1e-6);
