@@ -1,10 +1,219 @@
-//! (in progress)
+//! `regrasp collect`: self-labelled grasps in the simulated cell, into one MCAP file.
+//!
+//! ```text
+//! regrasp collect --objects train --grasps-per-object 250 --seed 1 --out data/train.mcap
+//! ```
+//!
+//! Shows a progress bar (ETA, running success rate), then a per-object table (grasps, success
+//! rate, mean Eq. 1 label). `--resume` continues an interrupted run in the same file.
 
-/// Arguments.
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use regrasp_sim::cell::CellConfig;
+use regrasp_sim::collect::{collect, CollectPlan, CollectSummary};
+use regrasp_sim::episode::run_episode;
+use regrasp_sim::gripper::GripperSpec;
+use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
+use regrasp_sim::record::ObjectSet;
+
+/// Arguments of `regrasp collect`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Which objects: `train`, `test`, `all`, or a comma-separated list of names. Default:
+    /// `train`, or only the `--object-urdf` objects when some are given.
+    #[arg(long)]
+    pub objects: Option<String>,
+    /// A user object (URDF); repeatable. Collected after the `--objects` ones.
+    #[arg(long = "object-urdf", value_name = "PATH")]
+    pub object_urdf: Vec<PathBuf>,
+    /// Gripper URDF (its sensor config is `<stem>.sensor.json` beside it). Default: built-in.
+    #[arg(long = "gripper-urdf", value_name = "PATH")]
+    pub gripper_urdf: Option<PathBuf>,
+    /// Grasps per object.
+    #[arg(long, default_value_t = 250)]
+    pub grasps_per_object: i64,
+    /// Run seed: grasp (object, index) depends on (seed, object, index) alone.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output MCAP file.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Continue an interrupted run in `--out` (same objects, grasps per object and seed).
+    #[arg(long)]
+    pub resume: bool,
+}
 
-/// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not built yet")
+/// The gripper's sensor config path for a gripper URDF: `<dir>/<stem>.sensor.json`.
+pub fn sensor_config_for(urdf: &Path) -> PathBuf {
+    let stem = urdf
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    urdf.with_file_name(format!("{stem}.sensor.json"))
+}
+
+/// The cell with the given gripper (or the built-in one).
+pub fn cell_config(gripper_urdf: Option<&Path>) -> Result<CellConfig> {
+    match gripper_urdf {
+        None => CellConfig::builtin().context("built-in gripper"),
+        Some(urdf) => {
+            let sensor = sensor_config_for(urdf);
+            let gripper = GripperSpec::from_files(urdf, &sensor)
+                .with_context(|| format!("gripper {}", urdf.display()))?;
+            Ok(CellConfig::with_gripper(gripper))
+        }
+    }
+}
+
+/// Resolves `--objects` and `--object-urdf` into the objects to collect, in order.
+pub fn resolve_objects(objects: Option<&str>, urdfs: &[PathBuf]) -> Result<Vec<ObjectSpec>> {
+    let library = ObjectLibrary::builtin().context("built-in object library")?;
+    let mut out: Vec<ObjectSpec> = match objects {
+        None if !urdfs.is_empty() => Vec::new(),
+        None => library.of_set(ObjectSet::Train).cloned().collect(),
+        Some("train") => library.of_set(ObjectSet::Train).cloned().collect(),
+        Some("test") => library.of_set(ObjectSet::Test).cloned().collect(),
+        Some("all") => library.objects().to_vec(),
+        Some(list) => {
+            let mut v = Vec::new();
+            for name in list.split(',').map(str::trim) {
+                if name.is_empty() {
+                    bail!("--objects {list:?}: empty object name");
+                }
+                v.push(library.get(name).context("--objects")?.clone());
+            }
+            v
+        }
+    };
+    for path in urdfs {
+        let spec = ObjectSpec::from_urdf_file(path)
+            .with_context(|| format!("--object-urdf {}", path.display()))?;
+        out.push(spec);
+    }
+    for (i, o) in out.iter().enumerate() {
+        if out[..i].iter().any(|p| p.name == o.name) {
+            bail!("object '{}' is given twice", o.name);
+        }
+    }
+    Ok(out)
+}
+
+/// Runs `regrasp collect`.
+pub fn run(args: Args) -> Result<()> {
+    if args.grasps_per_object <= 0 {
+        bail!(
+            "--grasps-per-object must be positive, got {}",
+            args.grasps_per_object
+        );
+    }
+    let grasps_per_object = u32::try_from(args.grasps_per_object)
+        .with_context(|| format!("--grasps-per-object {} is too large", args.grasps_per_object))?;
+    let threads = match args.threads {
+        Some(0) => bail!("--threads must be at least 1"),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let objects = resolve_objects(args.objects.as_deref(), &args.object_urdf)?;
+    let cfg = cell_config(args.gripper_urdf.as_deref())?;
+    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        if !parent.is_dir() {
+            bail!(
+                "{}: cannot write the output: folder {} does not exist",
+                args.out.display(),
+                parent.display()
+            );
+        }
+    }
+    let plan = CollectPlan {
+        objects: objects.iter().map(|o| o.name.clone()).collect(),
+        grasps_per_object,
+        seed: args.seed,
+        threads,
+        out: args.out.clone(),
+        resume: args.resume,
+    };
+    let total = objects.len() as u64 * u64::from(grasps_per_object);
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} grasps, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let started = Instant::now();
+    let summary = collect(
+        &plan,
+        |task| run_episode(&cfg, &objects[task.object_index], task.seed, task.index),
+        |p| {
+            if p.done == p.resumed && p.resumed > 0 {
+                // Resumed grasps are not new work: keep them out of the ETA.
+                bar.reset_eta();
+            }
+            bar.set_position(p.done as u64);
+            bar.set_message(format!(
+                "success {:.0}%, last {} (label {:.2})",
+                100.0 * p.success_rate(),
+                p.last.grasp_id,
+                p.last.label
+            ));
+        },
+    );
+    bar.finish_and_clear();
+    let summary = summary.with_context(|| format!("collect into {}", args.out.display()))?;
+    print_summary(&summary, &args.out, started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn print_summary(summary: &CollectSummary, out: &Path, elapsed_s: f64) {
+    if let Some(note) = &summary.resume_note {
+        println!("resume: dropped the unfinished tail of the old file ({note})");
+    }
+    println!(
+        "{}: {} grasps ({} resumed, {} collected in {:.1} s)",
+        out.display(),
+        summary.resumed + summary.collected,
+        summary.resumed,
+        summary.collected,
+        elapsed_s
+    );
+    let width = summary
+        .objects
+        .iter()
+        .map(|o| o.object.len())
+        .max()
+        .unwrap_or(6)
+        .max(6);
+    println!(
+        "{:<width$}  {:>6}  {:>8}  {:>10}",
+        "object", "grasps", "success", "mean label"
+    );
+    let (mut n, mut s, mut l) = (0usize, 0usize, 0.0f64);
+    for o in &summary.objects {
+        println!(
+            "{:<width$}  {:>6}  {:>7.1}%  {:>10.3}",
+            o.object,
+            o.grasps,
+            100.0 * o.success_rate(),
+            o.mean_label
+        );
+        n += o.grasps;
+        s += o.successes;
+        l += o.mean_label * o.grasps as f64;
+    }
+    if summary.objects.len() > 1 && n > 0 {
+        println!(
+            "{:<width$}  {:>6}  {:>7.1}%  {:>10.3}",
+            "all",
+            n,
+            100.0 * s as f64 / n as f64,
+            l / n as f64
+        );
+    }
 }
