@@ -1,28 +1,15 @@
 """Tactile regrasp: grasp adjustments via simulated tactile transformations.
 
 The heavy lifting (image kernels, MCAP decoding) lives in the Rust extension ``regrasp._native``;
-learning lives in :mod:`regrasp.model` and :mod:`regrasp.train`.
+learning lives in :mod:`regrasp.model` and :mod:`regrasp.train`. The kernels are re-exported
+here: :func:`shift_mirror`, :func:`preprocess`, :func:`candidate_batch`,
+:func:`contact_centroid`, :func:`pixel_shift_for_hand_motion`.
 """
 
 from regrasp._native import *  # noqa: F403
-
-# Learning side (dataset, model, training, export): re-exported lazily so that `import regrasp`
-# (e.g. for `regrasp.read_grasps`) does not pay for importing torch.
-_LAZY_EXPORTS = {
-    "GraspDataset": "regrasp.dataset",
-    "PreprocessParams": "regrasp.dataset",
-    "GraspQualityNet": "regrasp.model",
-    "TrainConfig": "regrasp.train",
-    "load_torchscript": "regrasp.export",
-    "RegraspInputError": "regrasp._cli",
-}
-
-
-def __getattr__(name: str) -> object:
-    """Imports the learning-side names of ``_LAZY_EXPORTS`` on first use."""
-    module = _LAZY_EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'regrasp' has no attribute {name!r}")
-    import importlib
-
-    return getattr(importlib.import_module(module), name)
+from regrasp._native import DEFAULT_MIRROR_WIDTH_PX as DEFAULT_MIRROR_WIDTH_PX
+from regrasp._native import candidate_batch as candidate_batch
+from regrasp._native import contact_centroid as contact_centroid
+from regrasp._native import pixel_shift_for_hand_motion as pixel_shift_for_hand_motion
+from regrasp._native import preprocess as preprocess
+from regrasp._native import shift_mirror as shift_mirror

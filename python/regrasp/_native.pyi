@@ -1,0 +1,94 @@
+"""Type stubs for the Rust extension ``regrasp._native`` (python/native).
+
+Images are ``numpy.uint8`` arrays of shape ``(H, W, C)``, C-contiguous (they are borrowed, not
+copied). Wrong dtype, shape, contiguity or parameter values raise ``ValueError``.
+"""
+
+import os
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+DEFAULT_MIRROR_WIDTH_PX: int
+
+def shift_mirror(
+    image: npt.NDArray[np.uint8], dx: int, dy: int, width: int = 15
+) -> npt.NDArray[np.uint8]:
+    """Translates ``image`` by ``dx`` columns (+ right) and ``dy`` rows (+ down); exposed pixels
+    are filled by the mirror fold of ``width`` pixels (period ``2 * width``, edge repeated).
+    A shift that leaves no content raises ``ValueError``."""
+
+def preprocess(
+    image: npt.NDArray[np.uint8],
+    background: npt.NDArray[np.uint8] | None = None,
+    *,
+    height_px: int | None = None,
+    width_px: int | None = None,
+    mean: list[float] | None = None,
+    std: list[float] | None = None,
+    mirror_width_px: int = 15,
+) -> npt.NDArray[np.float32]:
+    """``(C, h, w)`` model input ``((img[src] - bg[src]) / 255 - mean) / std`` with a
+    nearest-neighbour resize (pixel-centre sampling) to ``(height_px, width_px)`` (default: the
+    image's size); background subtraction iff ``background`` is given; ``mean``/``std`` default
+    to 0/1 per channel. Exactly :func:`candidate_batch` with the zero motion."""
+
+def candidate_batch(
+    left: npt.NDArray[np.uint8],
+    right: npt.NDArray[np.uint8],
+    motions_m: npt.NDArray[np.float64],
+    *,
+    background_left: npt.NDArray[np.uint8] | None = None,
+    background_right: npt.NDArray[np.uint8] | None = None,
+    active_area_m: tuple[float, float] = (0.024, 0.032),
+    height_px: int | None = None,
+    width_px: int | None = None,
+    mean: list[float] | None = None,
+    std: list[float] | None = None,
+    mirror_width_px: int = 15,
+) -> npt.NDArray[np.float32]:
+    """``(N, 2, C, h, w)`` float32 model input for ``N`` hand motions ``motions_m`` (``(N, 2)``
+    float64, ``(dy, dz)`` in metres): each pad's image shifted by the pad's pixel shift (see
+    :func:`pixel_shift_for_hand_motion`, with the images' resolution over ``active_area_m``
+    (rows, columns) metres), mirror-filled and preprocessed as :func:`preprocess` does (the
+    background difference is what is shifted). Give both backgrounds or neither."""
+
+def contact_centroid(
+    image: npt.NDArray[np.uint8],
+    background: npt.NDArray[np.uint8],
+    *,
+    pad: str = "left",
+    active_area_m: tuple[float, float] = (0.024, 0.032),
+    threshold: int = 12,
+    min_pixels: int = 8,
+) -> dict[str, Any] | None:
+    """Contact-patch centroid against the no-contact ``background``: pixels whose largest
+    absolute channel difference exceeds ``threshold`` are in contact, weighted by
+    ``difference - threshold``. ``None`` with fewer than ``min_pixels`` contact pixels, else a
+    dict with ``pixel_uv`` (u, v), ``in_pad_m`` (x_pad, y_pad), ``in_hand_m`` (y_hand, z_hand)
+    and ``area_px``."""
+
+def pixel_shift_for_hand_motion(
+    pad: str,
+    motion_in_hand_m: tuple[float, float],
+    *,
+    resolution_px: tuple[int, int] = (96, 128),
+    active_area_m: tuple[float, float] = (0.024, 0.032),
+) -> tuple[int, int]:
+    """Imprint shift ``(du, dv)`` in pixels (rounded half away from zero) for a hand motion
+    ``(dy, dz)`` in metres on pad ``"left"`` or ``"right"``: ``du = -(d . u_hat) W / w_u``,
+    ``dv = -(d . v_hat) H / w_v`` with ``u_hat = +y`` (left) or ``-y`` (right), ``v_hat = -z``."""
+
+# The MCAP dataset reader (python/native/src/dataset.rs).
+def read_grasps(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Reads an MCAP grasp log into a dict of numpy arrays (see ``regrasp.dataset``)."""
+
+def _write_synthetic_dataset(
+    path: str | os.PathLike[str],
+    n: int,
+    objects: list[str] = ...,
+    seed: int = 0,
+    truncate_tail: bool = False,
+) -> None:
+    """Test helper: writes ``n`` synthetic grasps into an MCAP grasp log at ``path``."""
