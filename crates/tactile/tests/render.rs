@@ -97,7 +97,7 @@ fn integrated_pressure_matches_the_measured_force() {
         let ind = r.indentation(&gap, force_n).unwrap();
         assert_eq!(ind.state(), ContactState::Solved);
         assert!(
-            (ind.force_n() - force_n).abs() < 1e-3 * force_n,
+            (ind.force_n() - force_n).abs() < 1e-6 * force_n,
             "force {} vs {force_n}",
             ind.force_n()
         );
@@ -174,6 +174,15 @@ fn plausible_patches_at_30_newtons() {
     assert!(
         (10.0..20.0).contains(&diameter_mm),
         "sphere patch {diameter_mm} mm"
+    );
+    // A flat-ish object (a 100 mm-radius dome): the patch covers a good part of the pad.
+    let ind = r
+        .indentation(&sphere(&g, [0.0, 0.0], 0.1, 0.0), 30.0)
+        .unwrap();
+    let fraction = ind.contact_px() as f64 / (96.0 * 128.0);
+    assert!(
+        (0.3..0.8).contains(&fraction),
+        "dome covers {fraction} of the pad"
     );
     // Cylinder along the columns: a band across every column, 6–16 mm wide.
     let ind = r.indentation(&cylinder(&g, 0.02), 30.0).unwrap();

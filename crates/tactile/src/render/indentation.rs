@@ -12,7 +12,7 @@ pub enum ContactState {
     /// the gel (the force is then carried outside the imaged area). The depth map is all zeros and
     /// the image is the background.
     NoContact,
-    /// The offset was solved: the integrated pressure equals the measured force (to 0.1 %).
+    /// The offset was solved: the integrated pressure equals the measured force (to 10⁻⁷ relative).
     Solved,
     /// Even pressing the object in by the whole gel thickness does not give the measured force: the
     /// offset is clamped to the thickness and the integrated pressure is less than the force.
@@ -108,7 +108,7 @@ impl Indentation {
 impl GelModel {
     /// Solves the gel deformation for one pad: the rigid offset `δ` such that the integrated
     /// pressure `Σ p(min(max(0, δ − gap), h))·pixel_area` equals `normal_force_n`, found by
-    /// bisection (to 10 nm), then spread with the Gaussian kernel of width
+    /// safeguarded Newton iteration (to 10⁻⁷ of the force), then spread with the Gaussian kernel of width
     /// [`spread_sigma_m`](GelModel::spread_sigma_m) (replicating the image border).
     ///
     /// Zero force, or no pixel closer than the gel thickness, gives [`ContactState::NoContact`].
@@ -165,64 +165,69 @@ pub(crate) fn solve(
         state: ContactState::NoContact,
     };
     // Only pixels closer than the thickness can ever touch (δ ≤ h).
-    let candidates: Vec<(u32, f32)> = gap
-        .as_slice()
-        .iter()
-        .enumerate()
-        .filter(|(_, g)| (**g as f64) < h)
-        .map(|(i, g)| (i as u32, *g))
-        .collect();
-    if normal_force_n == 0.0 || candidates.is_empty() {
+    let mut candidate_px: Vec<u32> = Vec::new();
+    let mut candidate_gap_m: Vec<f64> = Vec::new();
+    for (i, g) in gap.as_slice().iter().enumerate() {
+        if (*g as f64) < h {
+            candidate_px.push(i as u32);
+            candidate_gap_m.push(*g as f64);
+        }
+    }
+    if normal_force_n == 0.0 || candidate_gap_m.is_empty() {
         return Ok(result);
     }
-    // Pressure law p = k·d·(1 + s·d/h), evaluated in f64 over the candidates.
-    let k = model.effective_modulus_pa / h;
+    // Pressure law p = k·d·(1 + s·d/h) over the candidates: the force and its derivative in δ.
+    let k_area = model.effective_modulus_pa / h * pixel_area_m2;
     let s_over_h = model.stiffening / h;
-    let force_at = |delta: f64| -> f64 {
-        let mut sum = 0.0f64;
-        for &(_, g) in &candidates {
-            let d = (delta - g as f64).clamp(0.0, h);
-            sum += d * (1.0 + s_over_h * d);
+    let force_and_slope = |delta: f64| -> (f64, f64) {
+        let (mut force, mut slope) = (0.0f64, 0.0f64);
+        for &g in &candidate_gap_m {
+            let d = (delta - g).clamp(0.0, h);
+            force += d * (1.0 + s_over_h * d);
+            let moving = if d > 0.0 && d < h { 1.0 } else { 0.0 };
+            slope += moving * (1.0 + 2.0 * s_over_h * d);
         }
-        sum * k * pixel_area_m2
+        (force * k_area, slope * k_area)
     };
-    let min_gap = candidates
+    let min_gap = candidate_gap_m
         .iter()
-        .map(|c| c.1 as f64)
+        .copied()
         .fold(f64::INFINITY, f64::min);
-    let force_hi = force_at(h);
+    let (force_hi, slope_hi) = force_and_slope(h);
     let (delta, state) = if force_hi <= normal_force_n {
         (h, ContactState::Saturated)
     } else {
+        // Safeguarded Newton from the top of the bracket [min_gap, h]: F is increasing (and
+        // convex until pixels bottom out), so Newton steps from above rarely leave the bracket;
+        // a step that would is replaced by bisection.
         let (mut lo, mut hi) = (min_gap, h);
-        let (mut f_lo, mut f_hi) = (0.0, force_hi);
+        let (mut delta, mut force, mut slope) = (h, force_hi, slope_hi);
         for _ in 0..100 {
-            if hi - lo <= 1e-8 {
+            if (force - normal_force_n).abs() <= 1e-7 * normal_force_n || hi - lo <= 1e-12 {
                 break;
             }
-            let mid = 0.5 * (lo + hi);
-            let f = force_at(mid);
-            if f < normal_force_n {
-                (lo, f_lo) = (mid, f);
+            if force < normal_force_n {
+                lo = delta;
             } else {
-                (hi, f_hi) = (mid, f);
+                hi = delta;
             }
+            let newton = delta - (force - normal_force_n) / slope;
+            delta = if slope > 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            (force, slope) = force_and_slope(delta);
         }
-        // Linear interpolation inside the final 10 nm bracket.
-        let t = if f_hi > f_lo {
-            (normal_force_n - f_lo) / (f_hi - f_lo)
-        } else {
-            0.5
-        };
-        (lo + t * (hi - lo), ContactState::Solved)
+        (delta, ContactState::Solved)
     };
     result.offset_m = delta;
-    result.force_n = force_at(delta);
+    result.force_n = force_and_slope(delta).0;
     result.state = state;
     let mut raw = vec![0.0f32; rows * cols];
     let (mut v0, mut v1, mut u0, mut u1) = (rows, 0, cols, 0);
-    for &(i, g) in &candidates {
-        let d = (delta - g as f64).clamp(0.0, h);
+    for (&i, &g) in candidate_px.iter().zip(&candidate_gap_m) {
+        let d = (delta - g).clamp(0.0, h);
         if d > 0.0 {
             let i = i as usize;
             raw[i] = d as f32;

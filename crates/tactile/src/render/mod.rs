@@ -13,7 +13,7 @@
 //! 2. **Elastic layer** ([`GelModel::indentation`] → [`Indentation`]): the object is pressed into the
 //!    gel by a rigid offset `δ` along `−z_pad`; the local indentation is
 //!    `d(u, v) = min(max(0, δ − gap(u, v)), h)` (`h` the gel thickness) and the pressure a
-//!    stiffening Winkler law `p(d) = (E/h)·d·(1 + s·d/h)`. `δ` is found by bisection so that
+//!    stiffening Winkler law `p(d) = (E/h)·d·(1 + s·d/h)`. `δ` is found by a safeguarded Newton iteration so that
 //!    `Σ p·pixel_area` equals the measured normal force: a heavier squeeze gives a deeper,
 //!    larger patch. `δ` is clamped to `h` (reported as [`ContactState::Saturated`]). The
 //!    indentation is then smoothed by a Gaussian elastic spreading kernel so that edges are soft, as
@@ -52,7 +52,7 @@
 //! let indentation = renderer.indentation(&gap, 30.0).unwrap();
 //! assert!(indentation.contact_px() > 100);
 //! assert!((indentation.force_n() - 30.0).abs() < 0.03);
-//! let image = renderer.render_indentation(&indentation, 42);
+//! let image = renderer.render_indentation(&indentation, 42).unwrap();
 //! assert_eq!(image.shape(), [96, 128, 3]);
 //! ```
 

@@ -194,15 +194,23 @@ impl ImprintRenderer {
         let scale = std_dn / (4.0f32 * (65535.0 / 12.0)).sqrt();
         let mut rng = ChaCha8Rng::seed_from_u64(frame_seed);
         rng.set_stream(NOISE_STREAM);
-        let mut out = Vec::with_capacity(value_dn.len());
-        for pair in value_dn.chunks(2) {
-            let bits = rng.next_u64();
-            for (k, x) in pair.iter().enumerate() {
-                let word = (bits >> (32 * k)) as u32;
-                let sum =
-                    (word & 0xff) + ((word >> 8) & 0xff) + ((word >> 16) & 0xff) + (word >> 24);
-                out.push(quantise(x + (sum as f32 - 510.0) * scale));
-            }
+        // Two samples per u64: each 32-bit half contributes the sum of its four bytes, computed
+        // with lane-wise adds (8-bit pairs into 16-bit lanes, then into 32-bit lanes).
+        let sums = |bits: u64| {
+            let s = (bits & 0x00ff_00ff_00ff_00ff) + ((bits >> 8) & 0x00ff_00ff_00ff_00ff);
+            let s = (s & 0x0000_ffff_0000_ffff) + ((s >> 16) & 0x0000_ffff_0000_ffff);
+            [(s & 0xffff_ffff) as f32 - 510.0, (s >> 32) as f32 - 510.0]
+        };
+        let mut out = vec![0u8; value_dn.len()];
+        let mut pairs_out = out.chunks_exact_mut(2);
+        let mut pairs_in = value_dn.chunks_exact(2);
+        for (o, x) in (&mut pairs_out).zip(&mut pairs_in) {
+            let [n0, n1] = sums(rng.next_u64());
+            o[0] = quantise(x[0] + n0 * scale);
+            o[1] = quantise(x[1] + n1 * scale);
+        }
+        if let ([o], [x]) = (pairs_out.into_remainder(), pairs_in.remainder()) {
+            *o = quantise(x + sums(rng.next_u64())[0] * scale);
         }
         out
     }
@@ -235,9 +243,10 @@ impl GelModel {
     }
 }
 
-/// Rounds to the nearest 8-bit value, clamping to `0..=255`.
+/// Rounds to the nearest 8-bit value (halves up), clamping to `0..=255`. Truncating `x + 0.5`
+/// avoids a libm `roundf` call per value on baseline x86-64.
 fn quantise(x: f32) -> u8 {
-    x.round().clamp(0.0, 255.0) as u8
+    (x + 0.5).clamp(0.0, 255.0) as u8
 }
 
 /// A uniform value in `[−1, 1)` from the top 24 bits of a `u32`.
@@ -259,17 +268,28 @@ fn draw_background(model: &GelModel, geometry: &SensorGeometry, pad_seed: u64) -
         .map(|_| symmetric_uniform(rng.next_u32()) * model.texture_dn as f32)
         .collect();
     let smooth = |t: f64| t * t * (3.0 - 2.0 * t);
+    // Illumination gradient per channel: each light brightens the side it shines from.
+    let (mut gradient_u_dn, mut gradient_v_dn) = ([0.0f64; 3], [0.0f64; 3]);
+    for light in &model.lights {
+        for c in 0..3 {
+            let amplitude = model.illumination_gradient * light.colour_dn[c];
+            gradient_u_dn[c] += amplitude * light.azimuth_rad.cos();
+            gradient_v_dn[c] += amplitude * light.azimuth_rad.sin();
+        }
+    }
     let mut out = Vec::with_capacity(rows * cols * 3);
     for v in 0..rows {
         let y_m = (v as f64 + 0.5 - rows as f64 / 2.0) * extent_v_m / rows as f64;
         let y_norm = y_m / (extent_v_m / 2.0);
         let lv = (y_m + extent_v_m / 2.0) / model.texture_cell_m;
-        let (iv, tv) = (lv.floor() as usize, smooth(lv.fract()));
+        let iv = lv as usize; // lv ≥ 0: truncation is floor
+        let tv = smooth(lv - iv as f64);
         for u in 0..cols {
             let x_m = (u as f64 + 0.5 - cols as f64 / 2.0) * extent_u_m / cols as f64;
             let x_norm = x_m / (extent_u_m / 2.0);
             let lu = (x_m + extent_u_m / 2.0) / model.texture_cell_m;
-            let (iu, tu) = (lu.floor() as usize, smooth(lu.fract()));
+            let iu = lu as usize;
+            let tu = smooth(lu - iu as f64);
             let node = |i: usize, j: usize| {
                 lattice[i.min(nodes_v - 1) * nodes_u + j.min(nodes_u - 1)] as f64
             };
@@ -279,12 +299,10 @@ fn draw_background(model: &GelModel, geometry: &SensorGeometry, pad_seed: u64) -
             let vignette = -model.vignetting_dn * 0.5 * (x_norm * x_norm + y_norm * y_norm);
             let grey = texture + grain + vignette;
             for c in 0..3 {
-                let mut value = model.base_rgb_dn[c] + grey;
-                for light in &model.lights {
-                    let towards =
-                        x_norm * light.azimuth_rad.cos() + y_norm * light.azimuth_rad.sin();
-                    value += model.illumination_gradient * light.colour_dn[c] * towards;
-                }
+                let value = model.base_rgb_dn[c]
+                    + grey
+                    + gradient_u_dn[c] * x_norm
+                    + gradient_v_dn[c] * y_norm;
                 out.push(value as f32);
             }
         }
