@@ -1,10 +1,854 @@
-//! (in progress)
+//! `regrasp eval regrasp`: the paper's Table II, closed loop in the simulated cell.
+//!
+//! ```text
+//! regrasp eval regrasp --objects test --grasps-per-object 100 \
+//!     --policies none,centroid,tactile --seed 1 --out results/ [--model m.pt] [--threads N]
+//! ```
+//!
+//! For every grasp `(seed, object, index)`: a noisy initial grasp, its imprints, each policy's
+//! motion, executed for real (open, move, close, new imprints), lift, shake, Eq. 1 label from the
+//! load cells. Policies are paired: each one starts from the same initial grasp, because an
+//! episode is a function of `(seed, object, index)` alone. The initial grasp is simulated once and
+//! its imprints feed every policy's decision; a policy that keeps the grasp (zero motion) shares
+//! the shake of `none`; each distinct non-zero motion runs in a twin episode of the same triple
+//! (whose initial imprints are checked to be identical: "pairing check" in the report).
+//!
+//! Success is the paper's rule, label > 0.5. Outputs in `--out`: `table2.md`, `table2.csv`,
+//! `table2.json`, `table2.png` (bar chart beside the paper's numbers) and `grasps.csv` (one row
+//! per grasp and policy). The report also measures the paper's second approximation: the
+//! normalised cross-correlation between the simulated imprint (shift + mirror of the initial one)
+//! and the imprint actually recorded after the motion, binned by |motion| (with the unshifted
+//! initial imprint as the no-simulation reference).
 
-/// Arguments.
+use std::collections::BTreeMap;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use regrasp_planner::{
+    imprint_similarity, retain_feasible, CandidateLayout, GraspImprints, HandMotion, Planner,
+    Policy, QualityModel,
+};
+use regrasp_sim::cell::CellConfig;
+use regrasp_sim::episode::Episode;
+use regrasp_sim::objects::ObjectSpec;
+use regrasp_sim::record::ImprintPair;
+
+/// Arguments of `regrasp eval regrasp`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// TorchScript grasp-quality model (default: the shipped `assets/models/default.pt`).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Which objects: `test` (the paper's 8), `train`, `all`, or a comma-separated list of names.
+    #[arg(long, default_value = "test")]
+    pub objects: String,
+    /// Grasps per object.
+    #[arg(long, default_value_t = 100)]
+    pub grasps_per_object: u32,
+    /// Comma-separated policies among none, centroid, tactile.
+    #[arg(long, default_value = "none,centroid,tactile")]
+    pub policies: String,
+    /// Candidate set of the tactile policy (and range of the centroid one): lateral, grid5,
+    /// grid11.
+    #[arg(long, default_value = "lateral")]
+    pub candidates: CandidateLayout,
+    /// Run seed: grasp (object, index) depends on (seed, object, index) alone.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Gripper URDF (default: built-in).
+    #[arg(long = "gripper-urdf", value_name = "PATH")]
+    pub gripper_urdf: Option<PathBuf>,
+    /// Minimum fingertip clearance above the bin floor for a candidate motion, millimetres:
+    /// motions that would bring the fingertips lower are dropped (the collision check).
+    #[arg(long, default_value_t = 2.0)]
+    pub floor_clearance_mm: f64,
+}
 
-/// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not built yet")
+/// The paper's Table II (percent): none, tactile; and the centroid baseline where reported.
+const PAPER_TABLE2: [(&str, f64, Option<f64>, f64); 8] = [
+    ("black_pepper", 61.0, None, 85.0),
+    ("heavy_playdoh", 38.0, None, 61.0),
+    ("logitech_mouse", 64.0, None, 78.0),
+    ("metal_bar", 75.0, None, 93.0),
+    ("satin_care", 46.0, None, 63.0),
+    ("soy_milk", 61.0, None, 83.0),
+    ("tomato_can", 36.0, Some(53.0), 72.0),
+    ("zzzquil_bottle", 17.0, None, 49.0),
+];
+
+/// The paper's success rule.
+fn is_success(label: f64) -> bool {
+    label > 0.5
+}
+
+/// One policy's result on one grasp.
+#[derive(Clone, Debug, serde::Serialize)]
+struct PolicyTrial {
+    policy: Policy,
+    motion: HandMotion,
+    label: f64,
+    predicted_quality: Option<f32>,
+}
+
+/// The similarity samples of one executed regrasp (mean over the two pads).
+#[derive(Clone, Copy, Debug)]
+struct SimilaritySample {
+    motion_mm: f64,
+    simulated: f64,
+    unshifted: f64,
+}
+
+/// Everything measured on one grasp.
+#[derive(Clone, Debug)]
+struct GraspTrial {
+    object: String,
+    index: u32,
+    trials: Vec<PolicyTrial>,
+    similarity: Vec<SimilaritySample>,
+    pairing_ok: bool,
+    plan_s: f64,
+}
+
+/// Counts of one (object, policy) cell.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+struct Cell {
+    n: usize,
+    successes: usize,
+    label_sum: f64,
+    moved: usize,
+}
+
+impl Cell {
+    fn rate(&self) -> f64 {
+        if self.n == 0 {
+            0.0
+        } else {
+            self.successes as f64 / self.n as f64
+        }
+    }
+    fn mean_label(&self) -> f64 {
+        if self.n == 0 {
+            0.0
+        } else {
+            self.label_sum / self.n as f64
+        }
+    }
+}
+
+/// Wilson score interval for `k` successes out of `n` at 95 %.
+///
+/// ```text
+/// wilson(5, 10) ≈ (0.237, 0.763)
+/// ```
+pub fn wilson_95(k: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let z = 1.959_963_984_540_054_f64;
+    let (n, p) = (n as f64, k as f64 / n as f64);
+    let denom = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denom;
+    let half = z / denom * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+fn parse_policies(list: &str) -> Result<Vec<Policy>> {
+    let mut out = Vec::new();
+    for name in list.split(',').map(str::trim) {
+        let p: Policy = name
+            .parse()
+            .with_context(|| format!("--policies {list:?}"))?;
+        if out.contains(&p) {
+            bail!("--policies {list:?}: {name} is given twice");
+        }
+        out.push(p);
+    }
+    if out.is_empty() {
+        bail!("--policies is empty");
+    }
+    Ok(out)
+}
+
+fn view(pair: &ImprintPair) -> GraspImprints<'_> {
+    GraspImprints::new(&pair.left, &pair.right)
+}
+
+/// Runs one grasp under every policy.
+#[allow(clippy::too_many_arguments)]
+fn run_grasp(
+    cfg: &CellConfig,
+    object: &ObjectSpec,
+    seed: u64,
+    index: u32,
+    policies: &[Policy],
+    model: &dyn QualityModel,
+    layout: CandidateLayout,
+    floor_clearance_m: f64,
+) -> Result<GraspTrial> {
+    let context = || format!("{}/{index}", object.name);
+    let mut first = Episode::new(cfg, object, seed, index).with_context(context)?;
+    first.grasp_initial().with_context(context)?;
+    let imprints = first.imprints().with_context(context)?.clone();
+    let background = first.background().clone();
+    let grasp_view = view(&imprints).with_backgrounds(&background.left, &background.right);
+
+    // Collision check: fingertips stay above the bin floor (world z = 0).
+    let hand_z_m = first.grasp_pose().position_m[2];
+    let fingertip_z_m = cfg.gripper.fingertip_z_m();
+    let mut candidates = layout.motions();
+    retain_feasible(&mut candidates, |m| {
+        hand_z_m + m.dz_m + fingertip_z_m >= floor_clearance_m
+    });
+    let planner = Planner::new(model, candidates)?;
+    let started = Instant::now();
+    let mut decisions: Vec<(Policy, HandMotion, Option<f32>)> = Vec::new();
+    for &policy in policies {
+        let plan = planner.plan(policy, &grasp_view).with_context(context)?;
+        decisions.push((policy, plan.chosen, plan.chosen_quality()));
+    }
+    let plan_s = started.elapsed().as_secs_f64();
+
+    let kept = first.lift_and_shake().with_context(context)?;
+    let mut executed: Vec<(HandMotion, f64)> = Vec::new();
+    let mut similarity = Vec::new();
+    let mut pairing_ok = true;
+    for &(_, motion, _) in &decisions {
+        if motion.is_zero() || executed.iter().any(|(m, _)| *m == motion) {
+            continue;
+        }
+        let mut twin = Episode::new(cfg, object, seed, index).with_context(context)?;
+        twin.grasp_initial().with_context(context)?;
+        pairing_ok &= *twin.imprints().with_context(context)? == imprints;
+        twin.regrasp(motion.dy_m, motion.dz_m)
+            .with_context(context)?;
+        let after = twin.imprints().with_context(context)?.clone();
+        let label = twin.lift_and_shake().with_context(context)?.label;
+        executed.push((motion, label));
+        // The paper's second approximation: simulated vs recorded imprint after the motion.
+        let simulated = planner.simulated_imprints(&view(&imprints), motion)?;
+        let simulated_bg = planner.simulated_imprints(&view(&background), motion)?;
+        let mut sim_sum = 0.0;
+        let mut raw_sum = 0.0;
+        for (k, (before, (recorded, bg))) in [&imprints.left, &imprints.right]
+            .into_iter()
+            .zip([
+                (&after.left, &background.left),
+                (&after.right, &background.right),
+            ])
+            .enumerate()
+        {
+            sim_sum +=
+                imprint_similarity(&simulated[k], Some(&simulated_bg[k]), recorded, Some(bg))?;
+            raw_sum += imprint_similarity(before, Some(bg), recorded, Some(bg))?;
+        }
+        similarity.push(SimilaritySample {
+            motion_mm: motion.norm_m() * 1000.0,
+            simulated: sim_sum / 2.0,
+            unshifted: raw_sum / 2.0,
+        });
+    }
+    let trials = decisions
+        .into_iter()
+        .map(|(policy, motion, predicted_quality)| {
+            let label = if motion.is_zero() {
+                kept.label
+            } else {
+                executed
+                    .iter()
+                    .find(|(m, _)| *m == motion)
+                    .map(|(_, l)| *l)
+                    .unwrap_or(kept.label)
+            };
+            PolicyTrial {
+                policy,
+                motion,
+                label,
+                predicted_quality,
+            }
+        })
+        .collect();
+    Ok(GraspTrial {
+        object: object.name.clone(),
+        index,
+        trials,
+        similarity,
+        pairing_ok,
+        plan_s,
+    })
+}
+
+/// Runs `regrasp eval regrasp`.
+pub fn run(args: Args) -> Result<()> {
+    if args.grasps_per_object == 0 {
+        bail!("--grasps-per-object must be positive");
+    }
+    if !(args.floor_clearance_mm.is_finite() && args.floor_clearance_mm >= 0.0) {
+        bail!("--floor-clearance-mm must be a non-negative number");
+    }
+    if args.threads == Some(0) {
+        bail!("--threads must be positive");
+    }
+    let policies = parse_policies(&args.policies)?;
+    let objects = crate::collect::resolve_objects(Some(&args.objects), &[])?;
+    let cfg = crate::collect::cell_config(args.gripper_urdf.as_deref())?;
+    let model = crate::plan::load_model(args.model.as_deref())?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
+
+    let tasks: Vec<(&ObjectSpec, u32)> = objects
+        .iter()
+        .flat_map(|o| (0..args.grasps_per_object).map(move |i| (o, i)))
+        .collect();
+    let bar = ProgressBar::new(tasks.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} grasps, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let running: Mutex<BTreeMap<Policy, Cell>> = Mutex::new(BTreeMap::new());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    let started = Instant::now();
+    let results: Vec<Result<GraspTrial>> = pool.install(|| {
+        tasks
+            .par_iter()
+            .map(|&(object, index)| {
+                let r = run_grasp(
+                    &cfg,
+                    object,
+                    args.seed,
+                    index,
+                    &policies,
+                    &model,
+                    args.candidates,
+                    args.floor_clearance_mm / 1000.0,
+                );
+                if let Ok(trial) = &r {
+                    if let Ok(mut cells) = running.lock() {
+                        for t in &trial.trials {
+                            let c = cells.entry(t.policy).or_default();
+                            c.n += 1;
+                            c.successes += usize::from(is_success(t.label));
+                        }
+                        let msg: Vec<String> = policies
+                            .iter()
+                            .filter_map(|p| {
+                                cells
+                                    .get(p)
+                                    .map(|c| format!("{p} {:.0}%", 100.0 * c.rate()))
+                            })
+                            .collect();
+                        bar.set_message(msg.join(", "));
+                    }
+                }
+                bar.inc(1);
+                r
+            })
+            .collect()
+    });
+    let wall_s = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+
+    let mut trials = Vec::new();
+    let mut failures = Vec::new();
+    for r in results {
+        match r {
+            Ok(t) => trials.push(t),
+            Err(e) => failures.push(format!("{e:#}")),
+        }
+    }
+    if trials.is_empty() {
+        bail!(
+            "no grasp could be evaluated; first failure: {}",
+            failures.first().map(String::as_str).unwrap_or("none")
+        );
+    }
+    let report = Report::new(
+        &args,
+        &policies,
+        &objects,
+        &trials,
+        &failures,
+        wall_s,
+        model.path(),
+    );
+    report.write(&args.out)?;
+    print!("{}", report.markdown());
+    println!(
+        "wrote {}/table2.{{md,csv,json,png}} and grasps.csv",
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// The aggregated results.
+struct Report {
+    policies: Vec<Policy>,
+    objects: Vec<String>,
+    cells: BTreeMap<(String, Policy), Cell>,
+    trials: Vec<GraspTrial>,
+    failures: Vec<String>,
+    wall_s: f64,
+    model: String,
+    seed: u64,
+    grasps_per_object: u32,
+    candidates: CandidateLayout,
+}
+
+/// Similarity bins: |motion| rounded to the nearest 6 mm (the paper's step).
+const BIN_MM: f64 = 6.0;
+
+impl Report {
+    fn new(
+        args: &Args,
+        policies: &[Policy],
+        objects: &[ObjectSpec],
+        trials: &[GraspTrial],
+        failures: &[String],
+        wall_s: f64,
+        model: &Path,
+    ) -> Self {
+        let mut cells: BTreeMap<(String, Policy), Cell> = BTreeMap::new();
+        for g in trials {
+            for t in &g.trials {
+                let c = cells.entry((g.object.clone(), t.policy)).or_default();
+                c.n += 1;
+                c.successes += usize::from(is_success(t.label));
+                c.label_sum += t.label;
+                c.moved += usize::from(!t.motion.is_zero());
+            }
+        }
+        let mut sorted = trials.to_vec();
+        sorted.sort_by(|a, b| a.object.cmp(&b.object).then(a.index.cmp(&b.index)));
+        Self {
+            policies: policies.to_vec(),
+            objects: objects.iter().map(|o| o.name.clone()).collect(),
+            cells,
+            trials: sorted,
+            failures: failures.to_vec(),
+            wall_s,
+            model: model.display().to_string(),
+            seed: args.seed,
+            grasps_per_object: args.grasps_per_object,
+            candidates: args.candidates,
+        }
+    }
+
+    fn cell(&self, object: &str, policy: Policy) -> Cell {
+        self.cells
+            .get(&(object.to_string(), policy))
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Mean over objects of the success rate and the mean label.
+    fn mean_row(&self, policy: Policy) -> (f64, f64) {
+        let rows: Vec<Cell> = self
+            .objects
+            .iter()
+            .map(|o| self.cell(o, policy))
+            .filter(|c| c.n > 0)
+            .collect();
+        let n = rows.len().max(1) as f64;
+        (
+            rows.iter().map(Cell::rate).sum::<f64>() / n,
+            rows.iter().map(Cell::mean_label).sum::<f64>() / n,
+        )
+    }
+
+    fn relative(&self, rate: f64, base: f64) -> Option<f64> {
+        (base > 0.0).then(|| (rate - base) / base)
+    }
+
+    fn similarity_bins(&self) -> Vec<(f64, usize, f64, f64)> {
+        let mut bins: BTreeMap<i64, (usize, f64, f64)> = BTreeMap::new();
+        for s in self.trials.iter().flat_map(|t| &t.similarity) {
+            let e = bins
+                .entry((s.motion_mm / BIN_MM).round() as i64)
+                .or_default();
+            e.0 += 1;
+            e.1 += s.simulated;
+            e.2 += s.unshifted;
+        }
+        bins.into_iter()
+            .map(|(k, (n, sim, raw))| (k as f64 * BIN_MM, n, sim / n as f64, raw / n as f64))
+            .collect()
+    }
+
+    fn paper(object: &str) -> Option<(f64, Option<f64>, f64)> {
+        PAPER_TABLE2
+            .iter()
+            .find(|(name, ..)| *name == object)
+            .map(|&(_, none, centroid, tactile)| (none, centroid, tactile))
+    }
+
+    fn paper_for(object: &str, policy: Policy) -> Option<f64> {
+        let (none, centroid, tactile) = Self::paper(object)?;
+        match policy {
+            Policy::None => Some(none),
+            Policy::Centroid => centroid,
+            Policy::Tactile => Some(tactile),
+        }
+    }
+
+    fn markdown(&self) -> String {
+        let mut s = String::new();
+        let n_grasps = self.trials.len();
+        s.push_str(&format!(
+            "# Table II (simulated): regrasp success per object\n\nModel `{}`, seed {}, {} grasps per object, candidates `{}`; success = label > 0.5; 95 % Wilson intervals; paper values in parentheses.\n\n",
+            self.model, self.seed, self.grasps_per_object, self.candidates
+        ));
+        s.push_str("| object | n |");
+        for p in &self.policies {
+            s.push_str(&format!(" {p} success | {p} mean label |"));
+        }
+        for p in self.policies.iter().filter(|p| **p != Policy::None) {
+            s.push_str(&format!(" {p} vs none |"));
+        }
+        s.push('\n');
+        let cols = 2
+            + 2 * self.policies.len()
+            + self.policies.iter().filter(|p| **p != Policy::None).count();
+        s.push_str(&"|---".repeat(cols));
+        s.push_str("|\n");
+        for o in &self.objects {
+            let base = self.cell(o, Policy::None);
+            let n = self
+                .policies
+                .first()
+                .map(|p| self.cell(o, *p).n)
+                .unwrap_or(0);
+            s.push_str(&format!("| {o} | {n} |"));
+            for p in &self.policies {
+                let c = self.cell(o, *p);
+                let (lo, hi) = wilson_95(c.successes, c.n);
+                let paper = Self::paper_for(o, *p)
+                    .map(|v| format!(" ({v:.0})"))
+                    .unwrap_or_default();
+                s.push_str(&format!(
+                    " {:.0} % [{:.0}, {:.0}]{paper} | {:.2} |",
+                    100.0 * c.rate(),
+                    100.0 * lo,
+                    100.0 * hi,
+                    c.mean_label()
+                ));
+            }
+            for p in self.policies.iter().filter(|p| **p != Policy::None) {
+                let rel = if self.policies.contains(&Policy::None) {
+                    self.relative(self.cell(o, *p).rate(), base.rate())
+                } else {
+                    None
+                };
+                match rel {
+                    Some(r) => s.push_str(&format!(" {:+.0} % |", 100.0 * r)),
+                    None => s.push_str(" – |"),
+                }
+            }
+            s.push('\n');
+        }
+        s.push_str("| **mean** | |");
+        let base = self.mean_row(Policy::None).0;
+        for p in &self.policies {
+            let (rate, label) = self.mean_row(*p);
+            s.push_str(&format!(" **{:.0} %** | {:.2} |", 100.0 * rate, label));
+        }
+        for p in self.policies.iter().filter(|p| **p != Policy::None) {
+            match self.relative(self.mean_row(*p).0, base) {
+                Some(r) if self.policies.contains(&Policy::None) => {
+                    s.push_str(&format!(" {:+.0} % |", 100.0 * r))
+                }
+                _ => s.push_str(" – |"),
+            }
+        }
+        s.push_str("\n\nPaper means: none 50 %, tactile 73 % (relative improvement of the means +47 %; the paper's mean of per-object improvements is 70 %).\n");
+        s.push_str("\n## Regrasp motions\n\n| policy | grasps moved |\n|---|---|\n");
+        for p in &self.policies {
+            let moved: usize = self.objects.iter().map(|o| self.cell(o, *p).moved).sum();
+            let n: usize = self.objects.iter().map(|o| self.cell(o, *p).n).sum();
+            s.push_str(&format!("| {p} | {moved} / {n} |\n"));
+        }
+        s.push_str("\n## Second approximation: simulated vs recorded imprint after the motion\n\nNormalised cross-correlation of background-subtracted imprints (mean of the two pads), over executed regrasps, binned by the motion's length, rounded to the nearest 6 mm. `simulated`: the planner's shift + mirror of the initial imprint; `unshifted`: the initial imprint itself (no simulation).\n\n| motion size [mm] | regrasps | NCC simulated | NCC unshifted |\n|---|---|---|---|\n");
+        for (mm, n, sim, raw) in self.similarity_bins() {
+            s.push_str(&format!("| {mm:.0} | {n} | {sim:.3} | {raw:.3} |\n"));
+        }
+        let pairing_bad = self.trials.iter().filter(|t| !t.pairing_ok).count();
+        let plan_ms = 1000.0 * self.trials.iter().map(|t| t.plan_s).sum::<f64>() / n_grasps as f64;
+        s.push_str(&format!(
+            "\n## Run\n\n{} grasps evaluated in {:.1} s ({:.2} grasps/s, every policy included; {:.1} ms of planning per grasp); {} failed{}; pairing check (twin episodes reproduce the initial imprints): {}.\n",
+            n_grasps,
+            self.wall_s,
+            n_grasps as f64 / self.wall_s.max(1e-9),
+            plan_ms,
+            self.failures.len(),
+            self.failures
+                .first()
+                .map(|f| format!(" (first: {f})"))
+                .unwrap_or_default(),
+            if pairing_bad == 0 {
+                "all identical".to_string()
+            } else {
+                format!("{pairing_bad} grasps differed")
+            }
+        ));
+        s
+    }
+
+    fn csv(&self) -> String {
+        let mut s = String::from(
+            "object,policy,n,successes,success_rate,wilson_lo,wilson_hi,mean_label,relative_to_none,paper_success_rate\n",
+        );
+        let mut rows: Vec<(String, Policy, Cell)> = Vec::new();
+        for o in &self.objects {
+            for p in &self.policies {
+                rows.push((o.clone(), *p, self.cell(o, *p)));
+            }
+        }
+        for (o, p, c) in rows {
+            let (lo, hi) = wilson_95(c.successes, c.n);
+            let rel = if self.policies.contains(&Policy::None) && p != Policy::None {
+                self.relative(c.rate(), self.cell(&o, Policy::None).rate())
+                    .map(|r| format!("{r:.4}"))
+                    .unwrap_or_default()
+            } else {
+                String::new()
+            };
+            let paper = Self::paper_for(&o, p)
+                .map(|v| format!("{:.2}", v / 100.0))
+                .unwrap_or_default();
+            s.push_str(&format!(
+                "{o},{p},{},{},{:.4},{lo:.4},{hi:.4},{:.4},{rel},{paper}\n",
+                c.n,
+                c.successes,
+                c.rate(),
+                c.mean_label()
+            ));
+        }
+        for p in &self.policies {
+            let (rate, label) = self.mean_row(*p);
+            s.push_str(&format!("mean,{p},,,{rate:.4},,,{label:.4},,\n"));
+        }
+        s
+    }
+
+    fn json(&self) -> serde_json::Value {
+        let objects: Vec<serde_json::Value> = self
+            .objects
+            .iter()
+            .map(|o| {
+                let per: serde_json::Map<String, serde_json::Value> = self
+                    .policies
+                    .iter()
+                    .map(|p| {
+                        let c = self.cell(o, *p);
+                        let (lo, hi) = wilson_95(c.successes, c.n);
+                        (
+                            p.name().to_string(),
+                            serde_json::json!({
+                                "n": c.n, "successes": c.successes, "success_rate": c.rate(),
+                                "wilson95": [lo, hi], "mean_label": c.mean_label(),
+                                "moved": c.moved, "paper_success_rate": Self::paper_for(o, *p).map(|v| v / 100.0),
+                            }),
+                        )
+                    })
+                    .collect();
+                serde_json::json!({"object": o, "policies": per})
+            })
+            .collect();
+        let mean: serde_json::Map<String, serde_json::Value> = self
+            .policies
+            .iter()
+            .map(|p| {
+                let (rate, label) = self.mean_row(*p);
+                (
+                    p.name().to_string(),
+                    serde_json::json!({"success_rate": rate, "mean_label": label}),
+                )
+            })
+            .collect();
+        let bins: Vec<serde_json::Value> = self
+            .similarity_bins()
+            .into_iter()
+            .map(|(mm, n, sim, raw)| serde_json::json!({"motion_mm": mm, "n": n, "ncc_simulated": sim, "ncc_unshifted": raw}))
+            .collect();
+        serde_json::json!({
+            "model": self.model,
+            "seed": self.seed,
+            "grasps_per_object": self.grasps_per_object,
+            "candidates": self.candidates.name(),
+            "success_rule": "label > 0.5",
+            "policies": self.policies.iter().map(|p| p.name()).collect::<Vec<_>>(),
+            "objects": objects,
+            "mean": mean,
+            "similarity_by_motion": bins,
+            "grasps_evaluated": self.trials.len(),
+            "failures": self.failures,
+            "pairing_identical": self.trials.iter().all(|t| t.pairing_ok),
+            "wall_s": self.wall_s,
+            "grasps_per_s": self.trials.len() as f64 / self.wall_s.max(1e-9),
+        })
+    }
+
+    fn grasps_csv(&self) -> String {
+        let mut s = String::from("object,index,policy,dy_m,dz_m,label,success,predicted_quality\n");
+        for g in &self.trials {
+            for t in &g.trials {
+                s.push_str(&format!(
+                    "{},{},{},{:.4},{:.4},{:.4},{},{}\n",
+                    g.object,
+                    g.index,
+                    t.policy,
+                    t.motion.dy_m,
+                    t.motion.dz_m,
+                    t.label,
+                    u8::from(is_success(t.label)),
+                    t.predicted_quality
+                        .map(|q| format!("{q:.4}"))
+                        .unwrap_or_default()
+                ));
+            }
+        }
+        s
+    }
+
+    fn write(&self, out: &Path) -> Result<()> {
+        let write = |name: &str, text: &str| -> Result<()> {
+            let path = out.join(name);
+            let mut f = std::fs::File::create(&path)
+                .with_context(|| format!("cannot create {}", path.display()))?;
+            f.write_all(text.as_bytes())
+                .with_context(|| format!("cannot write {}", path.display()))
+        };
+        write("table2.md", &self.markdown())?;
+        write("table2.csv", &self.csv())?;
+        let json = self.json();
+        write("table2.json", &serde_json::to_string_pretty(&json)?)?;
+        write("grasps.csv", &self.grasps_csv())?;
+        if let Err(e) = plot_chart(&out.join("table2.json"), &out.join("table2.png")) {
+            eprintln!("regrasp: warning: no chart: {e:#}");
+        }
+        Ok(())
+    }
+}
+
+const CHART_PY: &str = r##"
+import json, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+report = json.load(open(sys.argv[1]))
+objects = [o["object"] for o in report["objects"]]
+policies = report["policies"]
+paper_mean = {"none": 0.4975, "tactile": 0.73}
+rows = report["objects"] + [{"object": "mean", "policies": {
+    p: {"success_rate": report["mean"][p]["success_rate"], "wilson95": None,
+        "paper_success_rate": paper_mean.get(p)} for p in policies}}]
+objects = [o["object"] for o in rows]
+colors = {"none": "#888888", "centroid": "#e69f00", "tactile": "#0072b2"}
+fig, ax = plt.subplots(figsize=(max(8, 1.3 * len(objects) + 2), 4.5))
+x = np.arange(len(objects))
+width = 0.8 / (2 * len(policies))
+k = 0
+for p in policies:
+    for source in ("sim", "paper"):
+        vals, err = [], [[], []]
+        for o in rows:
+            c = o["policies"][p]
+            if source == "sim":
+                v = 100 * c["success_rate"]
+                vals.append(v)
+                lo, hi = c["wilson95"] or (c["success_rate"], c["success_rate"])
+                err[0].append(v - 100 * lo); err[1].append(100 * hi - v)
+            else:
+                v = c["paper_success_rate"]
+                vals.append(np.nan if v is None else 100 * v)
+        pos = x - 0.4 + (k + 0.5) * width
+        if source == "sim":
+            ax.bar(pos, vals, width, color=colors.get(p, "C0"), label=f"{p} (sim)", yerr=err, capsize=2)
+        else:
+            ax.bar(pos, vals, width, color=colors.get(p, "C0"), alpha=0.35, hatch="//", label=f"{p} (paper)")
+        k += 1
+ax.set_xticks(x)
+ax.set_xticklabels([o.replace("_", " ") for o in objects], rotation=20)
+ax.set_ylabel("grasp success [%] (label > 0.5)")
+ax.set_ylim(0, 105)
+ax.set_title(f"Table II: regrasp policies, sim (95% Wilson) vs paper; {report['grasps_per_object']} grasps/object")
+ax.legend(ncol=len(policies), fontsize=8, loc="upper left")
+fig.tight_layout()
+fig.savefig(sys.argv[2], dpi=120)
+"##;
+
+/// Draws the bar chart with matplotlib from the venv's python (a subprocess).
+fn plot_chart(json: &Path, png: &Path) -> Result<()> {
+    let python = regrasp_planner::find_venv()
+        .map(|v| v.join("bin").join("python"))
+        .filter(|p| p.exists())
+        .unwrap_or_else(crate::python::interpreter);
+    let output = std::process::Command::new(&python)
+        .arg("-c")
+        .arg(CHART_PY)
+        .arg(json)
+        .arg(png)
+        .output()
+        .with_context(|| format!("cannot start {}", python.display()))?;
+    if !output.status.success() {
+        let err = String::from_utf8_lossy(&output.stderr);
+        bail!(
+            "{} failed: {}",
+            python.display(),
+            err.lines().last().unwrap_or("unknown error")
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_interval_matches_known_values() {
+        let (lo, hi) = wilson_95(5, 10);
+        assert!(
+            (lo - 0.2366).abs() < 1e-3 && (hi - 0.7634).abs() < 1e-3,
+            "{lo} {hi}"
+        );
+        let (lo, hi) = wilson_95(0, 20);
+        assert_eq!(lo, 0.0);
+        assert!((hi - 0.1611).abs() < 1e-3, "{hi}");
+        let (lo, hi) = wilson_95(100, 100);
+        assert!((lo - 0.9630).abs() < 1e-3 && hi == 1.0, "{lo}");
+    }
+
+    #[test]
+    fn policies_parse_and_reject_duplicates() {
+        assert_eq!(
+            parse_policies("none, tactile").unwrap(),
+            vec![Policy::None, Policy::Tactile]
+        );
+        assert!(parse_policies("none,none").is_err());
+        assert!(parse_policies("none,greedy").is_err());
+    }
+
+    #[test]
+    fn success_is_the_papers_rule() {
+        assert!(!is_success(0.5));
+        assert!(is_success(0.51));
+        assert!(is_success(1.0));
+    }
 }

@@ -1,10 +1,330 @@
-//! (in progress)
+//! `regrasp plan`: rank the candidate regrasp motions of one grasp.
+//!
+//! The grasp comes from an MCAP log (`--data FILE.mcap --grasp K`, K the grasp's position in the
+//! file or its id `object/index`) or from two PNGs (`--left L.png --right R.png`, optionally with
+//! no-contact backgrounds). PNGs may be real sensor images of any resolution: the planner uses
+//! their resolution with the model's sensor active area, and the model's preprocessing resizes.
+//!
+//! The model is `--model`, else the default model (see [`regrasp_planner::default_model_path`]:
+//! `$REGRASP_MODEL`, else `assets/models/default.pt` of the repository that holds the venv or the
+//! current directory). It is resolved at run time rather than embedded in the binary, so that
+//! retraining the default model needs no rebuild.
 
-/// Arguments.
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use regrasp_planner::{
+    CandidateLayout, GraspImprints, Plan, Planner, Policy, QualityModel, TorchScriptModel,
+};
+use regrasp_tactile::Image;
+
+/// Arguments of `regrasp plan`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// TorchScript grasp-quality model (default: the shipped `assets/models/default.pt`).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// MCAP grasp log to read the grasp from.
+    #[arg(long, conflicts_with_all = ["left", "right"], requires = "grasp")]
+    pub data: Option<PathBuf>,
+    /// Which grasp of `--data`: its position in the file (0-based) or its id `object/index`.
+    #[arg(long, requires = "data")]
+    pub grasp: Option<String>,
+    /// Left pad imprint (PNG).
+    #[arg(long, requires = "right")]
+    pub left: Option<PathBuf>,
+    /// Right pad imprint (PNG).
+    #[arg(long, requires = "left")]
+    pub right: Option<PathBuf>,
+    /// Left pad no-contact background (PNG).
+    #[arg(long, requires = "background_right")]
+    pub background_left: Option<PathBuf>,
+    /// Right pad no-contact background (PNG).
+    #[arg(long, requires = "background_left")]
+    pub background_right: Option<PathBuf>,
+    /// Policy: none, centroid or tactile.
+    #[arg(long, default_value = "tactile")]
+    pub policy: Policy,
+    /// Candidate set: lateral (the paper's 11 motions), grid5 (5 × 5) or grid11 (11 × 11).
+    #[arg(long, default_value = "lateral")]
+    pub candidates: CandidateLayout,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the initial and simulated imprints side by side to this PNG (one row per candidate,
+    /// best first; the top row is the grasp as recorded).
+    #[arg(long)]
+    pub strip: Option<PathBuf>,
+}
 
-/// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("this subcommand is not built yet")
+/// One grasp's images, owned.
+pub struct LoadedGrasp {
+    /// Left, right.
+    pub imprints: [Image; 2],
+    /// Left, right backgrounds, if known.
+    pub backgrounds: Option<[Image; 2]>,
+    /// Where the grasp came from, for the report.
+    pub source: String,
+}
+
+impl LoadedGrasp {
+    /// The borrowed view the planner takes.
+    pub fn view(&self) -> GraspImprints<'_> {
+        let imprints = GraspImprints::new(&self.imprints[0], &self.imprints[1]);
+        match &self.backgrounds {
+            Some([l, r]) => imprints.with_backgrounds(l, r),
+            None => imprints,
+        }
+    }
+}
+
+/// Reads a PNG (any bit depth / colour type the decoder knows) as 8-bit RGB.
+pub fn read_png(path: &Path) -> anyhow::Result<Image> {
+    let decoded = image::ImageReader::open(path)
+        .with_context(|| format!("{}: cannot open", path.display()))?
+        .with_guessed_format()
+        .with_context(|| format!("{}: cannot read", path.display()))?
+        .decode()
+        .with_context(|| format!("{}: not a readable image", path.display()))?
+        .to_rgb8();
+    let (w, h) = decoded.dimensions();
+    Image::from_vec(h as usize, w as usize, 3, decoded.into_raw())
+        .with_context(|| format!("{}: bad image buffer", path.display()))
+}
+
+/// Writes an RGB [`Image`] as PNG.
+pub fn write_png(path: &Path, img: &Image) -> anyhow::Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let buffer = image::RgbImage::from_raw(
+        img.width_px() as u32,
+        img.height_px() as u32,
+        img.as_bytes().to_vec(),
+    )
+    .context("image buffer does not match its size")?;
+    buffer
+        .save(path)
+        .with_context(|| format!("{}: cannot write PNG", path.display()))
+}
+
+fn load_grasp(args: &Args) -> anyhow::Result<LoadedGrasp> {
+    if let (Some(data), Some(which)) = (&args.data, &args.grasp) {
+        let log =
+            regrasp_sim::log::read_log(data).with_context(|| format!("{}", data.display()))?;
+        let record = match which.parse::<usize>() {
+            Ok(k) => log.grasps.get(k).with_context(|| {
+                format!(
+                    "{}: --grasp {k} out of range ({} complete grasps)",
+                    data.display(),
+                    log.grasps.len()
+                )
+            })?,
+            Err(_) => log
+                .grasps
+                .iter()
+                .find(|g| g.info.grasp_id == *which)
+                .with_context(|| format!("{}: no grasp with id {which:?}", data.display()))?,
+        };
+        return Ok(LoadedGrasp {
+            imprints: [record.imprints.left.clone(), record.imprints.right.clone()],
+            backgrounds: Some([
+                record.background.left.clone(),
+                record.background.right.clone(),
+            ]),
+            source: format!("{} grasp {}", data.display(), record.info.grasp_id),
+        });
+    }
+    let (Some(left), Some(right)) = (&args.left, &args.right) else {
+        bail!("give either --data FILE.mcap --grasp K or --left L.png --right R.png");
+    };
+    let imprints = [read_png(left)?, read_png(right)?];
+    let backgrounds = match (&args.background_left, &args.background_right) {
+        (Some(l), Some(r)) => Some([read_png(l)?, read_png(r)?]),
+        _ => None,
+    };
+    let shape = imprints[0].shape();
+    for (path, img) in [(right, &imprints[1])]
+        .into_iter()
+        .chain(
+            args.background_left
+                .iter()
+                .zip(backgrounds.iter().map(|b| &b[0])),
+        )
+        .chain(
+            args.background_right
+                .iter()
+                .zip(backgrounds.iter().map(|b| &b[1])),
+        )
+    {
+        if img.shape() != shape {
+            bail!(
+                "{}: {}×{} px, but {} is {}×{} px",
+                path.display(),
+                img.height_px(),
+                img.width_px(),
+                left.display(),
+                shape[0],
+                shape[1]
+            );
+        }
+    }
+    Ok(LoadedGrasp {
+        imprints,
+        backgrounds,
+        source: format!("{} + {}", left.display(), right.display()),
+    })
+}
+
+/// The model of `--model`, else the default one.
+pub fn load_model(model: Option<&Path>) -> anyhow::Result<TorchScriptModel> {
+    let path = match model {
+        Some(p) => p.to_path_buf(),
+        None => regrasp_planner::default_model_path()?,
+    };
+    Ok(TorchScriptModel::load(&path)?)
+}
+
+/// The candidate rows of a strip: the recorded imprints, then each candidate's simulated ones.
+fn write_strip(
+    path: &Path,
+    planner: &Planner<'_>,
+    grasp: &GraspImprints<'_>,
+    plan: &Plan,
+) -> anyhow::Result<()> {
+    let motions: Vec<_> = if plan.ranked.is_empty() {
+        vec![plan.chosen]
+    } else {
+        plan.ranked.iter().map(|r| r.motion).collect()
+    };
+    let mut rows: Vec<[Image; 2]> = vec![[grasp.left.clone(), grasp.right.clone()]];
+    for m in motions {
+        rows.push(planner.simulated_imprints(grasp, m)?);
+    }
+    write_png(path, &tile(&rows, 4))
+}
+
+/// Tiles image pairs into one image: one row per pair, `gap_px` white pixels between tiles.
+pub fn tile(rows: &[[Image; 2]], gap_px: usize) -> Image {
+    let (h, w) = (rows[0][0].height_px(), rows[0][0].width_px());
+    let total_w = 2 * w + 3 * gap_px;
+    let total_h = rows.len() * (h + gap_px) + gap_px;
+    let mut out = vec![255u8; total_w * total_h * 3];
+    for (r, pair) in rows.iter().enumerate() {
+        for (c, img) in pair.iter().enumerate() {
+            let (y0, x0) = (gap_px + r * (h + gap_px), gap_px + c * (w + gap_px));
+            for v in 0..h.min(img.height_px()) {
+                let src = &img.as_bytes()[v * img.width_px() * 3..][..w.min(img.width_px()) * 3];
+                let start = ((y0 + v) * total_w + x0) * 3;
+                out[start..start + src.len()].copy_from_slice(src);
+            }
+        }
+    }
+    // The buffer matches its shape by construction.
+    Image::from_vec(total_h, total_w, 3, out).unwrap_or_else(|_| Image::zeros(1, 1, 3))
+}
+
+fn mm(m: f64) -> f64 {
+    // Avoid printing "-0.0".
+    let v = m * 1000.0;
+    if v.abs() < 5e-10 {
+        0.0
+    } else {
+        v
+    }
+}
+
+/// Runs `regrasp plan`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let grasp = load_grasp(&args)?;
+    let model = load_model(args.model.as_deref())?;
+    let planner = Planner::new(&model, args.candidates.motions())?;
+    let imprints = grasp.view();
+    let plan = planner.plan(args.policy, &imprints)?;
+    if let Some(strip) = &args.strip {
+        write_strip(strip, &planner, &imprints, &plan)?;
+    }
+    if args.json {
+        let value = serde_json::json!({
+            "source": grasp.source,
+            "model": model.path().display().to_string(),
+            "candidates": args.candidates.name(),
+            "policy": plan.policy,
+            "chosen_motion_in_hand_m": [plan.chosen.dy_m, plan.chosen.dz_m],
+            "chosen_quality": plan.chosen_quality(),
+            "initial_quality": plan.initial_quality(),
+            "ranked": plan.ranked.iter().map(|r| serde_json::json!({
+                "motion_in_hand_m": [r.motion.dy_m, r.motion.dz_m],
+                "quality": r.quality,
+            })).collect::<Vec<_>>(),
+            "timing_s": {
+                "kernel": plan.timing.kernel_s,
+                "bridge": (plan.timing.score_s - plan.timing.model_s).max(0.0),
+                "model": plan.timing.model_s,
+                "total": plan.timing.total_s(),
+            },
+            "strip": args.strip.as_ref().map(|p| p.display().to_string()),
+        });
+        println!("{}", serde_json::to_string_pretty(&value)?);
+        return Ok(());
+    }
+    let spec = model.spec();
+    println!("grasp: {}", grasp.source);
+    println!(
+        "model: {} (input {}×{}×{}, sensor {:.0}×{:.0} mm)",
+        model.path().display(),
+        spec.input_chw[0],
+        spec.input_chw[1],
+        spec.input_chw[2],
+        spec.sensor.active_area_m[0] * 1000.0,
+        spec.sensor.active_area_m[1] * 1000.0
+    );
+    println!(
+        "policy: {}, {} candidates ({})",
+        plan.policy,
+        planner.candidates().len(),
+        args.candidates
+    );
+    if !plan.ranked.is_empty() {
+        println!(
+            "{:>4}  {:>8}  {:>8}  {:>8}",
+            "rank", "dy [mm]", "dz [mm]", "quality"
+        );
+        for (i, r) in plan.ranked.iter().enumerate() {
+            let marker = if r.motion.is_zero() { "  (keep)" } else { "" };
+            println!(
+                "{:>4}  {:>+8.1}  {:>+8.1}  {:>8.3}{marker}",
+                i + 1,
+                mm(r.motion.dy_m),
+                mm(r.motion.dz_m),
+                r.quality
+            );
+        }
+    }
+    print!(
+        "chosen: dy = {:+.1} mm, dz = {:+.1} mm",
+        mm(plan.chosen.dy_m),
+        mm(plan.chosen.dz_m)
+    );
+    match (plan.chosen_quality(), plan.initial_quality()) {
+        (Some(q), Some(q0)) => println!(" (predicted quality {q:.3}; keeping the grasp: {q0:.3})"),
+        _ => println!(),
+    }
+    if plan.policy == Policy::Tactile {
+        let t = plan.timing;
+        println!(
+            "time: kernel {:.2} ms + bridge {:.2} ms + model {:.2} ms = {:.2} ms",
+            t.kernel_s * 1e3,
+            (t.score_s - t.model_s).max(0.0) * 1e3,
+            t.model_s * 1e3,
+            t.total_s() * 1e3
+        );
+    }
+    if let Some(strip) = &args.strip {
+        println!(
+            "strip: {} (top row: recorded; then one row per candidate, best first)",
+            strip.display()
+        );
+    }
+    Ok(())
 }

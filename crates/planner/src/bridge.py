@@ -5,11 +5,14 @@ on a float32 buffer shared with Rust (torch.from_numpy: no copy).
 """
 
 import time
+import warnings
 
 import numpy as np
 import torch
 
 torch.set_grad_enabled(False)
+# torch.jit.load/script warn that TorchScript is deprecated: the planner knows; keep stderr clean.
+warnings.filterwarnings("ignore", category=FutureWarning, module=r"torch\.jit")
 
 
 def load(path: str) -> tuple[torch.jit.ScriptModule, str]:

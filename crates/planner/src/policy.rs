@@ -8,7 +8,9 @@ use crate::model::{CandidateTensor, QualityModel};
 use crate::{HandMotion, PlannerError};
 
 /// Which regrasp policy to run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Policy {
     /// Keep the initial grasp (open-loop grasping).

@@ -18,9 +18,11 @@ fn models() -> Option<&'static Path> {
         let venv = regrasp_planner::find_venv()?;
         let python = venv.join("bin").join("python");
         let dir = tempfile::tempdir().unwrap();
+        // A script file rather than `python -c`: torch.jit.script reads the classes' source.
+        let script = dir.path().join("write_models.py");
+        std::fs::write(&script, WRITE_MODELS).unwrap();
         let status = Command::new(&python)
-            .arg("-c")
-            .arg(WRITE_MODELS)
+            .arg(&script)
             .arg(dir.path())
             .status()
             .ok()?;
@@ -39,7 +41,11 @@ fn models() -> Option<&'static Path> {
 
 const WRITE_MODELS: &str = r#"
 import json, sys
+import warnings
+
 import torch
+
+warnings.filterwarnings("ignore", category=FutureWarning)
 
 out = sys.argv[1]
 meta = {

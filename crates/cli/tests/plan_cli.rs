@@ -1,0 +1,225 @@
+//! `regrasp plan` end to end on PNGs with a tiny TorchScript model written by the venv's python.
+//! Skipped (message on stderr) only when torch is not importable.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const WRITE_MODEL: &str = r#"
+import json, sys
+import warnings
+
+import torch
+
+warnings.filterwarnings("ignore", category=FutureWarning)
+
+class LeftBright(torch.nn.Module):
+    # Rewards a bright left pad: quality = sigmoid(4 * mean(left)).
+    def forward(self, left: torch.Tensor, right: torch.Tensor) -> torch.Tensor:
+        return torch.sigmoid(4.0 * left.mean(dim=(1, 2, 3)) + 0.0 * right.mean(dim=(1, 2, 3)))
+
+meta = {
+    "preprocess": {"input_hw": [48, 64], "mean": [0.5, 0.5, 0.5], "std": [0.5, 0.5, 0.5],
+                   "background": "none", "mirror_width_px": 15},
+    "sensor": {"resolution_px": [96, 128], "active_area_m": [0.024, 0.032]},
+}
+torch.jit.save(torch.jit.script(LeftBright()), sys.argv[1],
+               _extra_files={"metadata.json": json.dumps(meta)})
+"#;
+
+struct Fixture {
+    _dir: tempfile::TempDir,
+    model: PathBuf,
+    left: PathBuf,
+    right: PathBuf,
+    dir: PathBuf,
+}
+
+fn write_png(path: &Path, h: u32, w: u32, f: impl Fn(u32, u32) -> u8) {
+    let img = image::RgbImage::from_fn(w, h, |u, v| {
+        let x = f(u, v);
+        image::Rgb([x, x, x])
+    });
+    img.save(path).unwrap();
+}
+
+fn fixture() -> Option<Fixture> {
+    let venv = regrasp_planner::find_venv()?;
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("left_bright.pt");
+    // A script file rather than `python -c`: torch.jit.script reads the classes' source.
+    let script = dir.path().join("write_model.py");
+    std::fs::write(&script, WRITE_MODEL).unwrap();
+    let ok = Command::new(venv.join("bin").join("python"))
+        .arg(&script)
+        .arg(&model)
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        eprintln!("SKIP: the venv's python cannot write a TorchScript model (torch missing?)");
+        return None;
+    }
+    // Left pad bright on its right half (+y_hand); right pad dark.
+    let left = dir.path().join("left.png");
+    let right = dir.path().join("right.png");
+    write_png(&left, 96, 128, |u, _| if u >= 64 { 230 } else { 10 });
+    write_png(&right, 96, 128, |_, _| 10);
+    Some(Fixture {
+        model,
+        left,
+        right,
+        dir: dir.path().to_path_buf(),
+        _dir: dir,
+    })
+}
+
+fn regrasp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_regrasp"))
+        .args(args)
+        .env_remove("LD_LIBRARY_PATH")
+        .output()
+        .unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn plan_on_pngs_ranks_all_candidates_and_writes_a_strip() {
+    let Some(fx) = fixture() else { return };
+    let strip = fx.dir.join("strip.png");
+    let out = regrasp(&[
+        "plan",
+        "--model",
+        s(&fx.model),
+        "--left",
+        s(&fx.left),
+        "--right",
+        s(&fx.right),
+        "--json",
+        "--strip",
+        s(&strip),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ranked = v["ranked"].as_array().unwrap();
+    assert_eq!(ranked.len(), 11);
+    assert!(ranked
+        .iter()
+        .any(|r| r["motion_in_hand_m"][0].as_f64() == Some(0.0)));
+    // Moving +y slides the dark half (64 columns = 16 mm) out of the left pad and the mirror
+    // refills with bright pixels: +18, +24 and +30 mm tie at the best score, and ties go to the
+    // smallest motion.
+    let chosen = v["chosen_motion_in_hand_m"][0].as_f64().unwrap();
+    assert!((chosen - 0.018).abs() < 1e-9, "{v}");
+    assert_eq!(ranked[0]["motion_in_hand_m"], v["chosen_motion_in_hand_m"]);
+    let qualities: Vec<f64> = ranked
+        .iter()
+        .map(|r| r["quality"].as_f64().unwrap())
+        .collect();
+    assert!(qualities.windows(2).all(|w| w[0] >= w[1]));
+    assert!(v["initial_quality"].as_f64().unwrap() < qualities[0]);
+    // The strip: recorded row + 11 candidate rows of two 96 × 128 tiles, 4 px gaps.
+    let (w, h) = image::image_dimensions(&strip).unwrap();
+    assert_eq!((w, h), (2 * 128 + 3 * 4, 12 * (96 + 4) + 4));
+}
+
+#[test]
+fn plan_table_output_names_the_chosen_motion() {
+    let Some(fx) = fixture() else { return };
+    let out = regrasp(&[
+        "plan",
+        "--model",
+        s(&fx.model),
+        "--left",
+        s(&fx.left),
+        "--right",
+        s(&fx.right),
+        "--candidates",
+        "grid5",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("25 candidates"), "{text}");
+    // 15 mm steps: +15 mm leaves 4 dark columns, +30 mm none.
+    assert!(text.contains("chosen: dy = +30.0 mm"), "{text}");
+}
+
+#[test]
+fn bad_inputs_are_one_line_errors_with_exit_2() {
+    let Some(fx) = fixture() else { return };
+    let junk = fx.dir.join("junk.pt");
+    std::fs::write(&junk, b"not a model").unwrap();
+    let small = fx.dir.join("small.png");
+    write_png(&small, 50, 60, |_, _| 0);
+    let missing = fx.dir.join("missing.png");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "plan",
+                "--model",
+                s(&junk),
+                "--left",
+                s(&fx.left),
+                "--right",
+                s(&fx.right),
+            ],
+            "junk.pt",
+        ),
+        (
+            vec![
+                "plan",
+                "--model",
+                s(&fx.model),
+                "--left",
+                s(&missing),
+                "--right",
+                s(&fx.right),
+            ],
+            "missing.png",
+        ),
+        (
+            vec![
+                "plan",
+                "--model",
+                s(&fx.model),
+                "--left",
+                s(&fx.left),
+                "--right",
+                s(&small),
+            ],
+            "small.png",
+        ),
+        // The centroid policy needs backgrounds.
+        (
+            vec![
+                "plan",
+                "--model",
+                s(&fx.model),
+                "--left",
+                s(&fx.left),
+                "--right",
+                s(&fx.right),
+                "--policy",
+                "centroid",
+            ],
+            "background",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = regrasp(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
