@@ -15,6 +15,9 @@ use regrasp_sim::episode::{gap_field_for, run_episode_with_outcome, Outcome};
 use regrasp_sim::objects::ObjectLibrary;
 use regrasp_sim::record::ObjectSet;
 
+/// (outcome, lateral offset from the COM, CPU seconds), or the error.
+type EpisodeResult = Result<(Outcome, Option<f64>, f64), String>;
+
 struct Args {
     per_object: u32,
     seed: u64,
@@ -105,18 +108,17 @@ fn main() {
         .build()
         .expect("thread pool");
     let start = Instant::now();
-    let results: Vec<(usize, u32, Result<(Outcome, Option<f64>, f64), String>)> =
-        pool.install(|| {
-            jobs.par_iter()
-                .map(|&(o, i)| {
-                    let t = Instant::now();
-                    let r = run_episode_with_outcome(&cfg, objects[o], args.seed, i)
-                        .map(|(_, out, off)| (out, off, t.elapsed().as_secs_f64()))
-                        .map_err(|e| e.to_string());
-                    (o, i, r)
-                })
-                .collect()
-        });
+    let results: Vec<(usize, u32, EpisodeResult)> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(o, i)| {
+                let t = Instant::now();
+                let r = run_episode_with_outcome(&cfg, objects[o], args.seed, i)
+                    .map(|(_, out, off)| (out, off, t.elapsed().as_secs_f64()))
+                    .map_err(|e| e.to_string());
+                (o, i, r)
+            })
+            .collect()
+    });
     let wall_s = start.elapsed().as_secs_f64();
 
     let mut cpu_s = 0.0;

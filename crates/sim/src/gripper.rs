@@ -42,6 +42,9 @@ use serde::Deserialize;
 use crate::objects::{geometry_shapes, urdf_pose, v3};
 use crate::SimError;
 
+/// Collision parts, each with its pose.
+type Parts = Vec<(Pose, SharedShape)>;
+
 /// The built-in WSG-50-like gripper description (embedded copy of `assets/gripper/`).
 const BUILTIN_URDF: &str = include_str!("../../../assets/gripper/wsg50_gelslim.urdf");
 const BUILTIN_SENSOR: &str = include_str!("../../../assets/gripper/wsg50_gelslim.sensor.json");
@@ -230,7 +233,7 @@ impl GripperSpec {
         for joint in &prismatic {
             let origin = urdf_pose(&joint.origin);
             let axis_j = v3(joint.axis.xyz.0);
-            if !(axis_j.length() > 0.0) {
+            if axis_j.length() <= 0.0 || !axis_j.is_finite() {
                 return Err(err(format!("joint '{}': zero axis", joint.name)));
             }
             let axis = origin.rotation * axis_j.normalize();
@@ -253,7 +256,7 @@ impl GripperSpec {
             // Collect the finger's subtree through fixed joints.
             let mut stack = vec![(joint.child.link.as_str(), Pose::IDENTITY)];
             let mut body_parts = Vec::new();
-            let mut pad: Option<(String, Pose, Vec<(Pose, SharedShape)>)> = None;
+            let mut pad: Option<(String, Pose, Parts)> = None;
             let mut mass_kg = 0.0;
             while let Some((name, frame)) = stack.pop() {
                 let link = links
@@ -294,7 +297,7 @@ impl GripperSpec {
                     "pad link '{pad_name}' has no collision (the gel)"
                 )));
             }
-            if !(mass_kg > 0.0) {
+            if mass_kg <= 0.0 || !mass_kg.is_finite() {
                 return Err(err(format!(
                     "finger '{}': non-positive mass (fingers are dynamic bodies)",
                     joint.child.link
