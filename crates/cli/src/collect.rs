@@ -112,8 +112,12 @@ pub fn run(args: Args) -> Result<()> {
             args.grasps_per_object
         );
     }
-    let grasps_per_object = u32::try_from(args.grasps_per_object)
-        .with_context(|| format!("--grasps-per-object {} is too large", args.grasps_per_object))?;
+    let grasps_per_object = u32::try_from(args.grasps_per_object).with_context(|| {
+        format!(
+            "--grasps-per-object {} is too large",
+            args.grasps_per_object
+        )
+    })?;
     let threads = match args.threads {
         Some(0) => bail!("--threads must be at least 1"),
         Some(n) => n,

@@ -60,8 +60,8 @@ fn find_grasp(args: &Args) -> Result<GraspRecord> {
 
 fn blit(canvas: &mut RgbImage, img: &regrasp_tactile::Image, x: u32, y: u32) -> Result<()> {
     let (w, h) = (img.width_px() as u32, img.height_px() as u32);
-    let src = RgbImage::from_raw(w, h, img.as_bytes().to_vec())
-        .context("imprint is not an RGB image")?;
+    let src =
+        RgbImage::from_raw(w, h, img.as_bytes().to_vec()).context("imprint is not an RGB image")?;
     let big = imageops::resize(&src, w * SCALE, h * SCALE, imageops::FilterType::Nearest);
     imageops::replace(canvas, &big, i64::from(x), i64::from(y));
     Ok(())

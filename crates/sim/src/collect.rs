@@ -197,7 +197,10 @@ fn matches_task(info: &GraspInfo, task: &GraspTask) -> bool {
 
 /// A sibling path for the resume rewrite (`run.mcap` → `run.mcap.resume-tmp`).
 fn temp_path(out: &Path) -> PathBuf {
-    let mut name = out.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = out
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(".resume-tmp");
     out.with_file_name(name)
 }
@@ -309,8 +312,7 @@ where
         grasps: vec![(0, 0, 0.0); plan.objects.len()],
         successes: 0,
     };
-    let (mut writer, resumed, resume_note) =
-        open_output(plan, &tasks, &mut tally, &mut progress)?;
+    let (mut writer, resumed, resume_note) = open_output(plan, &tasks, &mut tally, &mut progress)?;
 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(plan.threads)
@@ -352,9 +354,7 @@ where
                     {
                         let mut w = written.lock().unwrap_or_else(|p| p.into_inner());
                         while i >= *w + window && !abort.load(Ordering::SeqCst) {
-                            w = written_changed
-                                .wait(w)
-                                .unwrap_or_else(|p| p.into_inner());
+                            w = written_changed.wait(w).unwrap_or_else(|p| p.into_inner());
                         }
                     }
                     if abort.load(Ordering::SeqCst) {
@@ -389,7 +389,11 @@ where
                                 name: "episode".into(),
                                 reason: format!(
                                     "asked for {}/{} (seed {}), got record {} (seed {})",
-                                    task.object, task.index, task.seed, r.info.grasp_id, r.info.seed
+                                    task.object,
+                                    task.index,
+                                    task.seed,
+                                    r.info.grasp_id,
+                                    r.info.seed
                                 ),
                             },
                         );

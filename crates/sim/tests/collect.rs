@@ -93,7 +93,10 @@ fn resume_after_a_kill_at_any_byte_gives_the_uninterrupted_run() {
     assert!(!dir.path().join("cut.mcap.resume-tmp").exists());
     // The cuts hit the start, the middle and the end of the run.
     assert!(resumed_counts.contains(&0) || resumed_counts.iter().any(|&r| r < 3));
-    assert!(resumed_counts.iter().any(|&r| r > 0 && r < 9), "{resumed_counts:?}");
+    assert!(
+        resumed_counts.iter().any(|&r| r > 0 && r < 9),
+        "{resumed_counts:?}"
+    );
 }
 
 #[test]
@@ -142,7 +145,10 @@ fn bad_plans_and_paths_are_clear_errors() {
     assert!(e.contains("grasps-per-object"), "{e}");
     let mut p = plan(&out, 1, false);
     p.objects.push("bar".into());
-    assert!(collect(&p, episode, |_| {}).unwrap_err().to_string().contains("twice"));
+    assert!(collect(&p, episode, |_| {})
+        .unwrap_err()
+        .to_string()
+        .contains("twice"));
     let mut p = plan(&out, 1, false);
     p.threads = 0;
     assert!(collect(&p, episode, |_| {}).is_err());

@@ -176,7 +176,10 @@ fn a_damaged_last_chunk_keeps_the_grasps_before_it() {
     let log = read_log(&path).unwrap();
     assert_eq!(log.grasps.len(), 2);
     let tail = log.tail.expect("the damage is reported").to_string();
-    assert!(tail.contains("damaged.mcap") && tail.contains("after 2 complete grasps"), "{tail}");
+    assert!(
+        tail.contains("damaged.mcap") && tail.contains("after 2 complete grasps"),
+        "{tail}"
+    );
 }
 
 fn err_of(path: &std::path::Path) -> String {
@@ -217,7 +220,10 @@ fn bad_files_give_clear_errors_naming_them() {
         w.finish().unwrap();
     }
     let e = err_of(&wrong);
-    assert!(e.contains("wrong.mcap") && e.contains("wrong schema on /grasp"), "{e}");
+    assert!(
+        e.contains("wrong.mcap") && e.contains("wrong schema on /grasp"),
+        "{e}"
+    );
 
     // A valid MCAP of something else entirely.
     let foreign = dir.path().join("foreign.mcap");
@@ -236,14 +242,20 @@ fn bad_files_give_clear_errors_naming_them() {
         w.finish().unwrap();
     }
     let e = err_of(&foreign);
-    assert!(e.contains("foreign.mcap") && e.contains("not a grasp log"), "{e}");
+    assert!(
+        e.contains("foreign.mcap") && e.contains("not a grasp log"),
+        "{e}"
+    );
     assert!(read_raw_log(&foreign).is_err());
 
     // A log with no complete grasp: fine for resume, an error for a dataset.
     let headers_only = dir.path().join("headers.mcap");
     LogWriter::create(&headers_only).unwrap().finish().unwrap();
     let e = err_of(&headers_only);
-    assert!(e.contains("headers.mcap") && e.contains("no complete grasp"), "{e}");
+    assert!(
+        e.contains("headers.mcap") && e.contains("no complete grasp"),
+        "{e}"
+    );
     assert_eq!(read_raw_log(&headers_only).unwrap().grasps.len(), 0);
 }
 

@@ -12,9 +12,7 @@ use regrasp_tactile::Image;
 
 use super::schema::{LoadCellMessage, SchemaKind, Topic};
 use super::writer::{GraspMessage, RawGrasp, RawMessage};
-use crate::record::{
-    ForceSample, GraspInfo, GraspRecord, HandPose, HandPoseSample, ImprintPair,
-};
+use crate::record::{ForceSample, GraspInfo, GraspRecord, HandPose, HandPoseSample, ImprintPair};
 use crate::SimError;
 
 /// What [`GraspLogReader::next_event`] asks for or gives.
@@ -180,9 +178,7 @@ impl GraspLogReader {
             let n = self.pending.len();
             return self.fail(
                 false,
-                format!(
-                    "unfinished grasp at the end ({n} messages after the last complete grasp)"
-                ),
+                format!("unfinished grasp at the end ({n} messages after the last complete grasp)"),
             );
         }
         self.done = true;
@@ -195,9 +191,10 @@ impl GraspLogReader {
             mcap::McapError::BadMagic if at_start => {
                 self.fail(true, "not an MCAP file (bad magic bytes)".into())
             }
-            mcap::McapError::UnexpectedEof if self.bytes_read < 8 => {
-                self.fail(true, format!("not an MCAP file ({} bytes)", self.bytes_read))
-            }
+            mcap::McapError::UnexpectedEof if self.bytes_read < 8 => self.fail(
+                true,
+                format!("not an MCAP file ({} bytes)", self.bytes_read),
+            ),
             other => {
                 let done = self.grasps;
                 self.fail(
@@ -266,8 +263,7 @@ impl RawGrasp {
             .last()
             .filter(|m| m.topic == Topic::Grasp)
             .ok_or_else(|| fmt("grasp without its /grasp record".into()))?;
-        serde_json::from_slice(&last.data)
-            .map_err(|e| fmt(format!("malformed /grasp record: {e}")))
+        serde_json::from_slice(&last.data).map_err(|e| fmt(format!("malformed /grasp record: {e}")))
     }
 
     /// Decodes every message into a [`GraspRecord`].

@@ -70,7 +70,12 @@ pub fn synthetic_record(object: &str, index: u32, seed: u64) -> GraspRecord {
             },
             ImprintPair {
                 left: with_disk(&background.left, column - dy / 0.032 * 128.0, 48.0, 16.0),
-                right: with_disk(&background.right, 128.0 - column + dy / 0.032 * 128.0, 48.0, 16.0),
+                right: with_disk(
+                    &background.right,
+                    128.0 - column + dy / 0.032 * 128.0,
+                    48.0,
+                    16.0,
+                ),
                 captured_t_s: END_S - 0.2,
             },
         )
@@ -89,12 +94,20 @@ pub fn synthetic_record(object: &str, index: u32, seed: u64) -> GraspRecord {
         }
     }
     let yaw_rad = rng.random_range(-1.0..1.0);
-    let position_m = [rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), 0.05];
+    let position_m = [
+        rng.random_range(-0.1..0.1),
+        rng.random_range(-0.1..0.1),
+        0.05,
+    ];
     let hand_poses = (0..(END_S * HAND_HZ) as usize)
         .map(|k| {
             let t_s = k as f64 / HAND_HZ;
             let lift = if t_s > 0.5 { 0.1 } else { 0.0 };
-            let shake = if t_s > T0_S { 0.01 * (40.0 * t_s).sin() } else { 0.0 };
+            let shake = if t_s > T0_S {
+                0.01 * (40.0 * t_s).sin()
+            } else {
+                0.0
+            };
             HandPoseSample {
                 t_s,
                 world_from_hand: HandPose {

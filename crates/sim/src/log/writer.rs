@@ -80,7 +80,7 @@ pub(crate) fn mcap_error(path: &Path, err: mcap::McapError) -> SimError {
 }
 
 fn secs_to_ns(t_s: f64, what: &str, grasp_id: &str) -> Result<u64, SimError> {
-    if !t_s.is_finite() || t_s < 0.0 || t_s > 1.0e6 {
+    if !(0.0..=1.0e6).contains(&t_s) {
         return Err(SimError::InvalidParameter {
             name: format!("grasp record {grasp_id}"),
             reason: format!("{what} = {t_s} s is not a valid sim time (finite, 0..1e6 s)"),
@@ -217,11 +217,26 @@ impl<W: Write + Seek> LogWriter<W> {
             out.push((t, topic, prost_encode(&msg)));
         };
         let t_bg = at(record.background.captured_t_s, "background.captured_t_s")?;
-        image(Topic::BackgroundLeft, &record.background.left, t_bg, "pad_left");
-        image(Topic::BackgroundRight, &record.background.right, t_bg, "pad_right");
+        image(
+            Topic::BackgroundLeft,
+            &record.background.left,
+            t_bg,
+            "pad_left",
+        );
+        image(
+            Topic::BackgroundRight,
+            &record.background.right,
+            t_bg,
+            "pad_right",
+        );
         let t_im = at(record.imprints.captured_t_s, "imprints.captured_t_s")?;
         image(Topic::TactileLeft, &record.imprints.left, t_im, "pad_left");
-        image(Topic::TactileRight, &record.imprints.right, t_im, "pad_right");
+        image(
+            Topic::TactileRight,
+            &record.imprints.right,
+            t_im,
+            "pad_right",
+        );
         if let Some(re) = &record.regrasp_imprints {
             let t_re = at(re.captured_t_s, "regrasp_imprints.captured_t_s")?;
             image(Topic::RegraspLeft, &re.left, t_re, "pad_left");
@@ -242,7 +257,11 @@ impl<W: Write + Seek> LogWriter<W> {
         }
         for p in &record.hand_poses {
             let t = at(p.t_s, "hand pose time")?;
-            out.push((t, Topic::Hand, prost_encode(&frame_transform(t, &p.world_from_hand))));
+            out.push((
+                t,
+                Topic::Hand,
+                prost_encode(&frame_transform(t, &p.world_from_hand)),
+            ));
         }
         out.sort_by_key(|(t, topic, _)| (*t, *topic));
         let end = out
@@ -275,7 +294,13 @@ impl<W: Write + Seek> LogWriter<W> {
             });
         };
         for m in &raw.messages {
-            self.put(m.topic, m.sequence, m.log_time_ns, m.publish_time_ns, &m.data)?;
+            self.put(
+                m.topic,
+                m.sequence,
+                m.log_time_ns,
+                m.publish_time_ns,
+                &m.data,
+            )?;
             self.next_sequence = m.sequence.wrapping_add(1);
         }
         self.end_grasp(last.log_time_ns)
@@ -308,9 +333,7 @@ impl<W: Write + Seek> LogWriter<W> {
     }
 
     fn finish_inner(mut self) -> Result<W, SimError> {
-        self.mcap
-            .finish()
-            .map_err(|e| mcap_error(&self.name, e))?;
+        self.mcap.finish().map_err(|e| mcap_error(&self.name, e))?;
         Ok(self.mcap.into_inner())
     }
 
