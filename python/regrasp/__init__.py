@@ -13,3 +13,24 @@ from regrasp._native import contact_centroid as contact_centroid
 from regrasp._native import pixel_shift_for_hand_motion as pixel_shift_for_hand_motion
 from regrasp._native import preprocess as preprocess
 from regrasp._native import shift_mirror as shift_mirror
+
+# Learning side (dataset, model, training, export): re-exported lazily so that `import regrasp`
+# (e.g. for `regrasp.read_grasps`) does not pay for importing torch.
+_LAZY_EXPORTS = {
+    "GraspDataset": "regrasp.dataset",
+    "PreprocessParams": "regrasp.dataset",
+    "GraspQualityNet": "regrasp.model",
+    "TrainConfig": "regrasp.train",
+    "load_torchscript": "regrasp.export",
+    "RegraspInputError": "regrasp._cli",
+}
+
+
+def __getattr__(name: str) -> object:
+    """Imports the learning-side names of ``_LAZY_EXPORTS`` on first use."""
+    module = _LAZY_EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'regrasp' has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(module), name)
