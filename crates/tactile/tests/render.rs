@@ -56,6 +56,18 @@ fn abs_diff(a: &Image, b: &Image) -> Vec<f64> {
         .collect()
 }
 
+/// RMS difference over all bytes, in DN.
+fn rms_dn(a: &Image, b: &Image) -> f64 {
+    assert_eq!(a.shape(), b.shape());
+    let sum_sq: f64 = a
+        .as_bytes()
+        .iter()
+        .zip(b.as_bytes())
+        .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
+        .sum();
+    (sum_sq / a.as_bytes().len() as f64).sqrt()
+}
+
 /// Weighted centroid `(u, v)` in pixels of per-pixel weights above `threshold` (row-major).
 fn centroid_px(weights: &[f64], cols: usize, threshold: f64) -> (f64, f64, usize) {
     let (mut su, mut sv, mut sw, mut n) = (0.0, 0.0, 0.0, 0);
@@ -300,22 +312,7 @@ fn zero_force_or_nothing_in_view_gives_the_background() {
         ContactState::NoContact,
         "4 mm away, beyond the 3 mm gel"
     );
-    let rms = (abs_diff(&zero, r.background())
-        .iter()
-        .zip(
-            zero.as_bytes()
-                .chunks(3)
-                .zip(r.background().as_bytes().chunks(3)),
-        )
-        .map(|(_, (p, q))| {
-            p.iter()
-                .zip(q)
-                .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
-                .sum::<f64>()
-        })
-        .sum::<f64>()
-        / zero.as_bytes().len() as f64)
-        .sqrt();
+    let rms = rms_dn(&zero, r.background());
     assert!((0.6..1.4).contains(&rms), "noise RMS {rms} DN for std 1");
 }
 
@@ -349,13 +346,8 @@ fn background_is_a_smooth_gradient_with_a_little_texture() {
     let other =
         ImprintRenderer::new(GelModel::default(), SensorGeometry::default(), PAD_SEED + 1).unwrap();
     assert_ne!(other.background(), bg);
-    let rms = (abs_diff(other.background(), bg)
-        .iter()
-        .map(|d| d * d)
-        .sum::<f64>()
-        / (96.0 * 128.0))
-        .sqrt();
-    assert!(rms < 15.0, "{rms}");
+    let rms = rms_dn(other.background(), bg);
+    assert!(rms > 0.5 && rms < 6.0, "texture-only difference {rms} DN");
 }
 
 #[test]

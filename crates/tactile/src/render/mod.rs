@@ -34,6 +34,28 @@
 //! pass a frame seed derived from `(seed, object, index)` to each [`ImprintRenderer::render`]. The
 //! one-call shortcut [`GelModel::render`] uses one seed for both.
 //!
+//! # Use from the simulator
+//!
+//! ```text
+//! // once per pad (pad_seed e.g. derived from the run seed and the PadSide):
+//! let renderer = ImprintRenderer::new(model.clone(), geometry, pad_seed)?;
+//! log(renderer.background());                        // the pad's no-contact reference image
+//! // per grasp, after closing:
+//! let gap = GapField::from_ray_casts(&geometry, 2, |p_in_pad| {
+//!     // start 5 mm behind the gel so that a penetrating object is still hit
+//!     let origin_in_world = world_from_pad * (p_in_pad − 0.005·z_pad);
+//!     cast(origin_in_world, world_from_pad.rotation · z_pad).map(|t| t − 0.005)
+//! })?;
+//! let indentation = renderer.indentation(&gap, pad_normal_force_n)?;  // state(), offset_m()
+//! let image = renderer.render_indentation(&indentation, frame_seed)?;
+//! ```
+//!
+//! Limits of the model: the whole measured force is attributed to the imaged area (an object
+//! pressing partly outside the active area is pressed deeper into the visible part than in
+//! reality); the layer is a Winkler foundation (no shear, no lateral coupling other than the
+//! spreading kernel); the optics are Lambertian with directional lights (no shadows, no
+//! inter-reflection, no perspective).
+//!
 //! # Example
 //!
 //! ```
