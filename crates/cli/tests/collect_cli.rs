@@ -1,0 +1,109 @@
+//! `regrasp collect` / `regrasp show` end to end on the real simulated cell (a handful of grasps):
+//! threads do not change the file, a run killed at a random byte and resumed equals the
+//! uninterrupted run, bad input is one line on stderr and exit code 2.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn regrasp(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_regrasp"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run regrasp")
+}
+
+fn collect(cwd: &Path, out: &str, threads: &str, resume: bool) -> Output {
+    let mut args = vec![
+        "collect",
+        "--objects",
+        "dog_bone,metal_bar",
+        "--grasps-per-object",
+        "2",
+        "--seed",
+        "3",
+        "--threads",
+        threads,
+        "--out",
+        out,
+    ];
+    if resume {
+        args.push("--resume");
+    }
+    regrasp(&args, cwd)
+}
+
+fn assert_one_line_error(out: &Output, needle: &str) {
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains(needle), "{stderr}");
+}
+
+#[test]
+fn collect_is_deterministic_and_resumes_after_a_kill() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let one = collect(d, "one.mcap", "1", false);
+    assert!(one.status.success(), "{one:?}");
+    let stdout = String::from_utf8_lossy(&one.stdout);
+    assert!(stdout.contains("dog_bone") && stdout.contains("mean label"), "{stdout}");
+    let two = collect(d, "two.mcap", "2", false);
+    assert!(two.status.success(), "{two:?}");
+    let reference = std::fs::read(d.join("one.mcap")).unwrap();
+    assert_eq!(reference, std::fs::read(d.join("two.mcap")).unwrap());
+
+    // A kill leaves a prefix of the file; resume must end with the uninterrupted bytes.
+    for frac in [0.13, 0.58, 0.91] {
+        let cut = (reference.len() as f64 * frac) as usize;
+        std::fs::write(d.join("cut.mcap"), &reference[..cut]).unwrap();
+        let resumed = collect(d, "cut.mcap", "2", true);
+        assert!(resumed.status.success(), "{resumed:?}");
+        assert!(
+            std::fs::read(d.join("cut.mcap")).unwrap() == reference,
+            "cut at {cut}"
+        );
+    }
+
+    let show = regrasp(&["show", "one.mcap", "--grasp", "metal_bar/1", "--out", "k.png"], d);
+    assert!(show.status.success(), "{show:?}");
+    let png = std::fs::read(d.join("k.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = regrasp(
+        &["collect", "--objects", "no_such_thing", "--grasps-per-object", "1", "--out", "x.mcap"],
+        d,
+    );
+    assert_one_line_error(&out, "no_such_thing");
+    let out = regrasp(
+        &["collect", "--objects", "dog_bone", "--grasps-per-object", "0", "--out", "x.mcap"],
+        d,
+    );
+    assert_one_line_error(&out, "--grasps-per-object");
+    let out = regrasp(
+        &[
+            "collect",
+            "--objects",
+            "dog_bone",
+            "--grasps-per-object",
+            "1",
+            "--out",
+            "missing_dir/x.mcap",
+        ],
+        d,
+    );
+    assert_one_line_error(&out, "missing_dir/x.mcap");
+    let out = regrasp(&["collect", "--object-urdf", "nope.urdf", "--out", "x.mcap"], d);
+    assert_one_line_error(&out, "nope.urdf");
+
+    std::fs::write(d.join("junk.mcap"), b"definitely not an mcap").unwrap();
+    let out = regrasp(&["show", "junk.mcap", "--out", "k.png"], d);
+    assert_one_line_error(&out, "junk.mcap");
+    let out = regrasp(&["show", "absent.mcap", "--out", "k.png"], d);
+    assert_one_line_error(&out, "absent.mcap");
+}
