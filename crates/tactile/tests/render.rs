@@ -492,6 +492,19 @@ fn ray_casts_hit_pixel_centres_and_coarse_grids_interpolate() {
         }
     }
     assert!(compared > 5000);
+    // Rendered, a stride of 2 px is visually the same imprint as casting every pixel.
+    let r = renderer();
+    let fine_sphere = sphere(&g, [0.0, 0.0], 0.02, 0.0);
+    let coarse_sphere = GapField::from_ray_casts(&g, 2, |p| {
+        let r2 = p[0] * p[0] + p[1] * p[1];
+        (r2 < radius_m * radius_m).then(|| radius_m - (radius_m * radius_m - r2).sqrt())
+    })
+    .unwrap();
+    let rms = rms_dn(
+        &r.render(&fine_sphere, 30.0, FRAME_SEED).unwrap(),
+        &r.render(&coarse_sphere, 30.0, FRAME_SEED).unwrap(),
+    );
+    assert!(rms < 1.0, "stride 2 vs 1: RMS {rms} DN");
     // Far outside the silhouette the coarse field misses too; the coarse knots are exact.
     assert_eq!(coarse.get(0, 0), f32::INFINITY);
     assert_eq!(coarse.get(48, 64), fine.get(48, 64));

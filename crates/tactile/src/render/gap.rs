@@ -63,7 +63,7 @@ impl GapField {
 
     /// Builds a gap field from ray casts, so that the simulator only supplies the ray cast.
     ///
-    /// `cast(point_in_pad_m)` receives a point on the **undeformed gel surface** (`z = 0` in the pad
+    /// `cast(point_in_pad_m)` (called in row-major order of the evaluated pixels) receives a point on the **undeformed gel surface** (`z = 0` in the pad
     /// frame, at a pixel centre) and must return the signed distance `t` (metres) along `+z_pad` from
     /// that point to the first object surface, or `None` when the ray misses. `t` may be negative when
     /// the object already penetrates the gel: cast the ray from a start point behind the surface
@@ -95,10 +95,10 @@ impl GapField {
     pub fn from_ray_casts<F>(
         geometry: &SensorGeometry,
         stride_px: usize,
-        cast: F,
+        mut cast: F,
     ) -> Result<Self, TactileError>
     where
-        F: Fn([f64; 3]) -> Option<f64>,
+        F: FnMut([f64; 3]) -> Option<f64>,
     {
         check_geometry(geometry)?;
         if stride_px == 0 {
@@ -117,7 +117,7 @@ impl GapField {
                 0.0,
             ]
         };
-        let eval = |u: usize, v: usize| -> Result<f32, TactileError> {
+        let mut eval = |u: usize, v: usize| -> Result<f32, TactileError> {
             match cast(centre(u, v)) {
                 None => Ok(f32::INFINITY),
                 Some(t) if t.is_nan() || t == f64::NEG_INFINITY => {
