@@ -8,8 +8,9 @@
 //!    along the pad normal `+z_pad` from the undeformed gel surface to the object surface. Positive =
 //!    a gap, `≤ 0` = the object is already inside the undeformed gel, `+∞` = the ray misses the
 //!    object. Pixel `(u, v)` has its centre at `((u + 0.5 − W/2)·w_u/W, (v + 0.5 − H/2)·w_v/H, 0)` in
-//!    the pad frame ([`SensorGeometry`], `ARCHITECTURE.md`). [`GapField::from_ray_casts`] builds one
-//!    from a ray-cast closure, so the simulator only has to supply ray casts.
+//!    the pad frame ([`SensorGeometry`](crate::SensorGeometry), `ARCHITECTURE.md`).
+//!    [`GapField::from_ray_casts`] builds one from a ray-cast closure, so the simulator only has
+//!    to supply ray casts.
 //! 2. **Elastic layer** ([`GelModel::indentation`] → [`Indentation`]): the object is pressed into the
 //!    gel by a rigid offset `δ` along `−z_pad`; the local indentation is
 //!    `d(u, v) = min(max(0, δ − gap(u, v)), h)` (`h` the gel thickness) and the pressure a
