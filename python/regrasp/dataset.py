@@ -12,9 +12,11 @@ TorchScript file's ``metadata.json`` under ``"preprocess"``. Train and plan ther
 disagree.
 
 **Memory decision**: the dataset keeps the raw uint8 imprints and backgrounds (3,000 grasps × 2 ×
-96×128×3 B ≈ 220 MB) and preprocesses per item (a batch at a time through ``__getitems__`` when a
-``DataLoader`` asks for one); a float32 cache would be 880 MB. The kernel costs microseconds per
-imprint, far less than the network.
+96×128×3 B ≈ 220 MB each) and preprocesses on demand, a batch at a time (``tensors``, or
+``__getitems__`` when a ``DataLoader`` asks); a float32 cache would be 880 MB. Training, which
+reads every grasp once per epoch, calls :meth:`GraspDataset.cached` on its split once the
+normalisation is known: the kernel's float32 output is kept as float16 (440 MB at 3,000 grasps),
+saving the kernel's ≈ 1 ms per imprint on every later epoch.
 """
 
 from __future__ import annotations
@@ -332,6 +334,8 @@ class GraspDataset(Dataset):
         self.records = records
         self.preprocess = preprocess or PreprocessParams()
         self.transform = transform
+        #: Optional float16 cache of the preprocessed imprints, N×2×C×h×w (see :meth:`cached`).
+        self._cache: torch.Tensor | None = None
 
     def __len__(self) -> int:
         return len(self.records)
@@ -358,9 +362,30 @@ class GraspDataset(Dataset):
         """The same grasps under other preprocessing parameters."""
         return GraspDataset(records=self.records, transform=self.transform, preprocess=preprocess)
 
+    def cached(self, chunk: int = 256) -> GraspDataset:
+        """The same grasps and preprocessing, with every imprint preprocessed once now (by the
+        Rust kernel, in float32) and kept as float16: for training many epochs over one split
+        (3,000 grasps at 96×128 take 440 MB). Items are the cached values widened back to
+        float32, i.e. the kernel's output rounded to float16 (relative error ≤ 2⁻¹¹)."""
+        out = GraspDataset(
+            records=self.records, transform=self.transform, preprocess=self.preprocess
+        )
+        h, w = self.preprocess.input_hw
+        cache = torch.empty((len(self), 2, len(self.preprocess.mean), h, w), dtype=torch.float16)
+        for start in range(0, len(self), chunk):
+            index = np.arange(start, min(start + chunk, len(self)))
+            left, right = self.tensors(index)
+            cache[start : start + len(index), 0] = left
+            cache[start : start + len(index), 1] = right
+        out._cache = cache
+        return out
+
     def tensors(self, index: np.ndarray | Sequence[int]) -> tuple[torch.Tensor, torch.Tensor]:
         """Preprocessed imprints of the given grasps: two N×3×h×w float32 tensors."""
         index = np.asarray(index, dtype=np.int64)
+        if self._cache is not None:
+            pairs = self._cache[torch.from_numpy(index)].float()
+            return pairs[:, 0], pairs[:, 1]
         r = self.records
         left = preprocess_batch(r.left[index], r.left_background[index], self.preprocess)
         right = preprocess_batch(r.right[index], r.right_background[index], self.preprocess)

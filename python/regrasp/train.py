@@ -73,6 +73,8 @@ class TrainConfig:
     #: torch intra-op threads (None: leave torch's default).
     threads: int | None = None
     progress: bool = True
+    #: Preprocess each split once and keep it as float16 (see ``GraspDataset.cached``).
+    cache: bool = True
 
     def check(self) -> None:
         """Raises :class:`RegraspInputError` on an impossible parameter."""
@@ -234,10 +236,14 @@ def fit(
     mean, std = channel_stats(train_set.with_preprocess(base))
     preprocess = base.with_stats(mean, std)
     train_set = train_set.with_preprocess(preprocess)
+    if config.cache:
+        train_set = train_set.cached()
     if val_set is not None and len(val_set) == 0:
         val_set = None
     if val_set is not None:
         val_set = val_set.with_preprocess(preprocess)
+        if config.cache:
+            val_set = val_set.cached()
 
     torch.manual_seed(config.seed)
     model = GraspQualityNet(config.backbone, pretrained=config.pretrained)

@@ -71,6 +71,11 @@ def test_dataset_applies_the_documented_preprocessing():
     # The batched path (DataLoader's __getitems__) gives the same tensors.
     items = ds.__getitems__([1, 3])
     assert torch.equal(items[1][0], left) and torch.equal(items[1][1], right)
+    # The float16 training cache holds the kernel's output rounded to float16.
+    cached_left, cached_right = ds.cached(chunk=3).tensors([3])
+    torch.testing.assert_close(cached_left[0], left, rtol=1e-3, atol=1e-3)
+    torch.testing.assert_close(cached_right[0], right, rtol=1e-3, atol=1e-3)
+    assert torch.equal(cached_left[0], left.half().float())
 
 
 def test_split_is_seeded_per_grasp_and_order_free():
