@@ -429,6 +429,16 @@ fn bad_inputs_are_clear_errors() {
     let e = ImprintRenderer::new(bad.clone(), g, 0).unwrap_err();
     assert!(e.to_string().contains("thickness_m"), "{e}");
     assert!(bad.indentation(&gap, &g, 1.0).is_err());
+    let e = ImprintRenderer::new(
+        GelModel {
+            texture_cell_m: 1e-9,
+            ..GelModel::default()
+        },
+        g,
+        0,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("texture_cell_m"), "{e}");
     assert!(GapField::from_ray_casts(&g, 0, |_| None).is_err());
     assert!(GapField::from_ray_casts(&g, 1, |_| Some(f64::NAN)).is_err());
     let degenerate = SensorGeometry {

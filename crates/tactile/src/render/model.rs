@@ -60,7 +60,7 @@ pub struct GelModel {
     pub vignetting_dn: f64,
     /// Amplitude of the smooth seeded background texture (uneven coating), DN. Default 3.
     pub texture_dn: f64,
-    /// Size of the cells of the smooth texture, metres. Default 1.5 mm.
+    /// Size of the cells of the smooth texture, metres; at least the pixel pitch. Default 1.5 mm.
     pub texture_cell_m: f64,
     /// Amplitude of the fixed per-pixel grain of the background (pigment), DN. Default 1.
     pub grain_dn: f64,

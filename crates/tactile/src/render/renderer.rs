@@ -57,8 +57,20 @@ impl ImprintRenderer {
             vertical: l.elevation_rad.sin() as f32,
             colour_dn: l.colour_dn.map(|c| c as f32),
         });
-        let background_dn = draw_background(&model, &geometry, pad_seed);
         let [rows, cols] = geometry.resolution_px;
+        let finest_pitch_m =
+            (geometry.active_area_m[0] / rows as f64).min(geometry.active_area_m[1] / cols as f64);
+        if model.texture_cell_m < finest_pitch_m {
+            return Err(TactileError::InvalidParameter {
+                name: "texture_cell_m",
+                reason: format!(
+                    "{} m is finer than the pixel pitch ({finest_pitch_m} m); use the grain for \
+                     per-pixel texture",
+                    model.texture_cell_m
+                ),
+            });
+        }
+        let background_dn = draw_background(&model, &geometry, pad_seed);
         let bytes = background_dn.iter().map(|x| quantise(*x)).collect();
         let background = Image::from_vec(rows, cols, 3, bytes)?;
         Ok(Self {
