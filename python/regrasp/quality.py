@@ -248,6 +248,7 @@ def evaluate(
     objects: Sequence[str] | None = None,
     known: bool = True,
     unknown: bool = True,
+    grasps_per_object: int | None = None,
 ) -> dict[str, Any]:
     """Runs Table I on ``paths``, writes the report files into ``out_dir``, returns the report."""
     from regrasp.plots import plot_table1
@@ -259,6 +260,8 @@ def evaluate(
     out_dir = Path(out_dir)
     start = time.perf_counter()
     dataset = GraspDataset(paths)
+    if grasps_per_object is not None:
+        dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
     loo = loo_objects(dataset, objects) if unknown else []
     report: dict[str, Any] = {
         "data_files": [str(p) for p in paths],
@@ -266,6 +269,7 @@ def evaluate(
         "grasps": len(dataset),
         "config": asdict(config),
         "test_fraction": test_fraction,
+        "grasps_per_object_limit": grasps_per_object,
     }
     if known:
         report["known"] = known_objects(dataset, config, test_fraction)
@@ -305,7 +309,13 @@ def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
     p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--test-fraction", type=fraction, default=0.1)
     p.add_argument("--objects", nargs="+", default=None, help="leave-one-out over these objects")
-    p.add_argument("--threads", type=positive_int, default=None)
+    p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
+    p.add_argument(
+        "--grasps-per-object",
+        type=positive_int,
+        default=None,
+        help="use only grasps with id < N of each object (a smaller, seed-identical subset)",
+    )
     p.add_argument("--skip-known", action="store_true")
     p.add_argument("--skip-unknown", action="store_true")
     return p
@@ -333,6 +343,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         objects=args.objects,
         known=not args.skip_known,
         unknown=not args.skip_unknown,
+        grasps_per_object=args.grasps_per_object,
     )
     print(render_markdown(report))
 

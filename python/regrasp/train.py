@@ -70,8 +70,9 @@ class TrainConfig:
     input_size_px: tuple[int, int] | None = None
     pretrained: str | None = None
     subtract_background: bool = True
-    #: torch intra-op threads (None: leave torch's default).
-    threads: int | None = None
+    #: torch intra-op threads (None: leave torch's default). One by default: the small CNN's
+    #: convolutions gain little from a second thread and lose badly when the cores are shared.
+    threads: int | None = 1
     progress: bool = True
     #: Preprocess each split once and keep it as float16 (see ``GraspDataset.cached``).
     cache: bool = True
@@ -397,7 +398,7 @@ def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
     p.add_argument("--lr", type=positive_float, default=TrainConfig.lr)
     p.add_argument("--val-fraction", type=fraction, default=TrainConfig.val_fraction)
     p.add_argument("--patience", type=positive_int, default=None, help="early stopping")
-    p.add_argument("--threads", type=positive_int, default=None, help="torch threads")
+    p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
     p.add_argument("--objects", nargs="+", default=None, help="train on these objects only")
     p.add_argument(
         "--no-background", action="store_true", help="do not subtract the background image"

@@ -41,9 +41,12 @@ pub struct Args {
     /// Leave-one-object-out over these objects (default: the paper's 12 present in the data).
     #[arg(long, num_args = 1..)]
     pub objects: Option<Vec<String>>,
-    /// Torch threads.
+    /// Torch threads (default 1).
     #[arg(long)]
     pub threads: Option<u32>,
+    /// Use only the grasps with id below N of each object (a smaller, seed-identical subset).
+    #[arg(long, value_name = "N")]
+    pub grasps_per_object: Option<u32>,
     /// Skip the known-objects part.
     #[arg(long)]
     pub skip_known: bool,
@@ -73,6 +76,7 @@ impl Args {
         push_opt(&mut a, "--test-fraction", &self.test_fraction);
         push_list(&mut a, "--objects", &self.objects);
         push_opt(&mut a, "--threads", &self.threads);
+        push_opt(&mut a, "--grasps-per-object", &self.grasps_per_object);
         if self.skip_known {
             a.push("--skip-known".into());
         }

@@ -39,7 +39,7 @@ pub struct Args {
     /// Stop after this many epochs without a lower validation loss.
     #[arg(long)]
     pub patience: Option<u32>,
-    /// Torch threads.
+    /// Torch threads (default 1).
     #[arg(long)]
     pub threads: Option<u32>,
     /// Train on these objects only.
