@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::OnceLock;
 
 const WRITE_MODEL: &str = r#"
 import json, sys
@@ -26,8 +27,9 @@ torch.jit.save(torch.jit.script(LeftBright()), sys.argv[1],
                _extra_files={"metadata.json": json.dumps(meta)})
 "#;
 
+/// The tiny model and two PNGs, written once per test process under cargo's integration-test
+/// scratch folder.
 struct Fixture {
-    _dir: tempfile::TempDir,
     model: PathBuf,
     left: PathBuf,
     right: PathBuf,
@@ -42,35 +44,42 @@ fn write_png(path: &Path, h: u32, w: u32, f: impl Fn(u32, u32) -> u8) {
     img.save(path).unwrap();
 }
 
-fn fixture() -> Option<Fixture> {
-    let venv = regrasp_planner::find_venv()?;
-    let dir = tempfile::tempdir().unwrap();
-    let model = dir.path().join("left_bright.pt");
-    // A script file rather than `python -c`: torch.jit.script reads the classes' source.
-    let script = dir.path().join("write_model.py");
-    std::fs::write(&script, WRITE_MODEL).unwrap();
-    let ok = Command::new(venv.join("bin").join("python"))
-        .arg(&script)
-        .arg(&model)
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        eprintln!("SKIP: the venv's python cannot write a TorchScript model (torch missing?)");
-        return None;
-    }
-    // Left pad bright on its right half (+y_hand); right pad dark.
-    let left = dir.path().join("left.png");
-    let right = dir.path().join("right.png");
-    write_png(&left, 96, 128, |u, _| if u >= 64 { 230 } else { 10 });
-    write_png(&right, 96, 128, |_, _| 10);
-    Some(Fixture {
-        model,
-        left,
-        right,
-        dir: dir.path().to_path_buf(),
-        _dir: dir,
-    })
+fn fixture() -> Option<&'static Fixture> {
+    static FIXTURE: OnceLock<Option<Fixture>> = OnceLock::new();
+    FIXTURE
+        .get_or_init(|| {
+            let venv = regrasp_planner::find_venv()?;
+            let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("plan_cli");
+            std::fs::create_dir_all(&dir).unwrap();
+            let model = dir.join("left_bright.pt");
+            // A script file rather than `python -c`: torch.jit.script reads the classes' source.
+            let script = dir.join("write_model.py");
+            std::fs::write(&script, WRITE_MODEL).unwrap();
+            let ok = Command::new(venv.join("bin").join("python"))
+                .arg(&script)
+                .arg(&model)
+                .status()
+                .map(|s| s.success())
+                .unwrap_or(false);
+            if !ok {
+                eprintln!(
+                    "SKIP: the venv's python cannot write a TorchScript model (torch missing?)"
+                );
+                return None;
+            }
+            // Left pad bright on its right half (+y_hand); right pad dark.
+            let left = dir.join("left.png");
+            let right = dir.join("right.png");
+            write_png(&left, 96, 128, |u, _| if u >= 64 { 230 } else { 10 });
+            write_png(&right, 96, 128, |_, _| 10);
+            Some(Fixture {
+                model,
+                left,
+                right,
+                dir,
+            })
+        })
+        .as_ref()
 }
 
 fn regrasp(args: &[&str]) -> Output {
@@ -222,4 +231,67 @@ fn bad_inputs_are_one_line_errors_with_exit_2() {
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn plan_reads_a_grasp_from_an_mcap_log() {
+    let Some(fx) = fixture() else { return };
+    let path = fx.dir.join("run.mcap");
+    let mut writer = regrasp_sim::log::LogWriter::create(&path).unwrap();
+    let records: Vec<_> = (0..2)
+        .map(|i| regrasp_sim::log::synthetic_record("box", i, 7))
+        .collect();
+    for r in &records {
+        writer.write_grasp(r).unwrap();
+    }
+    writer.finish().unwrap();
+    for which in ["1", "box/1"] {
+        let out = regrasp(&[
+            "plan",
+            "--model",
+            s(&fx.model),
+            "--data",
+            s(&path),
+            "--grasp",
+            which,
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert!(v["source"].as_str().unwrap().ends_with("box/1"), "{v}");
+        assert_eq!(v["ranked"].as_array().unwrap().len(), 11);
+    }
+    // The centroid policy works on logged grasps: they carry their backgrounds.
+    let out = regrasp(&[
+        "plan",
+        "--model",
+        s(&fx.model),
+        "--data",
+        s(&path),
+        "--grasp",
+        "0",
+        "--policy",
+        "centroid",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = regrasp(&[
+        "plan",
+        "--model",
+        s(&fx.model),
+        "--data",
+        s(&path),
+        "--grasp",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("out of range"));
 }

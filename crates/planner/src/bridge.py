@@ -20,6 +20,12 @@ def load(path: str) -> tuple[torch.jit.ScriptModule, str]:
     extra = {"metadata.json": ""}
     model = torch.jit.load(path, map_location="cpu", _extra_files=extra)
     model.eval()
+    # Freezing inlines the weights and folds batch norms into the convolutions: the same outputs,
+    # about twice as fast on the CPU. Only `forward` is kept, which is all the planner calls.
+    try:
+        model = torch.jit.freeze(model)
+    except Exception:  # any model that torch cannot freeze still runs unfrozen
+        pass
     meta = extra["metadata.json"]
     if isinstance(meta, bytes):
         meta = meta.decode("utf-8")

@@ -1,0 +1,103 @@
+//! `regrasp eval regrasp` on a tiny run: one object, two grasps, a tiny TorchScript model.
+//! Skipped (message on stderr) only when torch is not importable.
+
+use std::process::Command;
+
+const WRITE_MODEL: &str = r#"
+import json, sys
+import warnings
+
+import torch
+
+warnings.filterwarnings("ignore", category=FutureWarning)
+
+class LeftBright(torch.nn.Module):
+    def forward(self, left: torch.Tensor, right: torch.Tensor) -> torch.Tensor:
+        return torch.sigmoid(4.0 * left.mean(dim=(1, 2, 3)) + 0.0 * right.mean(dim=(1, 2, 3)))
+
+meta = {
+    "preprocess": {"input_hw": [48, 64], "mean": [0.0, 0.0, 0.0], "std": [0.1, 0.1, 0.1],
+                   "background": "subtract", "mirror_width_px": 15},
+    "sensor": {"resolution_px": [96, 128], "active_area_m": [0.024, 0.032]},
+}
+torch.jit.save(torch.jit.script(LeftBright()), sys.argv[1],
+               _extra_files={"metadata.json": json.dumps(meta)})
+"#;
+
+#[test]
+fn eval_writes_paired_tables() {
+    let Some(venv) = regrasp_planner::find_venv() else {
+        eprintln!("SKIP: no .venv found");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("m.pt");
+    let script = dir.path().join("write_model.py");
+    std::fs::write(&script, WRITE_MODEL).unwrap();
+    let ok = Command::new(venv.join("bin").join("python"))
+        .arg(&script)
+        .arg(&model)
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        eprintln!("SKIP: the venv's python cannot write a TorchScript model (torch missing?)");
+        return;
+    }
+    let out_dir = dir.path().join("results");
+    let run = |seed: &str| {
+        Command::new(env!("CARGO_BIN_EXE_regrasp"))
+            .args(["eval", "regrasp", "--model"])
+            .arg(&model)
+            .args(["--objects", "metal_bar", "--grasps-per-object", "2"])
+            .args([
+                "--policies",
+                "none,centroid,tactile",
+                "--seed",
+                seed,
+                "--threads",
+                "2",
+            ])
+            .arg("--out")
+            .arg(&out_dir)
+            .output()
+            .unwrap()
+    };
+    let out = run("3");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for name in ["table2.md", "table2.csv", "table2.json", "grasps.csv"] {
+        assert!(out_dir.join(name).is_file(), "{name} missing");
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("table2.json")).unwrap())
+            .unwrap();
+    assert_eq!(report["grasps_evaluated"], 2);
+    assert_eq!(report["pairing_identical"], true);
+    let cells = &report["objects"][0]["policies"];
+    for p in ["none", "centroid", "tactile"] {
+        assert_eq!(cells[p]["n"], 2, "{report}");
+        let rate = cells[p]["success_rate"].as_f64().unwrap();
+        let [lo, hi] = [0, 1].map(|k| cells[p]["wilson95"][k].as_f64().unwrap());
+        assert!(lo <= rate && rate <= hi, "{report}");
+    }
+    assert_eq!(cells["none"]["moved"], 0);
+    let grasps = std::fs::read_to_string(out_dir.join("grasps.csv")).unwrap();
+    assert_eq!(grasps.lines().count(), 1 + 2 * 3);
+    // Same seed, same results.
+    let again = run("3");
+    assert!(again.status.success());
+    let grasps_again = std::fs::read_to_string(out_dir.join("grasps.csv")).unwrap();
+    assert_eq!(grasps, grasps_again);
+    // Bad input: one line, exit 2.
+    let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
+        .args(["eval", "regrasp", "--policies", "none,greedy", "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("greedy"));
+}
