@@ -4,6 +4,7 @@ Loads a TorchScript grasp-quality model with its metadata.json and runs batched 
 on a float32 buffer shared with Rust (torch.from_numpy: no copy).
 """
 
+import os
 import time
 import warnings
 
@@ -11,6 +12,19 @@ import numpy as np
 import torch
 
 torch.set_grad_enabled(False)
+
+
+def _threads() -> int:
+    """Intra-op threads: $REGRASP_TORCH_THREADS, default 1. On the project's shared 2-core
+    machines one thread was 2-4x faster than two for the planner's batches (the closed-loop eval
+    also runs the simulator on the other cores)."""
+    try:
+        return max(1, int(os.environ.get("REGRASP_TORCH_THREADS", "1")))
+    except ValueError:
+        return 1
+
+
+torch.set_num_threads(_threads())
 # torch.jit.load/script warn that TorchScript is deprecated: the planner knows; keep stderr clean.
 warnings.filterwarnings("ignore", category=FutureWarning, module=r"torch\.jit")
 
