@@ -47,12 +47,15 @@ def candidate_batch(
     mean: list[float] | None = None,
     std: list[float] | None = None,
     mirror_width_px: int = 15,
+    out: npt.NDArray[np.float32] | None = None,
 ) -> npt.NDArray[np.float32]:
     """``(N, 2, C, h, w)`` float32 model input for ``N`` hand motions ``motions_m`` (``(N, 2)``
     float64, ``(dy, dz)`` in metres): each pad's image shifted by the pad's pixel shift (see
     :func:`pixel_shift_for_hand_motion`, with the images' resolution over ``active_area_m``
     (rows, columns) metres), mirror-filled and preprocessed as :func:`preprocess` does (the
-    background difference is what is shifted). Give both backgrounds or neither."""
+    background difference is what is shifted). Give both backgrounds or neither. With ``out``
+    (C-contiguous float32 of the result's shape) the result is written there and ``out`` is
+    returned."""
 
 def contact_centroid(
     image: npt.NDArray[np.uint8],

@@ -233,6 +233,23 @@ def test_candidate_batch_errors():
     assert regrasp.candidate_batch(img, img, np.zeros((0, 2))).shape == (0, 2, 3, 96, 128)
 
 
+def test_candidate_batch_writes_into_out():
+    rng = np.random.default_rng(RNG_SEED + 6)
+    left, right = random_image(rng, 96, 128), random_image(rng, 96, 128)
+    motions = np.array([[0.001, 0.0], [0.0, -0.002]])
+    want = regrasp.candidate_batch(left, right, motions, height_px=32, width_px=48)
+    out = np.full((2, 2, 3, 32, 48), np.nan, np.float32)
+    got = regrasp.candidate_batch(left, right, motions, height_px=32, width_px=48, out=out)
+    assert got is out
+    np.testing.assert_array_equal(out, want)
+    with pytest.raises(ValueError, match="out: expected shape"):
+        regrasp.candidate_batch(left, right, motions, out=out)
+    with pytest.raises(ValueError, match="out: expected dtype float32"):
+        regrasp.candidate_batch(
+            left, right, motions, height_px=32, width_px=48, out=out.astype(np.float64)
+        )
+
+
 # --- geometry -------------------------------------------------------------------------------------
 
 

@@ -74,6 +74,9 @@ fn bench(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("prepared_no_background", n), &n, |b, _| {
             b.iter(|| batch.write_into(black_box(&m), &mut out).unwrap())
         });
+        group.bench_with_input(BenchmarkId::new("prepared_allocating", n), &n, |b, _| {
+            b.iter(|| batch.write(black_box(&m)).unwrap())
+        });
         let src = vec![1.0f32; out.len()];
         group.bench_with_input(BenchmarkId::new("copy_output_bytes", n), &n, |b, _| {
             b.iter(|| out.copy_from_slice(black_box(&src)))

@@ -6,7 +6,7 @@
 
 use numpy::ndarray::Array;
 use numpy::prelude::*;
-use numpy::{PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArray};
+use numpy::{PyArray2, PyArray3, PyArray5, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -209,8 +209,10 @@ fn preprocess<'py>(
 
 /// One grasp's pad images and `N` hand motions `(dy, dz)` in metres → the model input tensor
 /// `(N, 2, C, h, w)` float32 (pads left, right), shift + mirror + preprocessing in one pass.
+/// With `out` (a C-contiguous float32 array of that shape) the result is written there and `out`
+/// is returned, so that repeated calls allocate nothing.
 #[pyfunction]
-#[pyo3(signature = (left, right, motions_m, *, background_left = None, background_right = None, active_area_m = (0.024, 0.032), height_px = None, width_px = None, mean = None, std = None, mirror_width_px = DEFAULT_MIRROR_WIDTH_PX))]
+#[pyo3(signature = (left, right, motions_m, *, background_left = None, background_right = None, active_area_m = (0.024, 0.032), height_px = None, width_px = None, mean = None, std = None, mirror_width_px = DEFAULT_MIRROR_WIDTH_PX, out = None))]
 #[allow(clippy::too_many_arguments)]
 fn candidate_batch<'py>(
     py: Python<'py>,
@@ -225,7 +227,8 @@ fn candidate_batch<'py>(
     mean: Option<Vec<f32>>,
     std: Option<Vec<f32>>,
     mirror_width_px: usize,
-) -> PyResult<Bound<'py, numpy::PyArray<f32, numpy::Ix5>>> {
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArray5<f32>>> {
     let (left_a, right_a) = (image_arg("left", left)?, image_arg("right", right)?);
     let bg_left_a = opt_image_arg("background_left", background_left)?;
     let bg_right_a = opt_image_arg("background_right", background_right)?;
@@ -261,18 +264,54 @@ fn candidate_batch<'py>(
         .as_slice()
         .map_err(|e| PyValueError::new_err(format!("motions_m: {e}")))?;
     let motions: Vec<[f64; 2]> = flat.chunks_exact(2).map(|m| [m[0], m[1]]).collect();
-    let out = py
-        .detach(|| CandidateBatch::new(&geometry, &params, pads, backgrounds)?.write(&motions))
-        .map_err(value_error)?;
-    let [n, p, c, h, w] = params_shape(&params, motions.len());
-    let arr = Array::from_shape_vec((n, p, c, h, w), out)
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok(arr.into_pyarray(py))
+    let batch = CandidateBatch::new(&geometry, &params, pads, backgrounds).map_err(value_error)?;
+    let shape = batch.output_shape(motions.len());
+    // Allocated by numpy (which asks for huge pages on large arrays) rather than moved in from
+    // a Vec: first-touch page faults of a fresh 100 MB Vec in 4 KiB pages cost several times
+    // the kernel itself. Pass `out` to avoid fresh memory altogether.
+    let array = match out {
+        Some(o) if !o.is_none() => out_arg(o, shape)?,
+        _ => PyArray5::<f32>::zeros(py, shape, false),
+    };
+    {
+        let mut guard = array
+            .try_readwrite()
+            .map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+        let slice = guard
+            .as_slice_mut()
+            .map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+        py.detach(|| batch.write_into(&motions, slice))
+            .map_err(value_error)?;
+    }
+    Ok(array)
 }
 
-fn params_shape(params: &Preprocess, n: usize) -> [usize; 5] {
-    let [c, h, w] = params.image_shape();
-    [n, 2, c, h, w]
+/// The `out` argument of `candidate_batch`: a writeable, C-contiguous float32 array of the
+/// result's shape.
+fn out_arg<'py>(obj: &Bound<'py, PyAny>, shape: [usize; 5]) -> PyResult<Bound<'py, PyArray5<f32>>> {
+    let py = obj.py();
+    let bad = |what: String| PyValueError::new_err(format!("out: {what}"));
+    let untyped = obj
+        .cast::<PyUntypedArray>()
+        .map_err(|_| bad("expected a numpy.ndarray of dtype float32".into()))?;
+    if untyped.shape() != shape {
+        return Err(bad(format!(
+            "expected shape {shape:?}, got {:?}",
+            untyped.shape()
+        )));
+    }
+    if !untyped.dtype().is_equiv_to(&numpy::dtype::<f32>(py)) {
+        return Err(bad(format!(
+            "expected dtype float32, got {}",
+            untyped.dtype()
+        )));
+    }
+    if !untyped.is_c_contiguous() {
+        return Err(bad("array must be C-contiguous".into()));
+    }
+    obj.cast::<PyArray5<f32>>()
+        .map(|a| a.clone())
+        .map_err(|e| bad(e.to_string()))
 }
 
 /// The contact-patch centroid of one pad's image against its no-contact reference, or `None`
