@@ -37,7 +37,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Condvar, Mutex};
 
-use crate::log::{read_raw_log, LogWriter};
+use crate::log::{GraspFile, LogWriter};
 use crate::record::{GraspInfo, GraspRecord};
 use crate::SimError;
 
@@ -235,24 +235,56 @@ fn open_output(
     if !existing {
         return Ok((LogWriter::create(out)?, 0, None));
     }
-    let old = read_raw_log(out)?;
-    if old.grasps.len() > tasks.len() {
-        return Err(SimError::InvalidParameter {
-            name: "resume".into(),
-            reason: format!(
-                "{} already holds {} grasps, more than this run's {}",
-                out.display(),
-                old.grasps.len(),
-                tasks.len()
-            ),
-        });
-    }
     let tmp = temp_path(out);
-    let mut writer = LogWriter::create(&tmp)?;
+    let copied = copy_complete_grasps(out, &tmp, tasks, tally, progress);
+    match copied {
+        Ok((writer, n, note)) => {
+            std::fs::rename(&tmp, out).map_err(|source| SimError::Io {
+                path: out.clone(),
+                source,
+            })?;
+            Ok((writer, n, note))
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// Streams the complete grasps of `out` into a fresh log at `tmp`, checking that they are this
+/// run's first grasps. Memory stays at one grasp whatever the file's size.
+fn copy_complete_grasps(
+    out: &Path,
+    tmp: &Path,
+    tasks: &[GraspTask],
+    tally: &mut Tally,
+    progress: &mut impl FnMut(&Progress),
+) -> Result<(LogWriter, usize, Option<String>), SimError> {
+    let mut old = GraspFile::open(out)?;
+    let mut writer = LogWriter::create(tmp)?;
     let total = tasks.len();
-    for (k, raw) in old.grasps.iter().enumerate() {
+    let mut k = 0;
+    let mut note = None;
+    while let Some(item) = old.next_raw() {
+        let raw = match item {
+            Ok(raw) => raw,
+            Err(e) if old.error_is_fatal() => return Err(e),
+            Err(e) => {
+                note = Some(e.to_string());
+                break;
+            }
+        };
         let info = raw.info(out)?;
-        let task = &tasks[k];
+        let Some(task) = tasks.get(k) else {
+            return Err(SimError::InvalidParameter {
+                name: "resume".into(),
+                reason: format!(
+                    "{} holds more grasps than this run's {total}",
+                    out.display()
+                ),
+            });
+        };
         if !matches_task(&info, task) {
             return Err(SimError::InvalidParameter {
                 name: "resume".into(),
@@ -268,22 +300,18 @@ fn open_output(
                 ),
             });
         }
-        writer.write_raw(raw)?;
+        writer.write_raw(&raw)?;
         tally.add(task.object_index, info.label);
+        k += 1;
         progress(&Progress {
-            done: k + 1,
+            done: k,
             total,
-            resumed: k + 1,
+            resumed: k,
             successes: tally.successes,
             last: &info,
         });
     }
-    std::fs::rename(&tmp, out).map_err(|source| SimError::Io {
-        path: out.clone(),
-        source,
-    })?;
-    let note = old.tail.map(|e| e.to_string());
-    Ok((writer, old.grasps.len(), note))
+    Ok((writer, k, note))
 }
 
 /// Runs the plan: every grasp not yet in the file is produced by `run_episode` (in parallel,

@@ -59,7 +59,7 @@ mod writer;
 pub use reader::{read_log, read_raw_log, GraspFile, GraspLogEvent, GraspLogReader, LogContents};
 pub use schema::{LoadCellMessage, Topic};
 pub use synthetic::synthetic_record;
-pub use writer::{LogWriter, RawGrasp, RawMessage};
+pub use writer::{LogWriter, RawGrasp, RawMessage, GRASP_GAP_NS, TIME_BASE_NS};
 
 #[allow(unused_imports)] // used by the module docs
 use crate::record::GraspInfo;

@@ -4,6 +4,7 @@ use std::io::Cursor;
 
 use regrasp_sim::log::{
     read_log, read_raw_log, synthetic_record, GraspLogEvent, GraspLogReader, LogWriter, Topic,
+    GRASP_GAP_NS,
 };
 use regrasp_sim::record::GraspRecord;
 use regrasp_sim::SimError;
@@ -127,7 +128,7 @@ fn grasps_follow_each_other_in_time() {
         let end = g.end_time_ns();
         assert!(g.messages.iter().all(|m| m.log_time_ns <= end));
         if k > 0 {
-            assert_eq!(first, last_end + LogWriter::<Cursor<Vec<u8>>>::GRASP_GAP_NS);
+            assert_eq!(first, last_end + GRASP_GAP_NS);
         }
         last_end = end;
     }

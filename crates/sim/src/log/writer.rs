@@ -61,6 +61,11 @@ pub struct LogWriter<W: Write + Seek = BufWriter<File>> {
     grasps: usize,
 }
 
+/// `log_time` of the first grasp's sim time 0, nanoseconds.
+pub const TIME_BASE_NS: u64 = 0;
+/// Gap between one grasp's `/grasp` record and the next grasp's sim time 0, nanoseconds.
+pub const GRASP_GAP_NS: u64 = 1_000_000_000;
+
 /// Uncompressed chunk size target (fixed, for byte-identical output).
 const CHUNK_SIZE_BYTES: u64 = 8 << 20;
 /// zstd level (fixed, for byte-identical output).
@@ -137,10 +142,11 @@ impl LogWriter<BufWriter<File>> {
 }
 
 impl<W: Write + Seek> LogWriter<W> {
-    /// `log_time` of the first grasp's sim time 0, nanoseconds.
-    pub const TIME_BASE_NS: u64 = 0;
-    /// Gap between one grasp's `/grasp` record and the next grasp's sim time 0, nanoseconds.
-    pub const GRASP_GAP_NS: u64 = 1_000_000_000;
+    /// `log_time` of the first grasp's sim time 0, nanoseconds ([`TIME_BASE_NS`]).
+    pub const TIME_BASE_NS: u64 = TIME_BASE_NS;
+    /// Gap between one grasp's `/grasp` record and the next grasp's sim time 0, nanoseconds
+    /// ([`GRASP_GAP_NS`]).
+    pub const GRASP_GAP_NS: u64 = GRASP_GAP_NS;
 
     /// Starts a log on any seekable writer; `name` is used in error messages.
     pub fn new(writer: W, name: impl Into<PathBuf>) -> Result<Self, SimError> {
