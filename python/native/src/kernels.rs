@@ -310,7 +310,7 @@ fn out_arg<'py>(obj: &Bound<'py, PyAny>, shape: [usize; 5]) -> PyResult<Bound<'p
         return Err(bad("array must be C-contiguous".into()));
     }
     obj.cast::<PyArray5<f32>>()
-        .map(|a| a.clone())
+        .cloned()
         .map_err(|e| bad(e.to_string()))
 }
 
