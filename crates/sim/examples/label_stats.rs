@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release -p regrasp-sim --example label_stats -- [--per-object N] [--seed S]
 //!     [--set train|test|all] [--objects a,b,..] [--threads T] [--noise F] [--dt S]
-//!     [--reversal S] [--gel-friction F] [--verbose]
+//!     [--reversal S] [--gel-friction F] [--coulomb 0|1] [--iters N] [--verbose]
 //! ```
 
 use std::time::Instant;
@@ -28,6 +28,8 @@ struct Args {
     dt: Option<f64>,
     reversal: Option<f64>,
     gel_friction: Option<f64>,
+    coulomb: Option<bool>,
+    iters: Option<usize>,
     verbose: bool,
 }
 
@@ -42,6 +44,8 @@ fn parse() -> Args {
         dt: None,
         reversal: None,
         gel_friction: None,
+        coulomb: None,
+        iters: None,
         verbose: false,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
@@ -57,6 +61,8 @@ fn parse() -> Args {
             "--noise" => a.noise = Some(v.parse().expect("--noise F")),
             "--dt" => a.dt = Some(v.parse().expect("--dt S")),
             "--reversal" => a.reversal = Some(v.parse().expect("--reversal S")),
+            "--coulomb" => a.coulomb = Some(v == "1"),
+            "--iters" => a.iters = Some(v.parse().expect("--iters N")),
             "--gel-friction" => a.gel_friction = Some(v.parse().expect("--gel-friction F")),
             "--verbose" => {
                 a.verbose = true;
@@ -83,6 +89,12 @@ fn main() {
         let mut g = (*cfg.gripper).clone();
         g.sensor.gel_friction = mu;
         cfg.gripper = std::sync::Arc::new(g);
+    }
+    if let Some(c) = args.coulomb {
+        cfg.coulomb_friction = c;
+    }
+    if let Some(n) = args.iters {
+        cfg.solver_iterations = n;
     }
     if let Some(r) = args.reversal {
         cfg.shake.reversal_s = r;
@@ -230,16 +242,25 @@ fn main() {
     let geometry = cfg.gripper.sensor.geometry;
     let obj = lib.get("glucose_bottle").expect("object");
     let shape = obj.shape();
+    let mesh = obj.ray_mesh.clone().expect("ray mesh");
     let pose = rapier3d::math::Pose::from_translation(rapier3d::math::Vector::new(0.0, 0.0, 0.034));
+    let t = Instant::now();
+    for _ in 0..20 {
+        std::hint::black_box(gap_field_for(shape.as_ref(), &pose, &geometry, 1).expect("gap"));
+    }
+    println!(
+        "gap field ray casting against the primitive compound (stride 1): {:.0} fields/s",
+        20.0 / t.elapsed().as_secs_f64()
+    );
     for stride in [1usize, cfg.gap_stride_px] {
         let n = 300;
         let t = Instant::now();
         for _ in 0..n {
-            let g = gap_field_for(shape.as_ref(), &pose, &geometry, stride).expect("gap field");
+            let g = gap_field_for(mesh.as_ref(), &pose, &geometry, stride).expect("gap field");
             std::hint::black_box(g);
         }
         println!(
-            "gap field ray casting (stride {stride}): {:.0} fields/s on one core",
+            "gap field ray casting against the ray mesh (stride {stride}): {:.0} fields/s on one core",
             n as f64 / t.elapsed().as_secs_f64()
         );
     }

@@ -79,15 +79,26 @@ pub struct PointCloud {
 }
 
 /// Renders the depth image of the cell by ray casting (gripper excluded).
-pub fn render_depth(cell: &Cell, cam: &DepthCameraConfig) -> DepthImage {
+///
+/// With `object_mesh` (the object's triangulated surface, object frame) the object is ray cast
+/// through that mesh instead of its primitive colliders (same surface, ~10× faster rays).
+pub fn render_depth(
+    cell: &Cell,
+    cam: &DepthCameraConfig,
+    object_mesh: Option<&rapier3d::parry::shape::TriMesh>,
+) -> DepthImage {
     let k_inv = cam
         .intrinsics()
         .try_inverse()
         .unwrap_or_else(Matrix3::identity);
     let [w, h] = cam.size_px;
     let excluded = cell.gripper_bodies();
-    let predicate =
-        |_: ColliderHandle, c: &Collider| c.parent().is_none_or(|p| !excluded.contains(&p));
+    let object = cell.object_handles();
+    let mesh_object = object.filter(|_| object_mesh.is_some()).map(|(_, c)| c);
+    let object_pose = mesh_object.map(|c| *cell.world.colliders[c].position());
+    let predicate = |h: ColliderHandle, c: &Collider| {
+        c.parent().is_none_or(|p| !excluded.contains(&p)) && Some(h) != mesh_object
+    };
     let filter = QueryFilter::default().predicate(&predicate);
     let qp = cell.world.query_pipeline_with_filter(filter);
     let origin = Vector::new(
@@ -100,7 +111,16 @@ pub fn render_depth(cell: &Cell, cam: &DepthCameraConfig) -> DepthImage {
         for u in 0..w {
             let d = cam.ray_direction(&k_inv, u, v);
             let ray = Ray::new(origin, Vector::new(d.x as f32, d.y as f32, d.z as f32));
-            match qp.cast_ray(&ray, cam.max_range_m as f32, true) {
+            let mut hit = qp
+                .cast_ray(&ray, cam.max_range_m as f32, true)
+                .map(|(_, t)| t);
+            if let (Some(mesh), Some(pose)) = (object_mesh, object_pose.as_ref()) {
+                use rapier3d::parry::query::RayCast;
+                if let Some(t) = mesh.cast_ray(pose, &ray, cam.max_range_m as f32, true) {
+                    hit = Some(hit.map_or(t, |h| h.min(t)));
+                }
+            }
+            match hit.map(|t| ((), t)) {
                 // Depth along the optical axis = range · cos(angle to the axis).
                 Some((_, toi)) => depth_m.push(toi * (-d.z) as f32),
                 None => depth_m.push(f32::NAN),

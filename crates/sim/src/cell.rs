@@ -275,7 +275,7 @@ impl CellConfig {
             detector: DetectorConfig::default(),
             gel: GelModel::default(),
             pad_seeds: [1, 2],
-            gap_stride_px: 2,
+            gap_stride_px: 4,
             contact_threshold_n: 1.5,
         }
     }
@@ -870,6 +870,20 @@ impl Cell {
         self.world
             .contact_pair(a, b)
             .is_some_and(|p| p.total_impulse_magnitude() > 1e-6)
+    }
+
+    /// Magnitude of the contact force between the object and the bin, newtons (from the contact
+    /// impulses, not from the load cells).
+    pub fn object_bin_force_n(&self) -> f64 {
+        let Some((_, obj)) = self.object else {
+            return 0.0;
+        };
+        let dt = self.cfg.dt_s;
+        self.bin_colliders
+            .iter()
+            .filter_map(|&c| self.world.contact_pair(c, obj))
+            .map(|p| p.total_impulse_magnitude() as f64 / dt)
+            .sum()
     }
 
     /// Whether the gripper (fingers or palm) touches the bin.

@@ -75,8 +75,8 @@ pub struct Outcome {
     pub impact_s: Option<f64>,
     /// Whether the detector saw the object's weight leave the bin by t0.
     pub lifted: bool,
-    /// Ground truth from the physics: the last time the object touched the gripper before it
-    /// first touched the bin after the grasp, seconds (None: it never fell).
+    /// Ground truth from the physics: after t0, the last time the object touched the gripper
+    /// before it first hit the bin (contact force > 0.3 N), seconds (None: it never fell).
     pub drop_time_s: Option<f64>,
     /// Ground truth: whether the object was out of the bin (held) at t0.
     pub held_at_t0: bool,
@@ -161,7 +161,7 @@ impl Episode {
         for _attempt in 0..4 {
             let t_start_s = cell.time_s();
             drop_object(&mut cell, object, &mut rng);
-            let depth = render_depth(&cell, &cfg.camera);
+            let depth = render_depth(&cell, &cfg.camera, object.ray_mesh.as_deref());
             let cloud = point_cloud(&depth, &cfg.camera, 0.004);
             match propose(&cloud, &cfg.bin, &cfg.gripper, &cfg.proposal) {
                 Ok(proposal) => {
@@ -271,8 +271,7 @@ impl Episode {
         self.set_opening(opening);
         let above = offset_pose(&self.grasp_pose, 0.0, 0.12);
         self.cell.set_hand_pose(above);
-        self.cell.run_for(0.15);
-        let reference = self.load_total();
+        let reference = self.mean_load_over(0.15);
         let target = self.grasp_pose;
         self.move_hand(target, Some(reference));
         self.grasp_pose = self.cell.hand_pose();
@@ -314,8 +313,7 @@ impl Episode {
         let target = offset_pose(&self.grasp_pose, dy_m, dz_m);
         let opening = self.approach_opening_m(&target);
         self.set_opening(opening);
-        self.cell.run_for(0.25);
-        let reference = self.load_total();
+        let reference = self.mean_load_over(0.25);
         self.move_hand(target, Some(reference));
         self.grasp_pose = self.cell.hand_pose();
         self.close_and_capture()?;
@@ -341,24 +339,21 @@ impl Episode {
         let lift = offset_pose(&self.grasp_pose, 0.0, cfg.lift_height_m);
         let dt = cfg.dt_s;
         let mut gt = DropTracker::default();
-        // Lift: the object may still touch the bin at first; the ground truth starts once it has
-        // left the bin.
+        // Lift and wait; whether the object is held at t0 is the ground truth for "fell before
+        // the shake", the drop tracking starts at t0.
         let start = self.cell.hand_pose();
         let n = ((cfg.lift_height_m / cfg.hand_speed_m_s) / dt)
             .ceil()
             .max(1.0) as usize;
-        let mut left_bin = false;
         for i in 1..=n {
             let s = smoothstep(i as f64 / n as f64);
             self.cell.set_hand_pose(lerp_pose(&start, &lift, s));
             self.cell.step();
-            left_bin |= !self.cell.object_touches_bin();
-            gt.track(&self.cell, left_bin);
+            gt.track(&self.cell, false);
         }
         for _ in 0..(0.2 / dt).round() as usize {
             self.cell.step();
-            left_bin |= !self.cell.object_touches_bin();
-            gt.track(&self.cell, left_bin);
+            gt.track(&self.cell, false);
         }
         let t0 = self.cell.time_s();
         let held_at_t0 = !self.cell.object_touches_bin() && self.cell.object_touches_gripper();
@@ -509,6 +504,21 @@ impl Episode {
         )
     }
 
+    /// Steps for `duration_s` and returns the mean summed load over its last 50 ms.
+    fn mean_load_over(&mut self, duration_s: f64) -> f64 {
+        let dt = self.cell.config().dt_s;
+        let n = (duration_s / dt).round().max(1.0) as usize;
+        let tail = ((0.05 / dt).round() as usize).clamp(1, n);
+        let mut sum = 0.0;
+        for i in 0..n {
+            self.cell.step();
+            if i >= n - tail {
+                sum += self.load_total();
+            }
+        }
+        sum / tail as f64
+    }
+
     fn load_total(&self) -> f64 {
         let f = self.cell.last_load_cells_n();
         f[0] + f[1]
@@ -536,14 +546,21 @@ impl Episode {
             .sum::<f64>()
             .sqrt();
         let n = ((d / speed) / dt).ceil().max(1.0) as usize;
+        // Contact = the load, averaged over ~10 ms, rises by the threshold (pushing on the object
+        // or the bin adds load; a settling object's chatter must not stop the arm).
+        let window = ((0.01 / dt).round() as usize).max(1);
+        let mut recent: std::collections::VecDeque<f64> = std::collections::VecDeque::new();
         for i in 1..=n {
             let s = smoothstep(i as f64 / n as f64);
             self.cell.set_hand_pose(lerp_pose(&start, &target, s));
             self.cell.step();
+            recent.push_back(self.load_total());
+            if recent.len() > window {
+                recent.pop_front();
+            }
             if let Some(r) = reference {
-                // Pushing on the object or the bin adds load (a settling object's small rocking
-                // must not stop the arm, so only an increase counts).
-                if self.load_total() - r > threshold {
+                let mean = recent.iter().sum::<f64>() / recent.len() as f64;
+                if recent.len() == window && mean - r > threshold {
                     let back = offset_pose(&self.cell.hand_pose(), 0.0, 0.002);
                     self.cell.set_hand_pose(back);
                     self.cell.run_for(0.02);
@@ -603,10 +620,15 @@ impl Episode {
             return Ok(GapField::no_contact(&geometry));
         };
         let c = &self.cell.world.colliders[collider];
-        let shape = c.shape();
         let world_from_collider = *c.position();
         let world_from_pad = self.cell.world_from_pad(k);
         let pad_from_collider = world_from_pad.inverse() * world_from_collider;
+        // The object's collider is its compound in the object frame; the ray mesh is the same
+        // surface, triangulated.
+        let shape: &dyn rapier3d::parry::shape::Shape = match &self.object.ray_mesh {
+            Some(mesh) => mesh.as_ref(),
+            None => c.shape(),
+        };
         Ok(gap_field_for(
             shape,
             &pad_from_collider,
@@ -686,20 +708,24 @@ fn drop_object(cell: &mut Cell, object: &ObjectSpec, rng: &mut ChaCha8Rng) {
     cell.set_object_damping(0.0, 0.0);
 }
 
-/// Ground truth of a drop from contacts: the last time the object touched the gripper before it
-/// first touched the bin (once it had left the bin).
+/// Ground truth of a drop from the physics' contacts: after t0, the first time the object hits
+/// the bin with a contact force over [`GT_IMPACT_N`] (a graze does not count) marks a failure;
+/// the drop time is the last time before it that the object touched the gripper.
 #[derive(Default)]
 struct DropTracker {
     last_touch: Option<f64>,
     drop_time: Option<f64>,
 }
 
+/// Object–bin contact force that counts as an impact for the ground truth, newtons.
+const GT_IMPACT_N: f64 = 0.3;
+
 impl DropTracker {
     fn track(&mut self, cell: &Cell, armed: bool) {
         if cell.object_touches_gripper() {
             self.last_touch = Some(cell.time_s());
         }
-        if armed && self.drop_time.is_none() && cell.object_touches_bin() {
+        if armed && self.drop_time.is_none() && cell.object_bin_force_n() > GT_IMPACT_N {
             self.drop_time = Some(self.last_touch.unwrap_or(cell.time_s()));
         }
     }

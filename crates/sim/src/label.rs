@@ -37,7 +37,7 @@ impl Default for DetectorConfig {
         Self {
             threshold_n: 0.3,
             window_s: 0.05,
-            back_date_fall: true,
+            back_date_fall: false,
         }
     }
 }

@@ -28,11 +28,12 @@
 //! ```
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use rapier3d::math::{Mat3, Pose, Rotation, Vector};
 use rapier3d::parry::bounding_volume::Aabb;
 use rapier3d::parry::mass_properties::MassProperties;
-use rapier3d::parry::shape::SharedShape;
+use rapier3d::parry::shape::{SharedShape, TriMesh};
 use serde::Deserialize;
 
 use crate::record::ObjectSet;
@@ -60,6 +61,9 @@ pub struct ObjectSpec {
     pub parts: Vec<(Pose, SharedShape)>,
     /// Where the description came from (file path or `builtin:<name>`).
     pub source: String,
+    /// A fine triangle mesh of the parts (object frame) for the tactile gap-field ray casts,
+    /// which are ~10× faster against triangles than against implicit cylinders.
+    pub ray_mesh: Option<Arc<TriMesh>>,
 }
 
 impl std::fmt::Debug for ObjectSpec {
@@ -210,7 +214,9 @@ impl ObjectSpec {
         {
             return Err(err("inertia must be finite with positive diagonal".into()));
         }
+        let ray_mesh = ray_mesh(&parts).map(Arc::new);
         Ok(Self {
+            ray_mesh,
             name: robot.name.clone(),
             set,
             mass_kg,
@@ -654,6 +660,36 @@ fn shape_inertia(parts: &[(Pose, SharedShape)], mass_kg: f64, com: [f64; 3]) -> 
             m.col(b)[a] as f64 * scale + mass_kg * (d2 * delta - d[a] * d[b])
         })
     })
+}
+
+/// One triangle mesh of all parts (cylinders with 96 sides: < 25 µm from the true surface at
+/// 40 mm radius). `None` if a part has no triangulation or the mesh is degenerate.
+fn ray_mesh(parts: &[(Pose, SharedShape)]) -> Option<TriMesh> {
+    let mut vertices: Vec<Vector> = Vec::new();
+    let mut indices: Vec<[u32; 3]> = Vec::new();
+    for (pose, shape) in parts {
+        let (v, i): (Vec<Vector>, Vec<[u32; 3]>) = if let Some(c) = shape.as_cuboid() {
+            c.to_trimesh()
+        } else if let Some(c) = shape.as_cylinder() {
+            c.to_trimesh(96)
+        } else if let Some(b) = shape.as_ball() {
+            b.to_trimesh(48, 24)
+        } else if let Some(c) = shape.as_capsule() {
+            c.to_trimesh(48, 12)
+        } else if let Some(c) = shape.as_convex_polyhedron() {
+            let (v, i) = c.to_trimesh();
+            (
+                v.into_iter().map(|p| Vector::new(p.x, p.y, p.z)).collect(),
+                i,
+            )
+        } else {
+            return None;
+        };
+        let offset = vertices.len() as u32;
+        vertices.extend(v.into_iter().map(|p| pose.transform_point(p)));
+        indices.extend(i.into_iter().map(|t| t.map(|k| k + offset)));
+    }
+    TriMesh::new(vertices, indices).ok()
 }
 
 /// Finds `<lateral_friction value="μ"/>` in a URDF text.

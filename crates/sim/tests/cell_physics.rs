@@ -86,7 +86,19 @@ fn dropped_object_gives_an_impact_at_the_free_fall_time() {
         (impact - expected_impact).abs() < 0.012,
         "impact at {impact}, free fall predicts {expected_impact}"
     );
-    // Back-dated by the fall time, ti is the release time (clamped to t0 by Eq. 1's convention).
-    let ti = d.ti_s.unwrap();
+    // By default ti is the impact; back-dated by the fall time it is the release (clamped to t0).
+    assert_eq!(d.ti_s, Some(impact));
+    let back_dated = detect(
+        cell.loadcell_streams(),
+        t_pre,
+        t0,
+        cell.time_s(),
+        height_m,
+        &DetectorConfig {
+            back_date_fall: true,
+            ..DetectorConfig::default()
+        },
+    );
+    let ti = back_dated.ti_s.unwrap();
     assert!((ti - t_release.max(t0)).abs() < 0.015, "ti {ti}");
 }
