@@ -3,6 +3,7 @@
 //!
 //! Every failure is reported as one line on stderr and exit code 2.
 
+use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 
 mod cam;
@@ -54,7 +55,10 @@ enum EvalCommand {
 }
 
 fn main() {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => exit_on_usage_error(err),
+    };
     let result = match cli.command {
         Command::Collect(args) => collect::run(args),
         Command::Objects(args) => objects::run(args),
@@ -71,4 +75,25 @@ fn main() {
         eprintln!("regrasp: error: {err:#}");
         std::process::exit(2);
     }
+}
+
+/// `--help` and `--version` print as clap renders them; any other command-line mistake becomes
+/// the same single `regrasp: error: ...` line (exit 2) as every other failure.
+fn exit_on_usage_error(err: clap::Error) -> ! {
+    if matches!(
+        err.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        err.exit();
+    }
+    let rendered = err.render().to_string();
+    let first = rendered
+        .lines()
+        .find(|line| !line.trim().is_empty())
+        .unwrap_or("invalid command line");
+    let message = first.strip_prefix("error: ").unwrap_or(first);
+    eprintln!("regrasp: error: {message} (see --help)");
+    std::process::exit(2);
 }
