@@ -237,3 +237,53 @@ def test_real_mcap_reader_path(tmp_path, capsys):
     # Objects filter: an unknown name lists the known ones.
     with pytest.raises(RegraspInputError, match="the data has bar, mug"):
         GraspDataset([path], objects=["cup"])
+
+
+def _regrasp_binary():
+    import os
+    import shutil
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    candidates = [os.environ.get("REGRASP_BIN"), shutil.which("regrasp")]
+    candidates += [root / ".venv/bin/regrasp", root / "target/release/regrasp"]
+    candidates += [root / "target/debug/regrasp"]
+    for c in candidates:
+        if c and Path(c).is_file():
+            return str(c)
+    return None
+
+
+def test_collected_set_end_to_end_beats_majority(tmp_path):
+    # 2 objects x 40 grasps from the simulated cell, `regrasp train` on them (which runs this
+    # package), and the exported model's validation accuracy against the majority baseline.
+    import subprocess
+    import sys
+
+    binary = _regrasp_binary()
+    if binary is None:
+        pytest.skip("the regrasp binary is not built (make setup builds it)")
+    data = tmp_path / "collected.mcap"
+    subprocess.run(
+        [binary, "collect", "--objects", "dog_bone,elmers_glue", "--grasps-per-object", "40",
+         "--seed", "7", "--out", str(data)],
+        check=True, capture_output=True,
+    )  # fmt: skip
+    model = tmp_path / "model.pt"
+    env = {**__import__("os").environ, "REGRASP_PYTHON": sys.executable}
+    subprocess.run(
+        [binary, "train", "--data", str(data), "--out", str(model), "--epochs", "3",
+         "--input-size", "48", "64", "--batch-size", "16", "--lr", "0.003",
+         "--val-fraction", "0.3", "--seed", "0", "--quiet"],
+        check=True, capture_output=True, env=env,
+    )  # fmt: skip
+    _, meta = load_torchscript(model)
+    m = meta["training"]["metrics"]
+    assert m["val_grasps"] >= 15
+    assert m["val_accuracy"] > m["val_majority_accuracy"] + 0.1, m
+    # A bad file through the CLI: one line, exit 2.
+    bad = subprocess.run(
+        [binary, "train", "--data", str(tmp_path / "nope.mcap"), "--out", str(model)],
+        capture_output=True, text=True, env=env,
+    )  # fmt: skip
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "not found" in bad.stderr
