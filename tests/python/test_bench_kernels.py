@@ -105,6 +105,29 @@ def test_bench_batch_rust(benchmark, pads, n):
 
 
 @pytest.mark.parametrize("n", [11, 121])
+def test_bench_batch_rust_out(benchmark, pads, n):
+    """Into a reused output array (no fresh memory: what a planning loop would do)."""
+    m = motions(n)
+    out = np.empty((n, 2, 3, 224, 224), np.float32)
+
+    def run() -> np.ndarray:
+        return regrasp.candidate_batch(
+            pads[0],
+            pads[1],
+            m,
+            active_area_m=AREA_M,
+            mean=MEAN.tolist(),
+            std=STD.tolist(),
+            mirror_width_px=WIDTH,
+            out=out,
+        )
+
+    assert benchmark(run) is out
+    if n <= 11:
+        np.testing.assert_array_equal(out, rust(pads, m, False))
+
+
+@pytest.mark.parametrize("n", [11, 121])
 def test_bench_batch_numpy(benchmark, pads, n):
     m = motions(n)
     out = benchmark(candidate_batch_numpy, pads[0], pads[1], m)

@@ -403,7 +403,9 @@ impl CandidateBatch {
         Ok(())
     }
 
-    /// [`CandidateBatch::write_into`] into a new vector.
+    /// [`CandidateBatch::write_into`] into a new vector. For repeated calls prefer
+    /// `write_into` with a reused buffer: the first-touch page faults of a fresh buffer of
+    /// 100 MB (121 candidates at 224×224) cost several times the kernel itself.
     pub fn write(&self, motions_in_hand_m: &[[f64; 2]]) -> Result<Vec<f32>, TactileError> {
         let mut out = vec![0.0; self.output_len(motions_in_hand_m.len())];
         self.write_into(motions_in_hand_m, &mut out)?;
