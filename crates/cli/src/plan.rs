@@ -238,6 +238,26 @@ fn mm(m: f64) -> f64 {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let grasp = load_grasp(&args)?;
     let model = load_model(args.model.as_deref())?;
+    if grasp.backgrounds.is_none()
+        && (args.policy == Policy::Centroid
+            || (args.policy == Policy::Tactile
+                && model.spec().preprocess.background == regrasp_tactile::BackgroundMode::Subtract))
+    {
+        bail!(
+            "{}: the {} policy{} needs the no-contact images: give --background-left and \
+             --background-right",
+            grasp.source,
+            args.policy,
+            if args.policy == Policy::Tactile {
+                format!(
+                    " with {} (it subtracts a background)",
+                    model.path().display()
+                )
+            } else {
+                String::new()
+            }
+        );
+    }
     let planner = Planner::new(&model, args.candidates.motions())?;
     let imprints = grasp.view();
     let plan = planner.plan(args.policy, &imprints)?;
