@@ -4,7 +4,7 @@
 //!
 //! Each output value is `((img[src] − bg[src]) / 255 − mean[c]) / std[c]`, where
 //! `src = (shift_v(resize_v(i)), shift_u(resize_u(j)))`: the nearest-neighbour resize map
-//! (see [`preprocess`](crate::preprocess)) composed with the per-pad shift + mirror map of
+//! (see [`preprocess`](mod@crate::preprocess)) composed with the per-pad shift + mirror map of
 //! [`shift`](crate::shift), the pixel shift coming from
 //! [`SensorGeometry::pixel_shift_for_hand_motion`]. The background is indexed at the same `src`:
 //! the *difference* image is shifted, as a rigid motion of the contact over a fixed sensor
