@@ -74,7 +74,7 @@ def known_objects(
     if held_out.all():
         raise RegraspInputError("the train split is empty; lower --test-fraction")
     train_set, test_set = dataset.subset(~held_out), dataset.subset(held_out)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     result = fit(train_set, None, config)
     train_pred, train_label = predict(result.model, train_set.with_preprocess(result.preprocess))
     test_pred, test_label = predict(result.model, test_set.with_preprocess(result.preprocess))
@@ -87,6 +87,7 @@ def known_objects(
         "test_majority_accuracy": majority_accuracy(train_label, test_label),
         "test_success_rate": _success_rate(test_label),
         "seconds": time.perf_counter() - start,
+        "cpu_seconds": time.process_time() - cpu_start,
         "paper_train_accuracy": PAPER_KNOWN_TRAIN_ACCURACY,
         "paper_test_accuracy": PAPER_KNOWN_TEST_ACCURACY,
     }
@@ -120,7 +121,7 @@ def unknown_objects(
     rows = []
     pool = dataset.subset(np.isin(dataset.objects, list(objects)))
     for index, obj in enumerate(objects):
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.process_time()
         is_obj = pool.objects == obj
         train_set, test_set = pool.subset(~is_obj), pool.subset(is_obj)
         result = fit(train_set, None, config)
@@ -133,6 +134,7 @@ def unknown_objects(
             "majority_accuracy": majority_accuracy(train_set.labels, label),
             "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
             "seconds": time.perf_counter() - start,
+            "cpu_seconds": time.process_time() - cpu_start,
         }
         rows.append(row)
         print(
@@ -193,7 +195,10 @@ def render_markdown(report: dict[str, Any]) -> str:
             f"{_pct(unknown['mean_majority_accuracy'])} | {_pct(PAPER_UNKNOWN_MEAN_ACCURACY)} |"
         )
         lines.append("")
-    lines.append(f"Wall time: {report['seconds']:.0f} s.")
+    lines.append(
+        f"Wall time: {report['seconds']:.0f} s (process CPU time {report['cpu_seconds']:.0f} s, "
+        f"{report['config']['threads']} torch thread(s))."
+    )
     return "\n".join(lines) + "\n"
 
 
@@ -258,7 +263,7 @@ def evaluate(
     if not known and not unknown:
         raise RegraspInputError("nothing to do: both --skip-known and --skip-unknown given")
     out_dir = Path(out_dir)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     dataset = GraspDataset(paths)
     if grasps_per_object is not None:
         dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
@@ -287,6 +292,7 @@ def evaluate(
             "mean_majority_accuracy": float(np.mean([r["majority_accuracy"] for r in rows])),
         }
     report["seconds"] = time.perf_counter() - start
+    report["cpu_seconds"] = time.process_time() - cpu_start
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "table1.json").write_text(json.dumps(report, indent=2))
     (out_dir / "table1.md").write_text(render_markdown(report))
