@@ -19,8 +19,20 @@
 //!   joint's `effort` limit; grasping uses a velocity motor whose force is limited to the grip
 //!   force (30 N), i.e. a constant squeeze once the finger is blocked, as the WSG-50's force
 //!   control does.
-//! * **Friction**: the gel colliders use the `Multiply` combine rule with `gel_friction` (1.0), so
-//!   the object's library friction is the friction against the gel. Everything else averages.
+//! * **Contacts**: rapier's contact springs are stiffened to [`CellConfig::contact_frequency_hz`]
+//!   (300 Hz instead of 30 Hz: at 30 Hz a 30 N squeeze between 0.1 kg fingers sank 8 mm into the
+//!   object and the pads read 20 N instead of 30), contact recycling is off (it kept contact
+//!   points stale over millimetres), `length_unit` is 0.1 m (centimetre-scale tolerances) and
+//!   friction is Coulomb per contact point.
+//! * **Friction**: the gel colliders use the `Multiply` combine rule with `gel_friction` (0.5 in
+//!   the shipped sensor config), so the effective friction against the gel is half the object's
+//!   library value (0.35–0.7 → 0.18–0.35). This, with the shake, is the tuned band where
+//!   outcomes depend on the grasp (see BENCHMARKS.md). Everything else averages.
+//! * **Settling**: while the dropped object settles it gets 2/s linear and angular damping
+//!   (rolling resistance; a cylinder on a rigid floor would roll for seconds); it is removed
+//!   before the grasp.
+//! * **Ground truth** (for validating the load-cell detector only): a drop is the first
+//!   object–bin contact force over 0.3 N after the shake starts.
 //!
 //! The outcome of a shake depends on where the fingers hold the object only in a band of shake
 //! intensity and friction (see `dependency-facts.md`); the defaults here and in
@@ -79,8 +91,9 @@ impl Default for BinConfig {
 /// arm's top speed. Here each axis gets `duration_s / 2`, split into `cycles_per_axis` cycles of a
 /// triangle wave (constant top speed between the ±amplitude turning points) whose turning points
 /// are rounded over `reversal_s` (constant deceleration and acceleration): peak acceleration is
-/// `2·v_top/reversal_s`. Short reversals mean violent jerks; this is the knob that sets how much
-/// the outcome depends on the grasp (see BENCHMARKS.md).
+/// `2·v_top/reversal_s`. Defaults: 6 cycles of ±10 mm per axis in 2 s (top speed 0.12 m/s),
+/// 12 ms reversals → 20 m/s² (≈ 2 g) peaks. Short reversals mean violent jerks; with the gel
+/// friction this sets how much the outcome depends on the grasp (see BENCHMARKS.md).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShakeProfile {
     /// Total shake time T_s, seconds.

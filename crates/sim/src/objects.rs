@@ -16,8 +16,8 @@
 //! * Friction is not part of standard URDF. The built-in objects carry it in
 //!   `assets/objects/library.json`; for a user's URDF a `<lateral_friction value="μ"/>` element
 //!   (e.g. inside a `<contact>` tag of the link, the PyBullet convention) is read, else
-//!   [`DEFAULT_FRICTION`]. The friction coefficient is the one against the gel (the pads combine
-//!   it multiplicatively with `gel_friction` of the sensor config, 1.0 by default).
+//!   [`DEFAULT_FRICTION`]. The pads combine it multiplicatively with `gel_friction` of the sensor
+//!   config (0.5 for the shipped gripper), everything else in the cell averages it.
 //!
 //! ```
 //! use regrasp_sim::objects::ObjectLibrary;
