@@ -6,7 +6,7 @@ use foxglove::Encode;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::record::GraspInfo;
+use super::writer::GraspMessage;
 
 /// One load-cell sample as logged on `/loadcell/0` and `/loadcell/1` (JSON).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -155,7 +155,7 @@ impl SchemaKind {
             SchemaKind::RawImage => from_foxglove::<foxglove::messages::RawImage>(),
             SchemaKind::FrameTransform => from_foxglove::<foxglove::messages::FrameTransform>(),
             SchemaKind::LoadCell => json_schema::<LoadCellMessage>("regrasp.LoadCell"),
-            SchemaKind::Grasp => json_schema::<GraspInfo>("regrasp.Grasp"),
+            SchemaKind::Grasp => json_schema::<GraspMessage>("regrasp.Grasp"),
         }
     }
 

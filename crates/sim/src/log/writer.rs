@@ -17,6 +17,7 @@ use crate::SimError;
 /// grasp's sim time 0 lies (so that readers can turn `log_time` back into sim time).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub(crate) struct GraspMessage {
+    /// The grasp's scalars.
     #[serde(flatten)]
     pub info: GraspInfo,
     /// `log_time` of the grasp's sim time 0, nanoseconds.
