@@ -47,7 +47,10 @@ fn collect_is_deterministic_and_resumes_after_a_kill() {
     let one = collect(d, "one.mcap", "1", false);
     assert!(one.status.success(), "{one:?}");
     let stdout = String::from_utf8_lossy(&one.stdout);
-    assert!(stdout.contains("dog_bone") && stdout.contains("mean label"), "{stdout}");
+    assert!(
+        stdout.contains("dog_bone") && stdout.contains("mean label"),
+        "{stdout}"
+    );
     let two = collect(d, "two.mcap", "2", false);
     assert!(two.status.success(), "{two:?}");
     let reference = std::fs::read(d.join("one.mcap")).unwrap();
@@ -65,7 +68,17 @@ fn collect_is_deterministic_and_resumes_after_a_kill() {
         );
     }
 
-    let show = regrasp(&["show", "one.mcap", "--grasp", "metal_bar/1", "--out", "k.png"], d);
+    let show = regrasp(
+        &[
+            "show",
+            "one.mcap",
+            "--grasp",
+            "metal_bar/1",
+            "--out",
+            "k.png",
+        ],
+        d,
+    );
     assert!(show.status.success(), "{show:?}");
     let png = std::fs::read(d.join("k.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
@@ -76,12 +89,28 @@ fn bad_input_is_one_line_and_exit_code_2() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let out = regrasp(
-        &["collect", "--objects", "no_such_thing", "--grasps-per-object", "1", "--out", "x.mcap"],
+        &[
+            "collect",
+            "--objects",
+            "no_such_thing",
+            "--grasps-per-object",
+            "1",
+            "--out",
+            "x.mcap",
+        ],
         d,
     );
     assert_one_line_error(&out, "no_such_thing");
     let out = regrasp(
-        &["collect", "--objects", "dog_bone", "--grasps-per-object", "0", "--out", "x.mcap"],
+        &[
+            "collect",
+            "--objects",
+            "dog_bone",
+            "--grasps-per-object",
+            "0",
+            "--out",
+            "x.mcap",
+        ],
         d,
     );
     assert_one_line_error(&out, "--grasps-per-object");
@@ -98,7 +127,10 @@ fn bad_input_is_one_line_and_exit_code_2() {
         d,
     );
     assert_one_line_error(&out, "missing_dir/x.mcap");
-    let out = regrasp(&["collect", "--object-urdf", "nope.urdf", "--out", "x.mcap"], d);
+    let out = regrasp(
+        &["collect", "--object-urdf", "nope.urdf", "--out", "x.mcap"],
+        d,
+    );
     assert_one_line_error(&out, "nope.urdf");
 
     std::fs::write(d.join("junk.mcap"), b"definitely not an mcap").unwrap();
