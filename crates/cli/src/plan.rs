@@ -110,28 +110,35 @@ pub fn write_png(path: &Path, img: &Image) -> anyhow::Result<()> {
 
 fn load_grasp(args: &Args) -> anyhow::Result<LoadedGrasp> {
     if let (Some(data), Some(which)) = (&args.data, &args.grasp) {
-        let log =
-            regrasp_sim::log::read_log(data).with_context(|| format!("{}", data.display()))?;
-        let record = match which.parse::<usize>() {
-            Ok(k) => log.grasps.get(k).with_context(|| {
-                format!(
-                    "{}: --grasp {k} out of range ({} complete grasps)",
-                    data.display(),
-                    log.grasps.len()
-                )
-            })?,
-            Err(_) => log
-                .grasps
-                .iter()
-                .find(|g| g.info.grasp_id == *which)
-                .with_context(|| format!("{}: no grasp with id {which:?}", data.display()))?,
+        // Stream the file and stop at the grasp: logs hold thousands of grasps.
+        let position: Option<usize> = which.parse().ok();
+        let file = regrasp_sim::log::GraspFile::open(data)
+            .with_context(|| format!("{}", data.display()))?;
+        let mut seen = 0usize;
+        let mut found = None;
+        for item in file {
+            let record = item.with_context(|| format!("reading {}", data.display()))?;
+            let hit = match position {
+                Some(k) => seen == k,
+                None => record.info.grasp_id == *which,
+            };
+            if hit {
+                found = Some(record);
+                break;
+            }
+            seen += 1;
+        }
+        let record = match (found, position) {
+            (Some(r), _) => r,
+            (None, Some(k)) => bail!(
+                "{}: --grasp {k} out of range ({seen} complete grasps)",
+                data.display()
+            ),
+            (None, None) => bail!("{}: no grasp with id {which:?}", data.display()),
         };
         return Ok(LoadedGrasp {
-            imprints: [record.imprints.left.clone(), record.imprints.right.clone()],
-            backgrounds: Some([
-                record.background.left.clone(),
-                record.background.right.clone(),
-            ]),
+            imprints: [record.imprints.left, record.imprints.right],
+            backgrounds: Some([record.background.left, record.background.right]),
             source: format!("{} grasp {}", data.display(), record.info.grasp_id),
         });
     }
