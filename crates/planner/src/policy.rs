@@ -316,9 +316,11 @@ impl<'m> Planner<'m> {
         ))
     }
 
-    /// The imprints the planner predicts after `motion` (shift + mirror at sensor resolution, no
-    /// preprocessing): what `regrasp plan --strip` draws, and what the eval compares with the
-    /// imprints actually recorded after the motion.
+    /// The imprints the planner predicts after `motion` at sensor resolution, without the model's
+    /// preprocessing: what `regrasp plan --strip` draws. Without backgrounds this is the shift +
+    /// mirror of each imprint. With backgrounds it is what the kernel feeds the model, put back on
+    /// the fixed sensor background: `bg + shift(img) − shift(bg)` (clamped to 0–255), i.e. the
+    /// contact moves and the gel's illumination stays.
     pub fn simulated_imprints(
         &self,
         imprints: &GraspImprints<'_>,
@@ -329,12 +331,21 @@ impl<'m> Planner<'m> {
         let mirror = self.model.spec().mirror_width_px();
         let simulate = |pad: PadSide| -> Result<Image, PlannerError> {
             let [du, dv] = geometry.pixel_shift_for_hand_motion(pad, [motion.dy_m, motion.dz_m]);
-            Ok(regrasp_tactile::shift_mirror(
-                imprints.image(pad).view(),
-                du,
-                dv,
-                mirror,
-            )?)
+            let mut shifted =
+                regrasp_tactile::shift_mirror(imprints.image(pad).view(), du, dv, mirror)?;
+            if let Some(bg) = imprints.background(pad) {
+                let shifted_bg = regrasp_tactile::shift_mirror(bg.view(), du, dv, mirror)?;
+                for ((out, &b), &sb) in shifted
+                    .as_bytes_mut()
+                    .iter_mut()
+                    .zip(bg.as_bytes())
+                    .zip(shifted_bg.as_bytes())
+                {
+                    let value = i16::from(b) + i16::from(*out) - i16::from(sb);
+                    *out = value.clamp(0, 255) as u8;
+                }
+            }
+            Ok(shifted)
         };
         Ok([simulate(PadSide::Left)?, simulate(PadSide::Right)?])
     }

@@ -197,3 +197,40 @@ fn mismatched_shapes_and_empty_candidates_are_errors() {
         .unwrap_err();
     assert!(err.to_string().contains("outside [0, 1]"), "{err}");
 }
+
+#[test]
+fn simulated_imprints_move_the_contact_over_a_fixed_background() {
+    // Background: a horizontal gradient (the gel's illumination); contact: a bright patch.
+    let mut background = Image::zeros(H, W, 3);
+    for (i, b) in background.as_bytes_mut().iter_mut().enumerate() {
+        *b = ((i / 3) % W) as u8;
+    }
+    let mut left = background.clone();
+    for v in 40..56 {
+        for u in 80..96 {
+            for c in 0..3 {
+                left.as_bytes_mut()[(v * W + u) * 3 + c] += 100;
+            }
+        }
+    }
+    let right = background.clone();
+    let model = FnModel::new(spec(), centre_brightness);
+    let planner = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let imprints = GraspImprints::new(&left, &right).with_backgrounds(&background, &background);
+    // Zero motion reproduces the recording exactly.
+    let [l0, r0] = planner
+        .simulated_imprints(&imprints, HandMotion::ZERO)
+        .unwrap();
+    assert_eq!((&l0, &r0), (&left, &right));
+    // +6 mm (24 px): the patch moves left by 24 columns, the background stays.
+    let [l, r] = planner
+        .simulated_imprints(&imprints, HandMotion::new(0.006, 0.0))
+        .unwrap();
+    assert_eq!(r, right);
+    for v in [40, 47, 55] {
+        for u in [56, 63, 71] {
+            assert_eq!(l.get(v, u, 0), background.get(v, u, 0) + 100, "({v}, {u})");
+        }
+        assert_eq!(l.get(v, 90, 0), background.get(v, 90, 0));
+    }
+}
