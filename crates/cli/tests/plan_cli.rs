@@ -295,3 +295,48 @@ fn plan_reads_a_grasp_from_an_mcap_log() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("out of range"));
 }
+
+#[test]
+fn a_venv_without_torch_is_a_one_line_error() {
+    let Some(fx) = fixture() else { return };
+    // A venv whose site-packages is empty: torch (and numpy) cannot be imported, unless the base
+    // interpreter has them itself, which this test cannot change.
+    let venv = fx.dir.join("empty_venv");
+    let site = venv.join("lib").join("python3.11").join("site-packages");
+    std::fs::create_dir_all(&site).unwrap();
+    let real_cfg =
+        std::fs::read_to_string(regrasp_planner::find_venv().unwrap().join("pyvenv.cfg")).unwrap();
+    std::fs::write(venv.join("pyvenv.cfg"), &real_cfg).unwrap();
+    let home = real_cfg
+        .lines()
+        .find_map(|l| l.strip_prefix("home = "))
+        .unwrap()
+        .trim()
+        .to_string();
+    let base_has_numpy = Command::new(Path::new(&home).join("python3"))
+        .args(["-c", "import numpy"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(true);
+    if base_has_numpy {
+        eprintln!("SKIP: the base interpreter has numpy itself");
+        return;
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_regrasp"))
+        .args([
+            "plan",
+            "--model",
+            s(&fx.model),
+            "--left",
+            s(&fx.left),
+            "--right",
+            s(&fx.right),
+        ])
+        .env("REGRASP_VENV", &venv)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("cannot import torch"), "{err}");
+}
