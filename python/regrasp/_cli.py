@@ -3,13 +3,24 @@ type and the wrapper that turns it into one line on stderr and exit status 2 (no
 
 from __future__ import annotations
 
+import argparse
 import sys
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 
 class RegraspInputError(Exception):
     """Bad user input: a missing or malformed file, an empty dataset, an unknown object name or an
     impossible parameter. The message names the file or parameter and the problem, on one line."""
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """``argparse.ArgumentParser`` whose command-line errors are one line (``"<prog>: error: ..."``,
+    exit status 2) like every other user error, instead of a usage block followed by the error."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"{self.prog}: error: {' '.join(message.split())} (see --help)", file=sys.stderr)
+        raise SystemExit(2)
 
 
 def run_main(

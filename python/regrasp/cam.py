@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from regrasp._cli import RegraspInputError, non_negative_int, run_main
+from regrasp._cli import ArgumentParser, RegraspInputError, non_negative_int, run_main
 from regrasp.dataset import GraspDataset
 from regrasp.export import load_torchscript, preprocess_of
 
@@ -84,7 +84,7 @@ def cam_for_grasp(
 
 def build_parser(prog: str = "regrasp cam") -> argparse.ArgumentParser:
     """The command-line interface of ``python -m regrasp.cam``."""
-    p = argparse.ArgumentParser(prog=prog, description="Class-activation maps of one grasp.")
+    p = ArgumentParser(prog=prog, description="Class-activation maps of one grasp.")
     p.add_argument("--model", required=True, metavar="MODEL.pt")
     p.add_argument("--data", required=True, metavar="FILE.mcap")
     p.add_argument("--grasp", required=True, type=non_negative_int, metavar="K", help="grasp id")

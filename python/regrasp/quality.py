@@ -31,7 +31,14 @@ from typing import Any
 
 import numpy as np
 
-from regrasp._cli import RegraspInputError, fraction, non_negative_int, positive_int, run_main
+from regrasp._cli import (
+    ArgumentParser,
+    RegraspInputError,
+    fraction,
+    non_negative_int,
+    positive_int,
+    run_main,
+)
 from regrasp.dataset import GraspDataset, files_sha256, split_mask
 from regrasp.model import BACKBONES
 from regrasp.train import TrainConfig, accuracy, fit, majority_accuracy, predict
@@ -303,7 +310,7 @@ def evaluate(
 
 def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
     """The command-line interface of ``python -m regrasp.quality``."""
-    p = argparse.ArgumentParser(prog=prog, description="Table I: grasp-quality accuracy.")
+    p = ArgumentParser(prog=prog, description="Table I: grasp-quality accuracy.")
     p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--epochs", type=positive_int, default=6, help="fixed epochs per model")

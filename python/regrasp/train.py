@@ -32,6 +32,7 @@ import torch
 import torch.nn.functional as F
 
 from regrasp._cli import (
+    ArgumentParser,
     RegraspInputError,
     fraction,
     non_negative_int,
@@ -386,7 +387,7 @@ def train_files(
 
 def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
     """The command-line interface of ``python -m regrasp.train``."""
-    p = argparse.ArgumentParser(prog=prog, description="Train the tactile grasp-quality network.")
+    p = ArgumentParser(prog=prog, description="Train the tactile grasp-quality network.")
     p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap", help="collect files")
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="TorchScript file to write")
     p.add_argument("--epochs", type=positive_int, default=TrainConfig.epochs)
