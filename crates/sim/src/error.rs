@@ -9,7 +9,10 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum SimError {
     /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    ///
+    /// The message names the file only; the operating-system error is the `source` (anyhow's
+    /// `{:#}` in the CLI prints the chain, `regrasp._native` appends it).
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,

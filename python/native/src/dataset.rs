@@ -18,12 +18,16 @@ use regrasp_sim::SimError;
 /// A [`SimError`] as the Python exception the project documents: `FileNotFoundError` /
 /// `OSError` for I/O problems, `ValueError` for everything else; the message names the file.
 fn to_py(err: SimError) -> PyErr {
+    let msg = std::iter::successors(Some(&err as &dyn std::error::Error), |e| e.source())
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(": ");
     match &err {
         SimError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
-            PyFileNotFoundError::new_err(err.to_string())
+            PyFileNotFoundError::new_err(msg)
         }
-        SimError::Io { .. } => PyOSError::new_err(err.to_string()),
-        _ => PyValueError::new_err(err.to_string()),
+        SimError::Io { .. } => PyOSError::new_err(msg),
+        _ => PyValueError::new_err(msg),
     }
 }
 
