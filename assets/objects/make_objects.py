@@ -13,6 +13,15 @@ Friction is not part of standard URDF: library.json carries it per object (for t
 import json
 import math
 
+# Lateral noise scale per object (library.json "noise_scale", 1 when absent): the paper tailors
+# the noise magnitude to each object. The amplitude is noise_scale x the cell's fraction (1.0) x
+# the object's half length along y_hand. Light, short objects (brush 58 g, soap bottle 113 g,
+# staples box 158 g) hold even with the fingers at their ends, so their noise reaches past the
+# ends (partial and empty grasps at the borders); the heavy, long tennis container fails at
+# most offsets, so its noise stays nearer the middle. Chosen on 60-grasp samples so that each
+# object has at least 15 % of each outcome (BENCHMARKS.md, "Simulated cell").
+NOISE_SCALE = {"conair_brush": 1.4, "dawn_soap": 1.3, "staples_box": 1.15, "tennis_container": 0.8}
+
 # name -> (set, mass_kg, friction, com_xyz, parts). Parts: (kind, dims, xyz, rpy).
 #   box: (sx, sy, sz); cylinder: (radius, length) along z of the part; sphere: (radius,);
 #   capsule: (radius, length) along z.
@@ -174,7 +183,10 @@ def main():
         lines += ["  </link>", "</robot>", ""]
         with open(f"{name}.urdf", "w") as f:
             f.write("\n".join(lines))
-        library.append({"name": name, "set": oset, "urdf": f"{name}.urdf", "friction": mu})
+        entry = {"name": name, "set": oset, "urdf": f"{name}.urdf", "friction": mu}
+        if name in NOISE_SCALE:
+            entry["noise_scale"] = NOISE_SCALE[name]
+        library.append(entry)
     with open("library.json", "w") as f:
         json.dump({"objects": library}, f, indent=2)
         f.write("\n")

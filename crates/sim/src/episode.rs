@@ -167,7 +167,9 @@ impl Episode {
                 Ok(proposal) => {
                     let u: f64 = rng.random_range(-1.0..=1.0);
                     let noise_offset_m = cfg.noise.fixed_offset_m.unwrap_or(
-                        u * cfg.noise.fraction_of_half_extent * proposal.lateral_half_extent_m,
+                        u * cfg.noise.fraction_of_half_extent
+                            * object.lateral_noise_scale
+                            * proposal.lateral_half_extent_m,
                     );
                     let grasp_pose =
                         offset_pose(&proposal.grasp.world_from_hand, noise_offset_m, 0.0);

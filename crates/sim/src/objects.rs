@@ -57,6 +57,12 @@ pub struct ObjectSpec {
     pub inertia_kg_m2: [[f64; 3]; 3],
     /// Friction coefficient against the gel (and everything else in the cell).
     pub friction: f64,
+    /// Scale of the lateral noise infusion for this object: the noise amplitude is
+    /// `lateral_noise_scale · NoiseConfig::fraction_of_half_extent · half size along y_hand`
+    /// (the paper tailors the noise to each object's size). 1 for a user's object; the built-in
+    /// library sets it per object (`noise_scale` in `library.json`, documented in
+    /// `assets/objects/README.md`).
+    pub lateral_noise_scale: f64,
     /// Convex or primitive collision parts, each with its pose in the object frame.
     pub parts: Vec<(Pose, SharedShape)>,
     /// Where the description came from (file path or `builtin:<name>`).
@@ -74,6 +80,7 @@ impl std::fmt::Debug for ObjectSpec {
             .field("mass_kg", &self.mass_kg)
             .field("com_in_object_m", &self.com_in_object_m)
             .field("friction", &self.friction)
+            .field("lateral_noise_scale", &self.lateral_noise_scale)
             .field("parts", &self.parts.len())
             .field("source", &self.source)
             .finish()
@@ -223,6 +230,7 @@ impl ObjectSpec {
             com_in_object_m: com,
             inertia_kg_m2: inertia,
             friction,
+            lateral_noise_scale: 1.0,
             parts,
             source: label.display().to_string(),
         })
@@ -279,6 +287,13 @@ struct LibraryEntry {
     set: String,
     urdf: String,
     friction: f64,
+    /// [`ObjectSpec::lateral_noise_scale`]; 1 when absent.
+    #[serde(default = "unit_noise_scale")]
+    noise_scale: f64,
+}
+
+fn unit_noise_scale() -> f64 {
+    1.0
 }
 
 /// The built-in object files, embedded at compile time (`assets/objects/`).
@@ -376,6 +391,16 @@ impl ObjectLibrary {
             let (urdf, path) = read(&entry.urdf)?;
             let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
             let mut spec = ObjectSpec::from_urdf_str(&urdf, &path, &base, set, entry.friction)?;
+            if !(entry.noise_scale.is_finite() && entry.noise_scale >= 0.0) {
+                return Err(SimError::Format {
+                    path: label.to_path_buf(),
+                    reason: format!(
+                        "object '{}': noise_scale {} must be finite and >= 0",
+                        entry.name, entry.noise_scale
+                    ),
+                });
+            }
+            spec.lateral_noise_scale = entry.noise_scale;
             spec.name = entry.name;
             objects.push(spec);
         }

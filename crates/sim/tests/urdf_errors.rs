@@ -197,3 +197,33 @@ fn gripper_sensor_config_must_name_existing_pads() {
     let g = GripperSpec::from_files(&u, &s2).unwrap();
     assert!((g.stroke_m() - 0.11).abs() < 1e-6);
 }
+
+#[test]
+fn library_noise_scale_is_read_defaults_to_one_and_must_be_valid() {
+    use regrasp_sim::objects::ObjectLibrary;
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "thing.urdf",
+        &object_urdf("0.1", r#"<box size="0.05 0.05 0.05"/>"#),
+    );
+    let lib = |extra: &str| {
+        format!(
+            r#"{{"objects": [{{"name": "a", "set": "train", "urdf": "thing.urdf", "friction": 0.5{extra}}},
+                {{"name": "b", "set": "test", "urdf": "thing.urdf", "friction": 0.5}}]}}"#
+        )
+    };
+    write(dir.path(), "library.json", &lib(r#", "noise_scale": 1.4"#));
+    let l = ObjectLibrary::load_dir(dir.path()).unwrap();
+    assert_eq!(l.get("a").unwrap().lateral_noise_scale, 1.4);
+    assert_eq!(l.get("b").unwrap().lateral_noise_scale, 1.0);
+    write(dir.path(), "library.json", &lib(r#", "noise_scale": -2"#));
+    let msg = ObjectLibrary::load_dir(dir.path()).unwrap_err().to_string();
+    assert!(
+        msg.contains("library.json") && msg.contains("noise_scale"),
+        "{msg}"
+    );
+    // The built-in library widens the noise of the light, short objects.
+    let builtin = ObjectLibrary::builtin().unwrap();
+    assert!(builtin.get("conair_brush").unwrap().lateral_noise_scale > 1.0);
+}
