@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release -p regrasp-sim --example label_stats -- [--per-object N] [--seed S]
 //!     [--set train|test|all] [--objects a,b,..] [--threads T] [--noise F] [--dt S]
-//!     [--reversal S] [--gel-friction F] [--coulomb 0|1] [--iters N] [--verbose]
+//!     [--reversal S] [--gel-friction F] [--coulomb 0|1] [--iters N] [--threshold N] [--verbose]
 //! ```
 
 use std::time::Instant;
@@ -30,6 +30,7 @@ struct Args {
     gel_friction: Option<f64>,
     coulomb: Option<bool>,
     iters: Option<usize>,
+    threshold: Option<f64>,
     verbose: bool,
 }
 
@@ -46,6 +47,7 @@ fn parse() -> Args {
         gel_friction: None,
         coulomb: None,
         iters: None,
+        threshold: None,
         verbose: false,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
@@ -63,6 +65,7 @@ fn parse() -> Args {
             "--reversal" => a.reversal = Some(v.parse().expect("--reversal S")),
             "--coulomb" => a.coulomb = Some(v == "1"),
             "--iters" => a.iters = Some(v.parse().expect("--iters N")),
+            "--threshold" => a.threshold = Some(v.parse().expect("--threshold N")),
             "--gel-friction" => a.gel_friction = Some(v.parse().expect("--gel-friction F")),
             "--verbose" => {
                 a.verbose = true;
@@ -95,6 +98,9 @@ fn main() {
     }
     if let Some(n) = args.iters {
         cfg.solver_iterations = n;
+    }
+    if let Some(th) = args.threshold {
+        cfg.detector.threshold_n = th;
     }
     if let Some(r) = args.reversal {
         cfg.shake.reversal_s = r;

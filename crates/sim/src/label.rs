@@ -24,7 +24,9 @@ use crate::record::ForceSample;
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DetectorConfig {
     /// Load change that counts (weight gone, impact), newtons. Lighter than the lightest object's
-    /// weight (56 g → 0.55 N).
+    /// weight (56 g → 0.55 N). 0.1 N (about 10 g, well above the resolution of a bin-sized load
+    /// cell): at 0.3 N the 4 ms means missed ~1 % of the drops, grazes of the bin by long
+    /// objects pivoting in the fingers that the contact ground truth counts.
     pub threshold_n: f64,
     /// Averaging window for the reference loads, seconds.
     pub window_s: f64,
@@ -35,7 +37,7 @@ pub struct DetectorConfig {
 impl Default for DetectorConfig {
     fn default() -> Self {
         Self {
-            threshold_n: 0.3,
+            threshold_n: 0.1,
             window_s: 0.05,
             back_date_fall: false,
         }
