@@ -71,7 +71,7 @@ pub struct Args {
     pub gripper_urdf: Option<PathBuf>,
     /// Minimum fingertip clearance above the bin floor for a candidate motion, millimetres:
     /// motions that would bring the fingertips lower are dropped (the collision check).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub floor_clearance_mm: f64,
 }
 
