@@ -107,7 +107,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let total = steps.len();
     for (k, (what, argv)) in steps.into_iter().enumerate() {
-        println!("\n[{}/{total}] {what}\n  $ regrasp {}", k + 1, argv.join(" "));
+        println!(
+            "\n[{}/{total}] {what}\n  $ regrasp {}",
+            k + 1,
+            argv.join(" ")
+        );
         let status = Command::new(&exe)
             .args(&argv)
             .status()

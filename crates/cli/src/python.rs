@@ -6,21 +6,18 @@ use std::process::Command;
 
 use anyhow::{bail, Context};
 
-/// The Python interpreter of the virtual environment this binary was installed into
-/// (`<venv>/bin/regrasp` → `<venv>/bin/python`), else `$REGRASP_PYTHON`, else `python3`.
+/// The Python interpreter to run: `$REGRASP_PYTHON` if set, else the `python` of the project's venv
+/// as the planner's embedded interpreter finds it ([`regrasp_planner::find_venv`]: the venv this
+/// binary is installed in, `$REGRASP_VENV`, or the nearest `.venv` above the working directory),
+/// else `python3` from `PATH`.
 pub fn interpreter() -> PathBuf {
     if let Some(p) = std::env::var_os("REGRASP_PYTHON") {
         return PathBuf::from(p);
     }
-    if let Ok(exe) = std::env::current_exe() {
-        if let Some(dir) = exe.parent() {
-            let candidate = dir.join("python");
-            if candidate.exists() && dir.parent().is_some_and(|v| v.join("pyvenv.cfg").exists()) {
-                return candidate;
-            }
-        }
-    }
-    PathBuf::from("python3")
+    regrasp_planner::find_venv()
+        .map(|venv| venv.join("bin").join("python"))
+        .filter(|python| python.exists())
+        .unwrap_or_else(|| PathBuf::from("python3"))
 }
 
 /// Runs `python -m <module> <args...>`, inheriting stdio. The module reports its own errors as
@@ -42,4 +39,15 @@ pub fn run_module(module: &str, args: &[String]) -> anyhow::Result<()> {
         Some(code) => bail!("python -m {module} failed with exit code {code}"),
         None => bail!("python -m {module} was killed by a signal"),
     }
+}
+
+/// Arguments of a subcommand whose options are defined once, by the Python module's argparse
+/// parser (`regrasp train`, `regrasp eval quality`, `regrasp cam`): everything after the
+/// subcommand, `--help` included, is handed to `python -m regrasp.<module>` unchanged.
+#[derive(clap::Args, Debug)]
+#[command(disable_help_flag = true)]
+pub struct PassThroughArgs {
+    /// Options of the Python entry point; `--help` lists them.
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0.., value_name = "OPTIONS")]
+    pub args: Vec<String>,
 }
