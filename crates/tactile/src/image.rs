@@ -35,16 +35,8 @@ impl Image {
         channels: usize,
         data: Vec<u8>,
     ) -> Result<Self, TactileError> {
-        let expected = height_px * width_px * channels;
-        if data.len() != expected {
-            return Err(TactileError::BufferSize {
-                height_px,
-                width_px,
-                channels,
-                expected,
-                actual: data.len(),
-            });
-        }
+        // One shape check for owned and borrowed images.
+        ImageView::new(height_px, width_px, channels, &data)?;
         Ok(Self {
             height_px,
             width_px,
