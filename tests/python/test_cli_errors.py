@@ -288,7 +288,7 @@ def fx(tmp_path_factory: pytest.TempPathFactory) -> Fixtures:
 def test_help(args: list[str], tmp_path: Path) -> None:
     proc = regrasp([*args, "--help"], tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert "Usage" in proc.stdout, proc.stdout
+    assert "usage" in proc.stdout.lower(), proc.stdout  # clap "Usage:", argparse "usage:"
     assert "Traceback" not in proc.stderr and "panicked" not in proc.stderr
 
 
