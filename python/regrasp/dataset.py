@@ -147,7 +147,9 @@ class GraspRecords:
     """Raw grasps in memory: what :func:`regrasp.read_grasps` returns, normalised.
 
     ``left``/``right`` and their backgrounds are N×H×W×3 uint8; ``label`` is N float32 in [0, 1];
-    ``objects`` and ``grasp_ids`` name each grasp; ``sources`` the files read.
+    ``objects`` and ``grasp_ids`` name each grasp; ``sources`` the files read. ``offset_m`` is
+    the simulator's lateral noise (metres, N float64) where the log has it: privileged ground
+    truth for analysis only, never a model input.
     """
 
     left: np.ndarray
@@ -158,6 +160,7 @@ class GraspRecords:
     objects: np.ndarray
     grasp_ids: np.ndarray
     sources: list[str] = field(default_factory=list)
+    offset_m: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.label)
@@ -173,6 +176,7 @@ class GraspRecords:
             objects=self.objects[mask_or_index],
             grasp_ids=self.grasp_ids[mask_or_index],
             sources=list(self.sources),
+            offset_m=None if self.offset_m is None else self.offset_m[mask_or_index],
         )
 
     @staticmethod
@@ -187,6 +191,11 @@ class GraspRecords:
             objects=np.concatenate([p.objects for p in parts]),
             grasp_ids=np.concatenate([p.grasp_ids for p in parts]),
             sources=[s for p in parts for s in p.sources],
+            offset_m=(
+                np.concatenate([p.offset_m for p in parts])
+                if all(p.offset_m is not None for p in parts)
+                else None
+            ),
         )
 
 
@@ -232,6 +241,12 @@ def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
                 return bg
         return np.zeros_like(like)
 
+    offset_m = None
+    if data.get("noise_offset_m") is not None:
+        offset_m = np.asarray(data["noise_offset_m"], dtype=np.float64)
+        if offset_m.shape != (n,):
+            raise RegraspInputError(f"{source}: noise_offset_m must have {n} values")
+
     return GraspRecords(
         left=left,
         right=right,
@@ -241,6 +256,7 @@ def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
         objects=objects,
         grasp_ids=grasp_ids,
         sources=[source],
+        offset_m=offset_m,
     )
 
 
@@ -464,6 +480,7 @@ def synthetic_grasps(
     label = np.empty(n, np.float32)
     names = []
     ids = np.empty(n, np.int64)
+    offsets_m = np.empty(n, np.float64)
     vv, uu = np.mgrid[0:h, 0:w].astype(np.float32)
     colour = np.array([1.0, 0.7, 0.4], np.float32)
     k = 0
@@ -488,6 +505,7 @@ def synthetic_grasps(
             label[k] = 1.0 if held else 0.5 * float(rng.uniform(0.0, 0.8))
             names.append(obj)
             ids[k] = i
+            offsets_m[k] = 0.1 * offset  # a 20 cm object: offsets as fractions of 10 cm
             k += 1
     return {
         "left": left,
@@ -497,4 +515,5 @@ def synthetic_grasps(
         "label": label,
         "object": np.array(names),
         "grasp_id": ids,
+        "noise_offset_m": offsets_m,
     }

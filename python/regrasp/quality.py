@@ -39,9 +39,18 @@ from regrasp._cli import (
     positive_int,
     run_main,
 )
-from regrasp.dataset import GraspDataset, files_sha256, split_mask
+from regrasp.dataset import GraspDataset, GraspRecords, files_sha256, split_mask
 from regrasp.model import BACKBONES
-from regrasp.train import TrainConfig, accuracy, fit, majority_accuracy, predict
+from regrasp.train import (
+    AUGMENTATIONS,
+    DECISION_BOUNDARY,
+    SCHEDULES,
+    TrainConfig,
+    accuracy,
+    fit,
+    majority_accuracy,
+    predict,
+)
 
 #: The paper's Table I objects, in the table's order, with their unknown-object accuracy.
 PAPER_UNKNOWN_ACCURACY: dict[str, float] = {
@@ -67,6 +76,34 @@ PAPER_UNKNOWN_MEAN_ACCURACY = 0.75
 
 def _success_rate(label: np.ndarray) -> float:
     return float(np.mean(label > 0.5)) if len(label) else float("nan")
+
+
+#: Neighbours of the offset oracle (see :func:`offset_oracle_accuracy`).
+ORACLE_NEIGHBOURS = 31
+
+
+def offset_oracle_accuracy(
+    train: GraspRecords, test: GraspRecords, neighbours: int = ORACLE_NEIGHBOURS
+) -> float | None:
+    """A privileged reference for the known-object split: each test grasp is predicted by the
+    majority outcome of the ``neighbours`` training grasps of the same object whose simulated
+    lateral noise offset is nearest to its own. It reads the ground truth no sensor sees, so it
+    estimates how well the grasp outcome can be predicted at all from *where along the object* the
+    hand closed. None when the log has no offsets."""
+    if train.offset_m is None or test.offset_m is None or len(test) == 0:
+        return None
+    correct = 0
+    for obj in np.unique(test.objects):
+        pool = train.objects == obj
+        pool_offset, pool_success = train.offset_m[pool], train.label[pool] > DECISION_BOUNDARY
+        if len(pool_offset) == 0:
+            continue
+        mine = test.objects == obj
+        for offset, label in zip(test.offset_m[mine], test.label[mine], strict=True):
+            nearest = np.argsort(np.abs(pool_offset - offset), kind="stable")[:neighbours]
+            predicted = pool_success[nearest].mean() > 0.5
+            correct += int(predicted == (label > DECISION_BOUNDARY))
+    return correct / len(test)
 
 
 def known_objects(
@@ -97,6 +134,7 @@ def known_objects(
         "cpu_seconds": time.process_time() - cpu_start,
         "paper_train_accuracy": PAPER_KNOWN_TRAIN_ACCURACY,
         "paper_test_accuracy": PAPER_KNOWN_TEST_ACCURACY,
+        "test_offset_oracle_accuracy": offset_oracle_accuracy(train_set.records, test_set.records),
     }
 
 
@@ -120,37 +158,90 @@ def loo_objects(dataset: GraspDataset, requested: Sequence[str] | None) -> list[
     return chosen
 
 
+def _fold(pool: GraspDataset, obj: str, config: TrainConfig) -> dict[str, Any]:
+    """One leave-one-object-out fold: train on ``pool`` without ``obj``, score on ``obj``."""
+    start, cpu_start = time.perf_counter(), time.process_time()
+    is_obj = pool.objects == obj
+    train_set, test_set = pool.subset(~is_obj), pool.subset(is_obj)
+    result = fit(train_set, None, config)
+    pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
+    return {
+        "object": obj,
+        "grasps": len(test_set),
+        "success_rate": _success_rate(label),
+        "accuracy": accuracy(pred, label),
+        "majority_accuracy": majority_accuracy(train_set.labels, label),
+        "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
+        "seconds": time.perf_counter() - start,
+        "cpu_seconds": time.process_time() - cpu_start,
+    }
+
+
+def _loo_pool(
+    paths: Sequence[str | Path], grasps_per_object: int | None, objects: Sequence[str]
+) -> GraspDataset:
+    dataset = GraspDataset(paths)
+    if grasps_per_object is not None:
+        dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
+    return dataset.subset(np.isin(dataset.objects, list(objects)))
+
+
+def _fold_in_worker(
+    paths: Sequence[str | Path],
+    grasps_per_object: int | None,
+    objects: Sequence[str],
+    obj: str,
+    config: TrainConfig,
+) -> dict[str, Any]:
+    """:func:`_fold` in a worker process: reads the data itself (nothing large is pickled)."""
+    return _fold(_loo_pool(paths, grasps_per_object, objects), obj, config)
+
+
+def _report_fold(row: dict[str, Any], done: int, total: int) -> None:
+    print(
+        f"[{done}/{total}] {row['object']}: accuracy {row['accuracy']:.3f} "
+        f"(majority {row['majority_accuracy']:.3f}, {row['grasps']} grasps, "
+        f"{row['seconds']:.0f} s)",
+        file=sys.stderr,
+    )
+
+
 def unknown_objects(
-    dataset: GraspDataset, config: TrainConfig, objects: Sequence[str]
+    dataset: GraspDataset,
+    config: TrainConfig,
+    objects: Sequence[str],
+    jobs: int = 1,
+    paths: Sequence[str | Path] | None = None,
+    grasps_per_object: int | None = None,
 ) -> list[dict[str, Any]]:
     """Table I (b): for each object, a model trained on the others (``objects`` only), scored on
-    it."""
-    rows = []
-    pool = dataset.subset(np.isin(dataset.objects, list(objects)))
-    for index, obj in enumerate(objects):
-        start, cpu_start = time.perf_counter(), time.process_time()
-        is_obj = pool.objects == obj
-        train_set, test_set = pool.subset(~is_obj), pool.subset(is_obj)
-        result = fit(train_set, None, config)
-        pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
-        row = {
-            "object": obj,
-            "grasps": len(test_set),
-            "success_rate": _success_rate(label),
-            "accuracy": accuracy(pred, label),
-            "majority_accuracy": majority_accuracy(train_set.labels, label),
-            "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
-            "seconds": time.perf_counter() - start,
-            "cpu_seconds": time.process_time() - cpu_start,
-        }
-        rows.append(row)
-        print(
-            f"[{index + 1}/{len(objects)}] {obj}: accuracy {row['accuracy']:.3f} "
-            f"(majority {row['majority_accuracy']:.3f}, {row['grasps']} grasps, "
-            f"{row['seconds']:.0f} s)",
-            file=sys.stderr,
-        )
-    return rows
+    it. With ``jobs`` > 1 the folds run in that many worker processes (each re-reads ``paths``,
+    the files ``dataset`` came from, limited to ``grasps_per_object``); every fold is seeded by
+    ``config`` alone, so the rows are the same whatever ``jobs``."""
+    if jobs <= 1 or paths is None:
+        pool = dataset.subset(np.isin(dataset.objects, list(objects)))
+        rows = []
+        for index, obj in enumerate(objects):
+            rows.append(_fold(pool, obj, config))
+            _report_fold(rows[-1], index + 1, len(objects))
+        return rows
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    by_object: dict[str, dict[str, Any]] = {}
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as executor:
+        futures = [
+            executor.submit(
+                _fold_in_worker, list(paths), grasps_per_object, list(objects), obj, config
+            )
+            for obj in objects
+        ]
+        for future in as_completed(futures):
+            row = future.result()
+            by_object[row["object"]] = row
+            _report_fold(row, len(by_object), len(objects))
+    return [by_object[obj] for obj in objects]
 
 
 def _pct(value: float | None) -> str:
@@ -183,6 +274,15 @@ def render_markdown(report: dict[str, Any]) -> str:
             f"{_pct(known['test_majority_accuracy'])} | {_pct(known['paper_test_accuracy'])} |",
             "",
         ]
+        oracle = known.get("test_offset_oracle_accuracy")
+        if oracle is not None:
+            lines += [
+                f"Reference (privileged, simulation only): predicting each test grasp from the "
+                f"{ORACLE_NEIGHBOURS} training grasps of its object with the nearest ground-truth "
+                f"lateral noise offset scores **{_pct(oracle)}** on the test split: a ceiling for "
+                "any predictor that knows only where along the object the hand closed.",
+                "",
+            ]
     unknown = report.get("unknown")
     if unknown:
         lines += [
@@ -202,9 +302,11 @@ def render_markdown(report: dict[str, Any]) -> str:
             f"{_pct(unknown['mean_majority_accuracy'])} | {_pct(PAPER_UNKNOWN_MEAN_ACCURACY)} |"
         )
         lines.append("")
+    jobs = report.get("jobs", 1)
     lines.append(
-        f"Wall time: {report['seconds']:.0f} s (process CPU time {report['cpu_seconds']:.0f} s, "
-        f"{report['config']['threads']} torch thread(s))."
+        f"Wall time: {report['seconds']:.0f} s (CPU time {report['cpu_seconds']:.0f} s, "
+        f"{report['config']['threads']} torch thread(s) per process, "
+        f"{jobs} leave-one-out worker process(es))."
     )
     return "\n".join(lines) + "\n"
 
@@ -225,6 +327,17 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         f"{known[f'{split}_accuracy']:.4f}",
                         f"{known[f'{split}_majority_accuracy']:.4f}",
                         known[f"paper_{split}_accuracy"],
+                    ]
+                )
+            if known.get("test_offset_oracle_accuracy") is not None:
+                out.writerow(
+                    [
+                        "known",
+                        "test_offset_oracle",
+                        known["test_grasps"],
+                        f"{known['test_offset_oracle_accuracy']:.4f}",
+                        "",
+                        "",
                     ]
                 )
         unknown = report.get("unknown")
@@ -261,8 +374,10 @@ def evaluate(
     known: bool = True,
     unknown: bool = True,
     grasps_per_object: int | None = None,
+    jobs: int = 1,
 ) -> dict[str, Any]:
-    """Runs Table I on ``paths``, writes the report files into ``out_dir``, returns the report."""
+    """Runs Table I on ``paths``, writes the report files into ``out_dir``, returns the report.
+    ``jobs``: worker processes for the leave-one-object-out folds."""
     from regrasp.plots import plot_table1
 
     config = replace(config, val_fraction=0.0, patience=None)
@@ -282,6 +397,7 @@ def evaluate(
         "config": asdict(config),
         "test_fraction": test_fraction,
         "grasps_per_object_limit": grasps_per_object,
+        "jobs": jobs,
     }
     if known:
         report["known"] = known_objects(dataset, config, test_fraction)
@@ -292,7 +408,9 @@ def evaluate(
             file=sys.stderr,
         )
     if unknown:
-        rows = unknown_objects(dataset, config, loo)
+        rows = unknown_objects(
+            dataset, config, loo, jobs=jobs, paths=paths, grasps_per_object=grasps_per_object
+        )
         report["unknown"] = {
             "rows": rows,
             "mean_accuracy": float(np.mean([r["accuracy"] for r in rows])),
@@ -300,6 +418,8 @@ def evaluate(
         }
     report["seconds"] = time.perf_counter() - start
     report["cpu_seconds"] = time.process_time() - cpu_start
+    if jobs > 1 and "unknown" in report:  # the folds' CPU time was spent in the workers
+        report["cpu_seconds"] += sum(r["cpu_seconds"] for r in report["unknown"]["rows"])
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "table1.json").write_text(json.dumps(report, indent=2))
     (out_dir / "table1.md").write_text(render_markdown(report))
@@ -324,10 +444,28 @@ def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
     p.add_argument("--objects", nargs="+", default=None, help="leave-one-out over these objects")
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
     p.add_argument(
+        "--schedule",
+        choices=SCHEDULES,
+        default=TrainConfig.schedule,
+        help="learning-rate schedule (default %(default)s)",
+    )
+    p.add_argument(
+        "--augment",
+        choices=AUGMENTATIONS,
+        default=TrainConfig.augment,
+        help="training-time symmetry augmentation (default %(default)s)",
+    )
+    p.add_argument(
         "--grasps-per-object",
         type=positive_int,
         default=None,
         help="use only grasps with id < N of each object (a smaller, seed-identical subset)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=1,
+        help="worker processes for the leave-one-object-out folds (same results whatever N)",
     )
     p.add_argument("--skip-known", action="store_true")
     p.add_argument("--skip-unknown", action="store_true")
@@ -347,6 +485,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         pretrained=args.pretrained,
         threads=args.threads,
         progress=False,
+        augment=args.augment,
+        schedule=args.schedule,
     )
     report = evaluate(
         args.data,
@@ -357,6 +497,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         known=not args.skip_known,
         unknown=not args.skip_unknown,
         grasps_per_object=args.grasps_per_object,
+        jobs=args.jobs,
     )
     print(render_markdown(report))
 

@@ -54,6 +54,30 @@ from regrasp.model import BACKBONES, GraspQualityNet
 DECISION_BOUNDARY = 0.5
 
 
+#: The learning-rate schedules :class:`TrainConfig` accepts.
+SCHEDULES: tuple[str, ...] = ("cosine", "constant")
+
+#: The training-time augmentations :class:`TrainConfig` accepts.
+AUGMENTATIONS: tuple[str, ...] = ("none", "swap", "swap+flip")
+
+
+def augment_batch(
+    left: torch.Tensor, right: torch.Tensor, mode: str, generator: torch.Generator
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Applies the symmetry augmentation ``mode`` (see :attr:`TrainConfig.augment`) to a batch of
+    N×C×H×W imprint pairs, each grasp drawn independently from ``generator``."""
+    if mode == "none":
+        return left, right
+    n = left.shape[0]
+    swap = (torch.rand(n, generator=generator) < 0.5).view(n, 1, 1, 1)
+    left, right = torch.where(swap, right, left), torch.where(swap, left, right)
+    if mode == "swap+flip":
+        flip = (torch.rand(n, generator=generator) < 0.5).view(n, 1, 1, 1)
+        left = torch.where(flip, left.flip(3), left)
+        right = torch.where(flip, right.flip(3), right)
+    return left, right
+
+
 @dataclass
 class TrainConfig:
     """Hyper-parameters of one training run (all stored in the model's metadata)."""
@@ -77,6 +101,15 @@ class TrainConfig:
     progress: bool = True
     #: Preprocess each split once and keep it as float16 (see ``GraspDataset.cached``).
     cache: bool = True
+    #: Training-time symmetry augmentation: ``"swap"`` exchanges the two pads of a random half of
+    #: each batch (the hand turned 180° about its vertical axis gives the same grasp with the pads
+    #: exchanged, and each pad's image axes are defined in its own frame); ``"swap+flip"`` also
+    #: mirrors the lateral image axis of both pads (the mirror-image world; exact for the contact
+    #: geometry, not for the sensor's light directions); ``"none"``.
+    augment: str = "swap"
+    #: Learning-rate schedule: ``"cosine"`` anneals Adam's rate from ``lr`` to 0 over the run
+    #: (per batch), ``"constant"`` keeps it.
+    schedule: str = "cosine"
 
     def check(self) -> None:
         """Raises :class:`RegraspInputError` on an impossible parameter."""
@@ -91,6 +124,14 @@ class TrainConfig:
         if not 0.0 <= self.val_fraction < 1.0:
             raise RegraspInputError(
                 f"validation fraction must be in [0, 1), got {self.val_fraction}"
+            )
+        if self.schedule not in SCHEDULES:
+            raise RegraspInputError(
+                f"unknown schedule {self.schedule!r}; expected one of {', '.join(SCHEDULES)}"
+            )
+        if self.augment not in AUGMENTATIONS:
+            raise RegraspInputError(
+                f"unknown augmentation {self.augment!r}; expected one of {', '.join(AUGMENTATIONS)}"
             )
         if self.patience is not None and self.val_fraction == 0.0:
             raise RegraspInputError("early stopping (--patience) needs a validation split")
@@ -251,6 +292,13 @@ def fit(
     model = GraspQualityNet(config.backbone, pretrained=config.pretrained)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     loader = Batches(train_set, config.batch_size, shuffle=True, seed=config.seed)
+    augment_generator = torch.Generator()
+    augment_generator.manual_seed(config.seed + 1)
+    scheduler = (
+        torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=config.epochs * len(loader))
+        if config.schedule == "cosine"
+        else None
+    )
 
     result = TrainResult(model=model, preprocess=preprocess)
     best_loss = math.inf
@@ -270,11 +318,14 @@ def fit(
                 loader, desc=f"epoch {epoch}/{config.epochs}", leave=False, file=sys.stderr
             )
         for left, right, label in batches:
+            left, right = augment_batch(left, right, config.augment, augment_generator)
             optimizer.zero_grad()
             logits = model.logits(left, right)
             loss = F.binary_cross_entropy_with_logits(logits, label)
             loss.backward()
             optimizer.step()
+            if scheduler is not None:
+                scheduler.step()
             n = len(label)
             loss_sum += float(loss.detach()) * n
             correct += int(((logits > 0) == (label > DECISION_BOUNDARY)).sum())
@@ -297,6 +348,7 @@ def fit(
                     "epoch": epoch,
                     "model": model.state_dict(),
                     "optimizer": optimizer.state_dict(),
+                    "scheduler": None if scheduler is None else scheduler.state_dict(),
                     "config": asdict(config),
                     "preprocess": preprocess.to_json(),
                     "metrics": row,
@@ -400,6 +452,18 @@ def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
     p.add_argument("--val-fraction", type=fraction, default=TrainConfig.val_fraction)
     p.add_argument("--patience", type=positive_int, default=None, help="early stopping")
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
+    p.add_argument(
+        "--schedule",
+        choices=SCHEDULES,
+        default=TrainConfig.schedule,
+        help="learning-rate schedule (default %(default)s)",
+    )
+    p.add_argument(
+        "--augment",
+        choices=AUGMENTATIONS,
+        default=TrainConfig.augment,
+        help="training-time symmetry augmentation (default %(default)s)",
+    )
     p.add_argument("--objects", nargs="+", default=None, help="train on these objects only")
     p.add_argument(
         "--no-background", action="store_true", help="do not subtract the background image"
@@ -424,6 +488,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         subtract_background=not args.no_background,
         threads=args.threads,
         progress=not args.quiet,
+        augment=args.augment,
+        schedule=args.schedule,
     )
     metadata = train_files(args.data, args.out, config, objects=args.objects)
     m = metadata["training"]["metrics"]

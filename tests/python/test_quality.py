@@ -50,9 +50,11 @@ def test_table1_writes_all_reports(fake_file, tmp_path, capsys):
     )
     with open(out / "table1.csv") as handle:
         table = list(csv.DictReader(handle))
-    assert [r["name"] for r in table] == ["train", "test", "bar_a", "bar_b", "bar_c", "mean"]
+    names = ["train", "test", "test_offset_oracle", "bar_a", "bar_b", "bar_c", "mean"]
+    assert [r["name"] for r in table] == names
+    assert 0.0 <= known["test_offset_oracle_accuracy"] <= 1.0
     md = (out / "table1.md").read_text()
-    assert "majority baseline" in md and "| bar_b | 10 |" in md
+    assert "majority baseline" in md and "| bar_b | 10 |" in md and "privileged" in md
     assert (out / "table1.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "Table I" in capsys.readouterr().out
 
@@ -111,3 +113,40 @@ def test_cam_entry_point(fake_file, tmp_path, capsys):
             "--out", str(png)]  # fmt: skip
     assert run_main("regrasp cam", cam.main, argv) == 2
     assert "model file not found" in capsys.readouterr().err
+
+
+def test_offset_oracle_reads_the_ground_truth_offset():
+    from regrasp.dataset import records_from_dict
+    from regrasp.quality import offset_oracle_accuracy
+
+    data = synthetic_grasps(objects=("bar_a", "bar_b"), grasps_per_object=80, seed=4)
+    records = records_from_dict(data, "synthetic")
+    test = records.grasp_ids % 5 == 0
+    train_records, test_records = records.select(~test), records.select(test)
+    # The synthetic label is a function of |offset|: the oracle all but always gets it.
+    assert offset_oracle_accuracy(train_records, test_records, neighbours=5) >= 0.9
+    # Labels unrelated to the offset: the oracle is no better than chance.
+    shuffled = dict(data, label=np.random.default_rng(0).permutation(data["label"]))
+    records = records_from_dict(shuffled, "shuffled")
+    assert offset_oracle_accuracy(records.select(~test), records.select(test), 5) < 0.8
+    # Without offsets in the log there is no oracle.
+    no_offsets = {k: v for k, v in data.items() if k != "noise_offset_m"}
+    records = records_from_dict(no_offsets, "no offsets")
+    assert offset_oracle_accuracy(records.select(~test), records.select(test)) is None
+
+
+def test_parallel_folds_give_the_same_table(tmp_path):
+    # Worker processes re-read the file, so this needs a real MCAP log (written by the binding).
+    data = tmp_path / "g.mcap"
+    _native._write_synthetic_dataset(data, 24, objects=["bar_a", "bar_b", "bar_c"], seed=5)
+    rows = {}
+    for jobs in (1, 2):
+        out = tmp_path / f"jobs{jobs}"
+        argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "48",
+                "64", "--skip-known", "--jobs", str(jobs)]  # fmt: skip
+        assert run_main("regrasp eval quality", main, argv) == 0
+        report = json.loads((out / "table1.json").read_text())
+        assert report["jobs"] == jobs
+        rows[jobs] = [(r["object"], r["accuracy"], r["grasps"]) for r in report["unknown"]["rows"]]
+    assert [r[0] for r in rows[1]] == ["bar_a", "bar_b", "bar_c"]
+    assert rows[1] == rows[2]

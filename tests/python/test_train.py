@@ -287,3 +287,48 @@ def test_collected_set_end_to_end_beats_majority(tmp_path):
         capture_output=True, text=True, env=env,
     )  # fmt: skip
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "not found" in bad.stderr
+
+
+@pytest.mark.parametrize("mode", ["none", "swap", "swap+flip"])
+def test_augmentation_moves_whole_pairs_and_is_seeded(mode):
+    from collections import Counter
+
+    from regrasp.train import augment_batch
+
+    left = torch.arange(64 * 3 * 4 * 5, dtype=torch.float32).reshape(64, 3, 4, 5)
+    right = -left - 1.0
+
+    def run(seed):
+        g = torch.Generator()
+        g.manual_seed(seed)
+        return augment_batch(left, right, mode, g)
+
+    out_left, out_right = run(3)
+    seen = Counter()
+    for i in range(64):
+        variants = {
+            "kept": (left[i], right[i]),
+            "swapped": (right[i], left[i]),
+            "flipped": (left[i].flip(2), right[i].flip(2)),
+            "swapped+flipped": (right[i].flip(2), left[i].flip(2)),
+        }
+        found = [
+            name
+            for name, (want_left, want_right) in variants.items()
+            if torch.equal(out_left[i], want_left) and torch.equal(out_right[i], want_right)
+        ]
+        assert len(found) == 1, f"grasp {i} is not one whole-pair variant"
+        seen[found[0]] += 1
+    if mode == "none":
+        assert seen["kept"] == 64
+    elif mode == "swap":
+        assert set(seen) == {"kept", "swapped"} and min(seen.values()) > 10
+    else:
+        assert len(seen) == 4 and min(seen.values()) > 4
+    again_left, again_right = run(3)
+    assert torch.equal(out_left, again_left) and torch.equal(out_right, again_right)
+
+
+def test_unknown_augmentation_is_an_input_error():
+    with pytest.raises(RegraspInputError, match="unknown augmentation"):
+        TrainConfig(augment="rotate").check()

@@ -13,6 +13,10 @@
 //! the shake of `none`; each distinct non-zero motion runs in a twin episode of the same triple
 //! (whose initial imprints are checked to be identical: "pairing check" in the report).
 //!
+//! `oracle` is a privileged reference that only the simulator can run: it takes the candidate
+//! nearest to the object's true centre of mass (ground truth at the initial grasp), so it bounds
+//! what any policy could gain with this candidate set and these initial grasps.
+//!
 //! Success is the paper's rule, label > 0.5. Outputs in `--out`: `table2.md`, `table2.csv`,
 //! `table2.json`, `table2.png` (bar chart beside the paper's numbers) and `grasps.csv` (one row
 //! per grasp and policy). The report also measures the paper's second approximation: the
@@ -73,6 +77,10 @@ pub struct Args {
     /// motions that would bring the fingertips lower are dropped (the collision check).
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub floor_clearance_mm: f64,
+    /// The tactile policy moves only when the best candidate's predicted quality beats keeping
+    /// the grasp by at least this much (0: the paper's plain argmax).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub min_gain: f32,
 }
 
 /// The paper's Table II (percent): none, tactile; and the centroid baseline where reported.
@@ -195,6 +203,7 @@ fn run_grasp(
     model: &dyn QualityModel,
     layout: CandidateLayout,
     floor_clearance_m: f64,
+    min_gain: f32,
 ) -> Result<GraspTrial> {
     let context = || format!("{}/{index}", object.name);
     let mut first = Episode::new(cfg, object, seed, index).with_context(context)?;
@@ -210,10 +219,17 @@ fn run_grasp(
     retain_feasible(&mut candidates, |m| {
         hand_z_m + m.dz_m + fingertip_z_m >= floor_clearance_m
     });
-    let planner = Planner::new(model, candidates)?;
+    let planner = Planner::new(model, candidates)?.with_min_gain(min_gain)?;
     let started = Instant::now();
     let mut decisions: Vec<(Policy, HandMotion, Option<f32>)> = Vec::new();
     for &policy in policies {
+        if policy == Policy::Oracle {
+            let offset_m = first
+                .lateral_offset_from_com_m()
+                .with_context(|| format!("{}: the object has no centre of mass", context()))?;
+            decisions.push((policy, oracle_motion(planner.candidates(), offset_m), None));
+            continue;
+        }
         let plan = planner.plan(policy, &grasp_view).with_context(context)?;
         decisions.push((policy, plan.chosen, plan.chosen_quality()));
     }
@@ -288,6 +304,22 @@ fn run_grasp(
     })
 }
 
+/// The oracle's choice: the candidate that brings the hand nearest to the centre of mass
+/// laterally (`offset_m`: the hand's signed offset from it along `y_hand`, so the ideal motion is
+/// `dy = -offset_m`), preferring no vertical motion and then the smaller motion.
+fn oracle_motion(candidates: &[HandMotion], offset_m: f64) -> HandMotion {
+    let cost = |m: &HandMotion| ((m.dy_m + offset_m).abs(), m.dz_m.abs(), m.norm_m());
+    candidates
+        .iter()
+        .copied()
+        .min_by(|a, b| {
+            cost(a)
+                .partial_cmp(&cost(b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .unwrap_or(HandMotion::ZERO)
+}
+
 /// Runs `regrasp eval regrasp`.
 pub fn run(args: Args) -> Result<()> {
     if args.grasps_per_object == 0 {
@@ -300,6 +332,9 @@ pub fn run(args: Args) -> Result<()> {
         bail!("--threads must be positive");
     }
     let policies = parse_policies(&args.policies)?;
+    if !(args.min_gain.is_finite() && (0.0..1.0).contains(&args.min_gain)) {
+        bail!("--min-gain must be in [0, 1), got {}", args.min_gain);
+    }
     let objects = crate::collect::resolve_objects(Some(&args.objects), &[])?;
     let cfg = crate::collect::cell_config(args.gripper_urdf.as_deref())?;
     let model = crate::plan::load_model(args.model.as_deref())?;
@@ -337,6 +372,7 @@ pub fn run(args: Args) -> Result<()> {
                     &model,
                     args.candidates,
                     args.floor_clearance_mm / 1000.0,
+                    args.min_gain,
                 );
                 if let Ok(trial) = &r {
                     if let Ok(mut cells) = running.lock() {
@@ -503,6 +539,7 @@ impl Report {
             Policy::None => Some(none),
             Policy::Centroid => centroid,
             Policy::Tactile => Some(tactile),
+            Policy::Oracle => None,
         }
     }
 
@@ -843,6 +880,24 @@ mod tests {
         );
         assert!(parse_policies("none,none").is_err());
         assert!(parse_policies("none,greedy").is_err());
+    }
+
+    #[test]
+    fn oracle_moves_toward_the_centre_of_mass_within_range() {
+        let lateral = CandidateLayout::Lateral11.motions();
+        // Hand 10 mm on the +y side of the CoM: move about −10 mm → the −12 mm candidate.
+        let m = oracle_motion(&lateral, 0.010);
+        assert!((m.dy_m + 0.012).abs() < 1e-9, "{m:?}");
+        // Far beyond the range: the largest motion toward the CoM.
+        let m = oracle_motion(&lateral, -0.2);
+        assert!((m.dy_m - 0.030).abs() < 1e-9, "{m:?}");
+        // Already on it: keep the grasp.
+        assert!(oracle_motion(&lateral, 0.001).is_zero());
+        // On a grid it never moves vertically.
+        assert_eq!(
+            oracle_motion(&CandidateLayout::Grid5x5.motions(), 0.004).dz_m,
+            0.0
+        );
     }
 
     #[test]

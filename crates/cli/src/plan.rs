@@ -42,9 +42,12 @@ pub struct Args {
     /// Right pad no-contact background (PNG).
     #[arg(long, requires = "background_left")]
     pub background_right: Option<PathBuf>,
-    /// Policy: none, centroid or tactile.
+    /// Policy: none, centroid or tactile (oracle needs the simulator: `regrasp eval regrasp`).
     #[arg(long, default_value = "tactile")]
     pub policy: Policy,
+    /// Tactile policy: move only when the best candidate beats keeping the grasp by this much.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub min_gain: f32,
     /// Candidate set: lateral (the paper's 11 motions), grid5 (5 × 5) or grid11 (11 × 11).
     #[arg(long, default_value = "lateral")]
     pub candidates: CandidateLayout,
@@ -265,7 +268,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         );
     }
-    let planner = Planner::new(&model, args.candidates.motions())?;
+    let planner = Planner::new(&model, args.candidates.motions())?.with_min_gain(args.min_gain)?;
     let imprints = grasp.view();
     let plan = planner.plan(args.policy, &imprints)?;
     if let Some(strip) = &args.strip {

@@ -19,13 +19,19 @@ pub enum Policy {
     /// imprints lands at the pad centre (clamped to the candidate range).
     Centroid,
     /// The paper's policy: simulate every candidate's imprints, score them in one batch, take the
-    /// argmax (ties → the smallest motion).
+    /// argmax (ties → the smallest motion). With [`Planner::with_min_gain`] the hand moves only
+    /// when the best candidate's predicted quality beats keeping the grasp by that margin.
     Tactile,
+    /// A privileged, simulation-only reference: move toward the object's true centre of mass
+    /// (the candidate nearest to it). It needs the simulator's ground truth, so only
+    /// `regrasp eval regrasp` can run it; [`Planner::plan`] refuses it. It measures how much any
+    /// policy could gain with this candidate set.
+    Oracle,
 }
 
 impl Policy {
     /// Every policy, in the order of the paper's table.
-    pub const ALL: [Self; 3] = [Self::None, Self::Centroid, Self::Tactile];
+    pub const ALL: [Self; 4] = [Self::None, Self::Centroid, Self::Tactile, Self::Oracle];
 
     /// The command-line name.
     pub fn name(&self) -> &'static str {
@@ -33,6 +39,7 @@ impl Policy {
             Self::None => "none",
             Self::Centroid => "centroid",
             Self::Tactile => "tactile",
+            Self::Oracle => "oracle",
         }
     }
 }
@@ -52,7 +59,9 @@ impl std::str::FromStr for Policy {
             .find(|p| p.name() == s)
             .ok_or_else(|| PlannerError::InvalidParameter {
                 name: "policy",
-                reason: format!("unknown policy {s:?} (expected none, centroid or tactile)"),
+                reason: format!(
+                    "unknown policy {s:?} (expected none, centroid, tactile or oracle)"
+                ),
             })
     }
 }
@@ -178,7 +187,10 @@ pub struct Plan {
 impl Plan {
     /// The predicted quality of the chosen motion (tactile policy only).
     pub fn chosen_quality(&self) -> Option<f32> {
-        self.ranked.first().map(|r| r.quality)
+        self.ranked
+            .iter()
+            .find(|r| r.motion == self.chosen)
+            .map(|r| r.quality)
     }
 
     /// The predicted quality of keeping the grasp (tactile policy only).
@@ -194,6 +206,7 @@ impl Plan {
 pub struct Planner<'m> {
     model: &'m dyn QualityModel,
     candidates: Vec<HandMotion>,
+    min_gain: f32,
 }
 
 impl<'m> Planner<'m> {
@@ -217,7 +230,36 @@ impl<'m> Planner<'m> {
                 reason: format!("non-finite motion {bad:?}"),
             });
         }
-        Ok(Self { model, candidates })
+        Ok(Self {
+            model,
+            candidates,
+            min_gain: 0.0,
+        })
+    }
+
+    /// The tactile policy moves only when the best candidate's predicted quality exceeds that of
+    /// keeping the grasp by at least `min_gain` (0, the default, is the paper's plain argmax).
+    /// Needs the zero motion among the candidates when positive.
+    pub fn with_min_gain(mut self, min_gain: f32) -> Result<Self, PlannerError> {
+        if !(min_gain.is_finite() && (0.0..1.0).contains(&min_gain)) {
+            return Err(PlannerError::InvalidParameter {
+                name: "min_gain",
+                reason: format!("must be in [0, 1), got {min_gain}"),
+            });
+        }
+        if min_gain > 0.0 && !self.candidates.iter().any(HandMotion::is_zero) {
+            return Err(PlannerError::InvalidParameter {
+                name: "min_gain",
+                reason: "a minimum gain needs the zero motion among the candidates".into(),
+            });
+        }
+        self.min_gain = min_gain;
+        Ok(self)
+    }
+
+    /// The tactile policy's minimum predicted gain before it moves.
+    pub fn min_gain(&self) -> f32 {
+        self.min_gain
     }
 
     /// The candidate motions.
@@ -260,13 +302,25 @@ impl<'m> Planner<'m> {
             }
             Policy::Tactile => {
                 let (ranked, timing) = self.rank(imprints)?;
+                let best = ranked[0];
+                let keep = ranked.iter().find(|r| r.motion.is_zero()).copied();
+                let chosen = match keep {
+                    Some(keep) if best.quality - keep.quality < self.min_gain => keep.motion,
+                    _ => best.motion,
+                };
                 Ok(Plan {
                     policy,
-                    chosen: ranked[0].motion,
+                    chosen,
                     ranked,
                     timing,
                 })
             }
+            Policy::Oracle => Err(PlannerError::InvalidParameter {
+                name: "policy",
+                reason: "oracle needs the simulator's ground truth; only `regrasp eval regrasp` \
+                         runs it"
+                    .into(),
+            }),
         }
     }
 

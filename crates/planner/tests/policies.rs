@@ -234,3 +234,64 @@ fn simulated_imprints_move_the_contact_over_a_fixed_background() {
         assert_eq!(l.get(v, 90, 0), background.get(v, 90, 0));
     }
 }
+
+#[test]
+fn min_gain_keeps_the_grasp_unless_the_best_motion_is_clearly_better() {
+    // As above: +6 mm centres the stripe. Measure the predicted gain of that motion over
+    // keeping the grasp, then set the bar just above it (keep) and just below it (move).
+    let (left, right) = (stripe(84, 8), stripe(36, 8));
+    let model = FnModel::new(spec(), centre_brightness);
+    let imprints = GraspImprints::new(&left, &right);
+    let plain = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let plan = plain.plan(Policy::Tactile, &imprints).unwrap();
+    let gain = plan.chosen_quality().unwrap() - plan.initial_quality().unwrap();
+    assert!(gain > 0.1, "gain {gain}");
+
+    let strict = Planner::new(&model, CandidateLayout::Lateral11.motions())
+        .unwrap()
+        .with_min_gain(gain + 0.01)
+        .unwrap();
+    let kept = strict.plan(Policy::Tactile, &imprints).unwrap();
+    assert_eq!(kept.chosen, HandMotion::ZERO);
+    // The ranked table is unchanged; the chosen quality is that of keeping the grasp.
+    assert_eq!(kept.ranked, plan.ranked);
+    assert_eq!(kept.chosen_quality(), kept.initial_quality());
+
+    let loose = Planner::new(&model, CandidateLayout::Lateral11.motions())
+        .unwrap()
+        .with_min_gain(gain - 0.01)
+        .unwrap();
+    assert_eq!(
+        loose.plan(Policy::Tactile, &imprints).unwrap().chosen,
+        plan.chosen
+    );
+}
+
+#[test]
+fn min_gain_rejects_impossible_values() {
+    let model = FnModel::new(spec(), |_: &[f32], _: &[f32]| 0.5);
+    for bad in [-0.1, 1.0, f32::NAN, f32::INFINITY] {
+        assert!(Planner::new(&model, CandidateLayout::Lateral11.motions())
+            .unwrap()
+            .with_min_gain(bad)
+            .is_err());
+    }
+    // Without the zero motion there is no "keep" to fall back to.
+    let moves = vec![HandMotion::new(0.006, 0.0)];
+    assert!(Planner::new(&model, moves)
+        .unwrap()
+        .with_min_gain(0.05)
+        .is_err());
+}
+
+#[test]
+fn the_oracle_is_refused_outside_the_simulator() {
+    let img = stripe(10, 4);
+    let model = FnModel::new(spec(), |_: &[f32], _: &[f32]| 0.5);
+    let planner = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let err = planner
+        .plan(Policy::Oracle, &GraspImprints::new(&img, &img))
+        .unwrap_err();
+    assert!(err.to_string().contains("ground truth"), "{err}");
+    assert_eq!("oracle".parse::<Policy>().unwrap(), Policy::Oracle);
+}
