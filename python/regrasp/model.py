@@ -14,6 +14,7 @@ is ``Σ_k w_k · feature_k`` with ``w`` that imprint's half of the dense weights
 returns the pre-pooling feature maps for that.
 
 Backbones: ``"small"`` (a few conv-bn-relu blocks sized for CPU training; the default),
+``"small_coord"`` (the same with two pixel-coordinate input channels, see :class:`SmallCnn`),
 ``"resnet18"`` and ``"resnet50"`` (the paper's), from torchvision with ``weights=None``. ImageNet
 weights are loaded only from a local file (``pretrained=PATH``); nothing is ever downloaded.
 
@@ -37,7 +38,7 @@ from torch import Tensor, nn
 from regrasp._cli import RegraspInputError
 
 #: Backbone names accepted by :class:`GraspQualityNet`.
-BACKBONES: tuple[str, ...] = ("small", "resnet18", "resnet50")
+BACKBONES: tuple[str, ...] = ("small", "small_coord", "resnet18", "resnet50")
 
 #: Channel widths of the small CNN's blocks (each block halves the resolution).
 SMALL_CNN_WIDTHS: tuple[int, ...] = (16, 32, 64, 64)
@@ -45,12 +46,24 @@ SMALL_CNN_WIDTHS: tuple[int, ...] = (16, 32, 64, 64)
 
 class SmallCnn(nn.Module):
     """A CPU-sized backbone: conv(5×5, stride 2)-bn-relu, then 3×3 stride-2 conv-bn-relu blocks,
-    no pooling at the end (the caller pools). At 96×128 input the feature map is 6×8×64."""
+    no pooling at the end (the caller pools). At 96×128 input the feature map is 6×8×64.
 
-    def __init__(self, widths: tuple[int, ...] = SMALL_CNN_WIDTHS, in_channels: int = 3) -> None:
+    With ``coordinates`` ("small_coord"), two constant channels holding each pixel's column and
+    row in [-1, 1] are appended to the image before the first convolution (CoordConv), so that
+    features can encode *where* on the pad something is: after global average pooling a plain
+    small CNN only knows *what* it saw, while whether an object's end sits at the pad's centre or
+    at its border is what tells a good regrasp from a bad one."""
+
+    def __init__(
+        self,
+        widths: tuple[int, ...] = SMALL_CNN_WIDTHS,
+        in_channels: int = 3,
+        coordinates: bool = False,
+    ) -> None:
         super().__init__()
+        self.coordinates = coordinates
         layers: list[nn.Module] = []
-        channels = in_channels
+        channels = in_channels + (2 if coordinates else 0)
         for index, width in enumerate(widths):
             kernel = 5 if index == 0 else 3
             layers += [
@@ -64,6 +77,18 @@ class SmallCnn(nn.Module):
 
     def forward(self, x: Tensor) -> Tensor:
         """N×C×H×W images → N×K×h×w feature maps."""
+        if self.coordinates:
+            n, _, h, w = x.shape
+            cols = torch.linspace(-1.0, 1.0, w, dtype=x.dtype, device=x.device)
+            rows = torch.linspace(-1.0, 1.0, h, dtype=x.dtype, device=x.device)
+            x = torch.cat(
+                [
+                    x,
+                    cols.view(1, 1, 1, w).expand(n, 1, h, w),
+                    rows.view(1, 1, h, 1).expand(n, 1, h, w),
+                ],
+                dim=1,
+            )
         # channels-last runs the small convolutions (and their backward) faster on the CPU
         return self.body(x.contiguous(memory_format=torch.channels_last))
 
@@ -104,6 +129,8 @@ def make_backbone(name: str) -> nn.Module:
     ``out_channels`` attribute and maps N×3×H×W to N×K×h×w."""
     if name == "small":
         return SmallCnn()
+    if name == "small_coord":
+        return SmallCnn(coordinates=True)
     if name in ("resnet18", "resnet50"):
         return ResNetTrunk(name)
     raise RegraspInputError(f"unknown backbone {name!r}; expected one of {', '.join(BACKBONES)}")

@@ -433,7 +433,7 @@ def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
     p = ArgumentParser(prog=prog, description="Table I: grasp-quality accuracy.")
     p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
     p.add_argument("--out", required=True, metavar="DIR")
-    p.add_argument("--epochs", type=positive_int, default=6, help="fixed epochs per model")
+    p.add_argument("--epochs", type=positive_int, default=20, help="fixed epochs per model")
     p.add_argument("--backbone", choices=BACKBONES, default="small")
     p.add_argument("--input-size", type=positive_int, nargs=2, metavar=("H", "W"), default=None)
     p.add_argument("--pretrained", metavar="PATH", default=None)

@@ -83,7 +83,7 @@ class TrainConfig:
     """Hyper-parameters of one training run (all stored in the model's metadata)."""
 
     backbone: str = "small"
-    epochs: int = 15
+    epochs: int = 20
     batch_size: int = 32
     lr: float = 1e-3
     #: Fraction of each object's grasps held out for validation (0: none).
@@ -137,7 +137,7 @@ class TrainConfig:
             raise RegraspInputError("early stopping (--patience) needs a validation split")
         if self.input_size_px is not None:
             h, w = self.input_size_px
-            smallest = 16 if self.backbone == "small" else 32
+            smallest = 16 if self.backbone.startswith("small") else 32
             if h < smallest or w < smallest:
                 raise RegraspInputError(
                     f"input size {h}x{w} is too small for backbone {self.backbone} "

@@ -20,7 +20,12 @@ def _batch(n, h=96, w=128, seed=0):
 
 @pytest.mark.parametrize(
     ("backbone", "size", "channels"),
-    [("small", (96, 128), 64), ("resnet18", (64, 64), 512), ("resnet50", (64, 64), 2048)],
+    [
+        ("small", (96, 128), 64),
+        ("small_coord", (96, 128), 64),
+        ("resnet18", (64, 64), 512),
+        ("resnet50", (64, 64), 2048),
+    ],
 )
 def test_shapes_and_range(backbone, size, channels):
     torch.manual_seed(0)
@@ -165,3 +170,28 @@ def test_preprocess_params_validate():
     with pytest.raises(RegraspInputError):
         PreprocessParams.from_json({"input_hw": [96]})
     assert np.isclose(PreprocessParams().with_stats([1, 2, 3], [4, 5, 6]).std[2], 6.0)
+
+
+def test_coordinate_channels_reach_the_first_convolution(tmp_path):
+    # small_coord appends the pixel's column and row (in [-1, 1]) to the image, so features can
+    # tell where on the pad a contact is. Its TorchScript export reproduces it.
+    torch.manual_seed(4)
+    net = GraspQualityNet("small_coord").eval()
+    first = net.backbone.body[0]
+    assert first.in_channels == 5
+    seen = {}
+    hook = first.register_forward_hook(lambda _m, args, _out: seen.update(x=args[0]))
+    a, b = _batch(2, 48, 64, seed=5)
+    with torch.no_grad():
+        net.features(a)
+    hook.remove()
+    x = seen["x"]
+    assert x.shape == (2, 5, 48, 64)
+    torch.testing.assert_close(x[:, :3], a)
+    torch.testing.assert_close(x[0, 3, 0], torch.linspace(-1, 1, 64))
+    torch.testing.assert_close(x[0, 4, :, 0], torch.linspace(-1, 1, 48))
+    prep = PreprocessParams(input_hw=(48, 64))
+    path = export_torchscript(net, tmp_path / "c.pt", build_metadata(net, prep, {"seed": 4}))
+    scripted = torch.jit.load(str(path))
+    with torch.no_grad():
+        torch.testing.assert_close(scripted(a, b), net(a, b))

@@ -15,7 +15,10 @@
 //!
 //! `oracle` is a privileged reference that only the simulator can run: it takes the candidate
 //! nearest to the object's true centre of mass (ground truth at the initial grasp), so it bounds
-//! what any policy could gain with this candidate set and these initial grasps.
+//! what any policy could gain with this candidate set and these initial grasps. `oracle_visible`
+//! does the same only when an imprint shows a lateral end of the object (the contact stops short
+//! of a lateral image border) and keeps the grasp otherwise: what a policy could gain from the
+//! lateral-position information the imprints carry.
 //!
 //! Success is the paper's rule, label > 0.5. Outputs in `--out`: `table2.md`, `table2.csv`,
 //! `table2.json`, `table2.png` (bar chart beside the paper's numbers) and `grasps.csv` (one row
@@ -34,8 +37,8 @@ use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use regrasp_planner::{
-    imprint_similarity, retain_feasible, CandidateLayout, GraspImprints, HandMotion, Planner,
-    Policy, QualityModel,
+    imprint_similarity, lateral_end_visible, retain_feasible, CandidateLayout, GraspImprints,
+    HandMotion, Planner, Policy, QualityModel,
 };
 use regrasp_sim::cell::CellConfig;
 use regrasp_sim::episode::Episode;
@@ -81,6 +84,14 @@ pub struct Args {
     /// the grasp by at least this much (0: the paper's plain argmax).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub min_gain: f32,
+    /// Drop candidate motions longer than this, millimetres (default: keep the whole set). The
+    /// shift + mirror images of long motions are mostly mirror fill (see the NCC table).
+    #[arg(long)]
+    pub max_motion_mm: Option<f64>,
+    /// Let the tactile policy pick motions whose simulated imprints lose contact on a pad (the
+    /// paper's plain argmax; by default such motions are not chosen).
+    #[arg(long)]
+    pub allow_contact_loss: bool,
 }
 
 /// The paper's Table II (percent): none, tactile; and the centroid baseline where reported.
@@ -204,6 +215,8 @@ fn run_grasp(
     layout: CandidateLayout,
     floor_clearance_m: f64,
     min_gain: f32,
+    max_motion_m: f64,
+    contact_required: bool,
 ) -> Result<GraspTrial> {
     let context = || format!("{}/{index}", object.name);
     let mut first = Episode::new(cfg, object, seed, index).with_context(context)?;
@@ -217,17 +230,26 @@ fn run_grasp(
     let fingertip_z_m = cfg.gripper.fingertip_z_m();
     let mut candidates = layout.motions();
     retain_feasible(&mut candidates, |m| {
-        hand_z_m + m.dz_m + fingertip_z_m >= floor_clearance_m
+        hand_z_m + m.dz_m + fingertip_z_m >= floor_clearance_m && m.norm_m() <= max_motion_m
     });
-    let planner = Planner::new(model, candidates)?.with_min_gain(min_gain)?;
+    let planner = Planner::new(model, candidates)?
+        .with_min_gain(min_gain)?
+        .with_contact_required(contact_required);
     let started = Instant::now();
     let mut decisions: Vec<(Policy, HandMotion, Option<f32>)> = Vec::new();
     for &policy in policies {
-        if policy == Policy::Oracle {
+        if policy.is_privileged() {
             let offset_m = first
                 .lateral_offset_from_com_m()
                 .with_context(|| format!("{}: the object has no centre of mass", context()))?;
-            decisions.push((policy, oracle_motion(planner.candidates(), offset_m), None));
+            let sees_end = policy == Policy::Oracle
+                || lateral_end_visible(&grasp_view, END_MARGIN_PX).with_context(context)?;
+            let motion = if sees_end {
+                oracle_motion(planner.candidates(), offset_m)
+            } else {
+                HandMotion::ZERO
+            };
+            decisions.push((policy, motion, None));
             continue;
         }
         let plan = planner.plan(policy, &grasp_view).with_context(context)?;
@@ -304,6 +326,10 @@ fn run_grasp(
     })
 }
 
+/// `oracle_visible`: a contact that stops more than this short of a lateral image border shows an
+/// object end (2 px = 0.5 mm at the default 4 px/mm).
+const END_MARGIN_PX: usize = 2;
+
 /// The oracle's choice: the candidate that brings the hand nearest to the centre of mass
 /// laterally (`offset_m`: the hand's signed offset from it along `y_hand`, so the ideal motion is
 /// `dy = -offset_m`), preferring no vertical motion and then the smaller motion.
@@ -332,6 +358,11 @@ pub fn run(args: Args) -> Result<()> {
         bail!("--threads must be positive");
     }
     let policies = parse_policies(&args.policies)?;
+    if let Some(mm) = args.max_motion_mm {
+        if !(mm.is_finite() && mm >= 0.0) {
+            bail!("--max-motion-mm must be a non-negative number, got {mm}");
+        }
+    }
     if !(args.min_gain.is_finite() && (0.0..1.0).contains(&args.min_gain)) {
         bail!("--min-gain must be in [0, 1), got {}", args.min_gain);
     }
@@ -373,6 +404,9 @@ pub fn run(args: Args) -> Result<()> {
                     args.candidates,
                     args.floor_clearance_mm / 1000.0,
                     args.min_gain,
+                    args.max_motion_mm
+                        .map_or(f64::INFINITY, |mm| mm / 1000.0 + 1e-9),
+                    !args.allow_contact_loss,
                 );
                 if let Ok(trial) = &r {
                     if let Ok(mut cells) = running.lock() {
@@ -539,7 +573,7 @@ impl Report {
             Policy::None => Some(none),
             Policy::Centroid => centroid,
             Policy::Tactile => Some(tactile),
-            Policy::Oracle => None,
+            Policy::Oracle | Policy::OracleVisible => None,
         }
     }
 

@@ -27,11 +27,27 @@ pub enum Policy {
     /// `regrasp eval regrasp` can run it; [`Planner::plan`] refuses it. It measures how much any
     /// policy could gain with this candidate set.
     Oracle,
+    /// The oracle's motion, but only when an imprint shows where the object ends laterally (a
+    /// pad's contact stops short of a lateral image border, see [`lateral_end_visible`]);
+    /// otherwise keep the grasp. A privileged reference for what a policy could gain from the
+    /// lateral-position information the imprints carry.
+    OracleVisible,
 }
 
 impl Policy {
     /// Every policy, in the order of the paper's table.
-    pub const ALL: [Self; 4] = [Self::None, Self::Centroid, Self::Tactile, Self::Oracle];
+    pub const ALL: [Self; 5] = [
+        Self::None,
+        Self::Centroid,
+        Self::Tactile,
+        Self::Oracle,
+        Self::OracleVisible,
+    ];
+
+    /// Whether the policy needs the simulator's ground truth (only `eval regrasp` runs it).
+    pub fn is_privileged(&self) -> bool {
+        matches!(self, Self::Oracle | Self::OracleVisible)
+    }
 
     /// The command-line name.
     pub fn name(&self) -> &'static str {
@@ -40,6 +56,7 @@ impl Policy {
             Self::Centroid => "centroid",
             Self::Tactile => "tactile",
             Self::Oracle => "oracle",
+            Self::OracleVisible => "oracle_visible",
         }
     }
 }
@@ -60,7 +77,7 @@ impl std::str::FromStr for Policy {
             .ok_or_else(|| PlannerError::InvalidParameter {
                 name: "policy",
                 reason: format!(
-                    "unknown policy {s:?} (expected none, centroid, tactile or oracle)"
+                    "unknown policy {s:?} (expected none, centroid, tactile, oracle or oracle_visible)"
                 ),
             })
     }
@@ -146,6 +163,15 @@ pub struct RankedCandidate {
     pub motion: HandMotion,
     /// The model's predicted grasp quality after the motion, in [0, 1].
     pub quality: f32,
+    /// Whether both simulated imprints still show contact (always true without backgrounds, when
+    /// contact cannot be told from the gel). The tactile policy never picks a non-zero motion
+    /// that loses contact on a pad, unless [`Planner::with_contact_required`] turned that off.
+    #[serde(default = "default_in_contact")]
+    pub in_contact: bool,
+}
+
+fn default_in_contact() -> bool {
+    true
 }
 
 /// Where the time of one plan went, seconds.
@@ -202,11 +228,42 @@ impl Plan {
     }
 }
 
+/// Whether either imprint shows a lateral end of the object: its contact (against the
+/// background, default [`regrasp_tactile::ContactMask`]) stops more than `margin_px` short of
+/// the left or right image border. Needs the backgrounds.
+pub fn lateral_end_visible(
+    imprints: &GraspImprints<'_>,
+    margin_px: usize,
+) -> Result<bool, PlannerError> {
+    imprints.validate()?;
+    let mask = regrasp_tactile::ContactMask::default();
+    for pad in [PadSide::Left, PadSide::Right] {
+        let background =
+            imprints
+                .background(pad)
+                .ok_or_else(|| PlannerError::InvalidParameter {
+                    name: "background",
+                    reason: "finding the object's ends needs the no-contact backgrounds".into(),
+                })?;
+        let image = imprints.image(pad);
+        let width = image.width_px();
+        if let Some((first, last)) =
+            regrasp_tactile::contact_column_span(image.view(), background.view(), &mask)?
+        {
+            if first > margin_px || last + margin_px + 1 < width {
+                return Ok(true);
+            }
+        }
+    }
+    Ok(false)
+}
+
 /// Runs policies against one model and one candidate set.
 pub struct Planner<'m> {
     model: &'m dyn QualityModel,
     candidates: Vec<HandMotion>,
     min_gain: f32,
+    contact_required: bool,
 }
 
 impl<'m> Planner<'m> {
@@ -234,7 +291,17 @@ impl<'m> Planner<'m> {
             model,
             candidates,
             min_gain: 0.0,
+            contact_required: true,
         })
+    }
+
+    /// Whether the tactile policy may only pick motions whose simulated imprints keep contact on
+    /// both pads (default true: a pad without contact holds nothing, and the network, trained on
+    /// grasps that touched the object, has never seen an empty pad). `false` is the paper's plain
+    /// argmax over every candidate.
+    pub fn with_contact_required(mut self, required: bool) -> Self {
+        self.contact_required = required;
+        self
     }
 
     /// The tactile policy moves only when the best candidate's predicted quality exceeds that of
@@ -302,7 +369,10 @@ impl<'m> Planner<'m> {
             }
             Policy::Tactile => {
                 let (ranked, timing) = self.rank(imprints)?;
-                let best = ranked[0];
+                let allowed = |r: &&RankedCandidate| {
+                    r.in_contact || r.motion.is_zero() || !self.contact_required
+                };
+                let best = ranked.iter().find(allowed).copied().unwrap_or(ranked[0]);
                 let keep = ranked.iter().find(|r| r.motion.is_zero()).copied();
                 let chosen = match keep {
                     Some(keep) if best.quality - keep.quality < self.min_gain => keep.motion,
@@ -315,11 +385,12 @@ impl<'m> Planner<'m> {
                     timing,
                 })
             }
-            Policy::Oracle => Err(PlannerError::InvalidParameter {
+            Policy::Oracle | Policy::OracleVisible => Err(PlannerError::InvalidParameter {
                 name: "policy",
-                reason: "oracle needs the simulator's ground truth; only `regrasp eval regrasp` \
-                         runs it"
-                    .into(),
+                reason: format!(
+                    "{policy} needs the simulator's ground truth; only `regrasp eval regrasp` \
+                     runs it"
+                ),
             }),
         }
     }
@@ -359,7 +430,14 @@ impl<'m> Planner<'m> {
         let start = Instant::now();
         let scores = self.model.score(batch)?;
         let score_s = start.elapsed().as_secs_f64();
-        let ranked = rank_candidates(&self.candidates, &scores.quality);
+        let start = Instant::now();
+        let in_contact = self
+            .candidates
+            .iter()
+            .map(|&m| self.keeps_contact(imprints, m))
+            .collect::<Result<Vec<_>, _>>()?;
+        let kernel_s = kernel_s + start.elapsed().as_secs_f64();
+        let ranked = rank_candidates(&self.candidates, &scores.quality, &in_contact);
         Ok((
             ranked,
             PlanTiming {
@@ -403,14 +481,49 @@ impl<'m> Planner<'m> {
         };
         Ok([simulate(PadSide::Left)?, simulate(PadSide::Right)?])
     }
+
+    /// Whether both simulated imprints after `motion` still show contact against their
+    /// backgrounds (default [`regrasp_tactile::ContactMask`]); true without backgrounds.
+    pub fn keeps_contact(
+        &self,
+        imprints: &GraspImprints<'_>,
+        motion: HandMotion,
+    ) -> Result<bool, PlannerError> {
+        let (Some(bg_left), Some(bg_right)) = (imprints.background_left, imprints.background_right)
+        else {
+            return Ok(true);
+        };
+        if motion.is_zero() {
+            return Ok(true);
+        }
+        let mask = regrasp_tactile::ContactMask::default();
+        let [left, right] = self.simulated_imprints(imprints, motion)?;
+        for (image, background) in [(&left, bg_left), (&right, bg_right)] {
+            if regrasp_tactile::contact_column_span(image.view(), background.view(), &mask)?
+                .is_none()
+            {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
 }
 
 /// Sorts candidates by predicted quality, best first; ties → smaller |motion|, then input order.
-fn rank_candidates(candidates: &[HandMotion], quality: &[f32]) -> Vec<RankedCandidate> {
+fn rank_candidates(
+    candidates: &[HandMotion],
+    quality: &[f32],
+    in_contact: &[bool],
+) -> Vec<RankedCandidate> {
     let mut ranked: Vec<(usize, RankedCandidate)> = candidates
         .iter()
         .zip(quality)
-        .map(|(&motion, &quality)| RankedCandidate { motion, quality })
+        .zip(in_contact)
+        .map(|((&motion, &quality), &in_contact)| RankedCandidate {
+            motion,
+            quality,
+            in_contact,
+        })
         .enumerate()
         .collect();
     ranked.sort_by(|(ia, a), (ib, b)| {

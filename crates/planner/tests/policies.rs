@@ -1,7 +1,8 @@
 //! Policies on fake models: no Python involved.
 
 use regrasp_planner::{
-    CandidateLayout, FnModel, GraspImprints, HandMotion, ModelSpec, Planner, Policy,
+    lateral_end_visible, CandidateLayout, FnModel, GraspImprints, HandMotion, ModelSpec, Planner,
+    Policy,
 };
 use regrasp_tactile::{Image, Preprocess, SensorGeometry};
 
@@ -294,4 +295,62 @@ fn the_oracle_is_refused_outside_the_simulator() {
         .unwrap_err();
     assert!(err.to_string().contains("ground truth"), "{err}");
     assert_eq!("oracle".parse::<Policy>().unwrap(), Policy::Oracle);
+}
+
+/// Quality = how dark the left pad is: a model that (wrongly) prefers losing the contact.
+fn darkness(left: &[f32], _right: &[f32]) -> f32 {
+    1.0 - left.iter().sum::<f32>() / left.len() as f32
+}
+
+#[test]
+fn the_tactile_policy_does_not_move_off_the_object() {
+    // A contact along the right border of both pads; the background is the plain grey gel.
+    let background = stripe(0, 0);
+    let img = stripe(112, 16);
+    let imprints = GraspImprints::new(&img, &img).with_backgrounds(&background, &background);
+    let model = FnModel::new(spec(), darkness);
+
+    let plain = Planner::new(&model, CandidateLayout::Lateral11.motions())
+        .unwrap()
+        .with_contact_required(false);
+    let reckless = plain.plan(Policy::Tactile, &imprints).unwrap();
+    // Without the check the argmax is a motion that leaves a pad without contact.
+    assert!(!plain.keeps_contact(&imprints, reckless.chosen).unwrap());
+    assert!(reckless.ranked.iter().any(|r| !r.in_contact));
+
+    let guarded = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let plan = guarded.plan(Policy::Tactile, &imprints).unwrap();
+    assert!(guarded.keeps_contact(&imprints, plan.chosen).unwrap());
+    // It is the best of the candidates that keep contact, and the table still lists them all.
+    let best_in_contact = plan.ranked.iter().find(|r| r.in_contact).unwrap();
+    assert_eq!(plan.chosen, best_in_contact.motion);
+    assert_eq!(plan.ranked.len(), 11);
+    // Without backgrounds contact cannot be told: every candidate counts as in contact.
+    let bare = GraspImprints::new(&img, &img);
+    assert!(guarded
+        .keeps_contact(&bare, HandMotion::new(0.03, 0.0))
+        .unwrap());
+}
+
+#[test]
+fn an_object_end_is_visible_when_the_contact_stops_inside_the_pad() {
+    let background = stripe(0, 0);
+    // A band across the whole pad width (the middle of a long object): no end in view.
+    let mut band = background.clone();
+    for v in 40..56 {
+        for u in 0..W {
+            for c in 0..3 {
+                band.as_bytes_mut()[(v * W + u) * 3 + c] = 250;
+            }
+        }
+    }
+    let view = |img| GraspImprints::new(img, img).with_backgrounds(&background, &background);
+    assert!(!lateral_end_visible(&view(&band), 2).unwrap());
+    // Contact stopping at column 60: the object ends inside the pad.
+    let end = stripe(0, 60);
+    assert!(lateral_end_visible(&view(&end), 2).unwrap());
+    // No contact at all: nothing to see.
+    assert!(!lateral_end_visible(&view(&background), 2).unwrap());
+    // Backgrounds are required.
+    assert!(lateral_end_visible(&GraspImprints::new(&band, &band), 2).is_err());
 }

@@ -95,6 +95,44 @@ pub fn contact_magnitude(
         .collect())
 }
 
+/// The first and last image columns (`u`, pixel indices) that hold a contact pixel (see the
+/// [module docs](self)), or `None` when the image has fewer than `mask.min_pixels` contact
+/// pixels. A contact that stops short of a lateral image border shows where an object ends
+/// along the pad's `u` axis.
+///
+/// ```
+/// use regrasp_tactile::{contact_column_span, ContactMask, Image};
+/// let bg = Image::zeros(2, 6, 1);
+/// let mut img = Image::zeros(2, 6, 1);
+/// img.as_bytes_mut()[2] = 200; // row 0, column 2
+/// img.as_bytes_mut()[6 + 4] = 200; // row 1, column 4
+/// let mask = ContactMask { threshold: 10, min_pixels: 1 };
+/// assert_eq!(contact_column_span(img.view(), bg.view(), &mask).unwrap(), Some((2, 4)));
+/// assert_eq!(contact_column_span(bg.view(), bg.view(), &mask).unwrap(), None);
+/// ```
+pub fn contact_column_span(
+    image: ImageView<'_>,
+    background: ImageView<'_>,
+    mask: &ContactMask,
+) -> Result<Option<(usize, usize)>, TactileError> {
+    let magnitude = contact_magnitude(image, background)?;
+    let width = image.width_px().max(1);
+    let (mut first, mut last, mut area) = (usize::MAX, 0usize, 0usize);
+    for row in magnitude.chunks_exact(width) {
+        for (u, &m) in row.iter().enumerate() {
+            if m > mask.threshold {
+                first = first.min(u);
+                last = last.max(u);
+                area += 1;
+            }
+        }
+    }
+    if area == 0 || area < mask.min_pixels {
+        return Ok(None);
+    }
+    Ok(Some((first, last)))
+}
+
 /// The contact-patch centroid of one pad's image against its no-contact reference, or `None`
 /// without contact. The image must have the geometry's resolution.
 pub fn contact_centroid(
