@@ -86,7 +86,7 @@ pub struct Args {
     pub min_gain: f32,
     /// Drop candidate motions longer than this, millimetres (default: keep the whole set). The
     /// shift + mirror images of long motions are mostly mirror fill (see the NCC table).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_motion_mm: Option<f64>,
     /// Let the tactile policy pick motions whose simulated imprints lose contact on a pad (the
     /// paper's plain argmax; by default such motions are not chosen).
@@ -137,6 +137,23 @@ struct GraspTrial {
     similarity: Vec<SimilaritySample>,
     pairing_ok: bool,
     plan_s: f64,
+    /// Whether an initial imprint shows a lateral end of the object (see `oracle_visible`).
+    end_visible: bool,
+    /// Ground truth: the hand's signed lateral offset from the centre of mass at the initial
+    /// grasp, metres (the ideal motion is its negative).
+    offset_from_com_m: Option<f64>,
+}
+
+/// One row of the direction table: (grasps, successes) per kind of motion.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+struct DirectionRow {
+    policy: Policy,
+    end_visible: bool,
+    grasps: usize,
+    toward: (usize, usize),
+    away: (usize, usize),
+    kept: (usize, usize),
+    none_successes: usize,
 }
 
 /// Counts of one (object, policy) cell.
@@ -235,15 +252,15 @@ fn run_grasp(
     let planner = Planner::new(model, candidates)?
         .with_min_gain(min_gain)?
         .with_contact_required(contact_required);
+    let end_visible = lateral_end_visible(&grasp_view, END_MARGIN_PX).with_context(context)?;
+    let offset_from_com_m = first.lateral_offset_from_com_m();
     let started = Instant::now();
     let mut decisions: Vec<(Policy, HandMotion, Option<f32>)> = Vec::new();
     for &policy in policies {
         if policy.is_privileged() {
-            let offset_m = first
-                .lateral_offset_from_com_m()
+            let offset_m = offset_from_com_m
                 .with_context(|| format!("{}: the object has no centre of mass", context()))?;
-            let sees_end = policy == Policy::Oracle
-                || lateral_end_visible(&grasp_view, END_MARGIN_PX).with_context(context)?;
+            let sees_end = policy == Policy::Oracle || end_visible;
             let motion = if sees_end {
                 oracle_motion(planner.candidates(), offset_m)
             } else {
@@ -323,6 +340,8 @@ fn run_grasp(
         similarity,
         pairing_ok,
         plan_s,
+        end_visible,
+        offset_from_com_m,
     })
 }
 
@@ -653,6 +672,7 @@ impl Report {
             let n: usize = self.objects.iter().map(|o| self.cell(o, *p).n).sum();
             s.push_str(&format!("| {p} | {moved} / {n} |\n"));
         }
+        s.push_str(&self.direction_markdown());
         s.push_str("\n## Second approximation: simulated vs recorded imprint after the motion\n\nNormalised cross-correlation of background-subtracted imprints (mean of the two pads), over executed regrasps, binned by the motion's length, rounded to the nearest 6 mm. `simulated`: the planner's shift + mirror of the initial imprint; `unshifted`: the initial imprint itself (no simulation).\n\n| motion size [mm] | regrasps | NCC simulated | NCC unshifted |\n|---|---|---|---|\n");
         for (mm, n, sim, raw) in self.similarity_bins() {
             s.push_str(&format!("| {mm:.0} | {n} | {sim:.3} | {raw:.3} |\n"));
@@ -676,6 +696,80 @@ impl Report {
                 format!("{pairing_bad} grasps differed")
             }
         ));
+        s
+    }
+
+    /// Per moving policy, split by whether an end of the object was in view: how often it moved
+    /// toward the true centre of mass, away from it, or kept the grasp, and how those grasps
+    /// ended (with `none`'s outcome on the same initial grasps for reference).
+    fn direction_rows(&self) -> Vec<DirectionRow> {
+        let mut rows = Vec::new();
+        for &policy in self.policies.iter().filter(|p| **p != Policy::None) {
+            for end_visible in [true, false] {
+                let mut row = DirectionRow {
+                    policy,
+                    end_visible,
+                    grasps: 0,
+                    toward: (0, 0),
+                    away: (0, 0),
+                    kept: (0, 0),
+                    none_successes: 0,
+                };
+                for g in self.trials.iter().filter(|g| g.end_visible == end_visible) {
+                    let (Some(offset_m), Some(t)) = (
+                        g.offset_from_com_m,
+                        g.trials.iter().find(|t| t.policy == policy),
+                    ) else {
+                        continue;
+                    };
+                    let none = g.trials.iter().find(|t| t.policy == Policy::None);
+                    let slot = if t.motion.dy_m.abs() < 1e-9 {
+                        &mut row.kept
+                    } else if t.motion.dy_m * -offset_m > 0.0 {
+                        &mut row.toward
+                    } else {
+                        &mut row.away
+                    };
+                    slot.0 += 1;
+                    slot.1 += usize::from(is_success(t.label));
+                    row.grasps += 1;
+                    row.none_successes += none.map_or(0, |n| usize::from(is_success(n.label)));
+                }
+                if row.grasps > 0 {
+                    rows.push(row);
+                }
+            }
+        }
+        rows
+    }
+
+    fn direction_markdown(&self) -> String {
+        let rows = self.direction_rows();
+        if rows.is_empty() {
+            return String::new();
+        }
+        let mut s = String::from(
+            "\n## Which way the policies move\n\nLateral motion against the direction to the true centre of mass (simulator ground truth at the initial grasp). `end visible`: an initial imprint's contact stops short of a lateral pad border, so the imprints show where the object ends. Each cell: grasps (success after the motion).\n\n| policy | end visible | grasps | toward the CoM | away from it | kept | none's success on these grasps |\n|---|---|---|---|---|---|---|\n",
+        );
+        let cell = |(n, k): (usize, usize)| {
+            if n == 0 {
+                "0".to_string()
+            } else {
+                format!("{n} ({:.0} %)", 100.0 * k as f64 / n as f64)
+            }
+        };
+        for r in rows {
+            s.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {} | {:.0} % |\n",
+                r.policy,
+                if r.end_visible { "yes" } else { "no" },
+                r.grasps,
+                cell(r.toward),
+                cell(r.away),
+                cell(r.kept),
+                100.0 * r.none_successes as f64 / r.grasps as f64
+            ));
+        }
         s
     }
 
@@ -766,6 +860,7 @@ impl Report {
             "objects": objects,
             "mean": mean,
             "similarity_by_motion": bins,
+            "direction": self.direction_rows(),
             "grasps_evaluated": self.trials.len(),
             "failures": self.failures,
             "pairing_identical": self.trials.iter().all(|t| t.pairing_ok),
@@ -775,11 +870,13 @@ impl Report {
     }
 
     fn grasps_csv(&self) -> String {
-        let mut s = String::from("object,index,policy,dy_m,dz_m,label,success,predicted_quality\n");
+        let mut s = String::from(
+            "object,index,policy,dy_m,dz_m,label,success,predicted_quality,end_visible,offset_from_com_m\n",
+        );
         for g in &self.trials {
             for t in &g.trials {
                 s.push_str(&format!(
-                    "{},{},{},{:.4},{:.4},{:.4},{},{}\n",
+                    "{},{},{},{:.4},{:.4},{:.4},{},{},{},{}\n",
                     g.object,
                     g.index,
                     t.policy,
@@ -789,6 +886,10 @@ impl Report {
                     u8::from(is_success(t.label)),
                     t.predicted_quality
                         .map(|q| format!("{q:.4}"))
+                        .unwrap_or_default(),
+                    u8::from(g.end_visible),
+                    g.offset_from_com_m
+                        .map(|m| format!("{m:.4}"))
                         .unwrap_or_default()
                 ));
             }

@@ -101,3 +101,101 @@ fn eval_writes_paired_tables() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("greedy"));
 }
+
+#[test]
+fn oracles_move_toward_the_centre_of_mass() {
+    let Some(venv) = regrasp_planner::find_venv() else {
+        eprintln!("SKIP: no .venv found");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("m.pt");
+    let script = dir.path().join("write_model.py");
+    std::fs::write(&script, WRITE_MODEL).unwrap();
+    let ok = Command::new(venv.join("bin").join("python"))
+        .arg(&script)
+        .arg(&model)
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        eprintln!("SKIP: the venv's python cannot write a TorchScript model (torch missing?)");
+        return;
+    }
+    let out_dir = dir.path().join("results");
+    let out = Command::new(env!("CARGO_BIN_EXE_regrasp"))
+        .args(["eval", "regrasp", "--model"])
+        .arg(&model)
+        .args([
+            "--objects",
+            "soy_milk",
+            "--grasps-per-object",
+            "3",
+            "--seed",
+            "1",
+        ])
+        .args(["--policies", "none,oracle,oracle_visible", "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let grasps = std::fs::read_to_string(out_dir.join("grasps.csv")).unwrap();
+    let mut lines = grasps.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    assert_eq!(rows.len(), 9);
+    for index in ["0", "1", "2"] {
+        let row = |policy: &str| {
+            rows.iter()
+                .find(|r| r[col("index")] == index && r[col("policy")] == policy)
+                .unwrap()
+        };
+        let oracle = row("oracle");
+        let offset_m: f64 = oracle[col("offset_from_com_m")].parse().unwrap();
+        let dy_m: f64 = oracle[col("dy_m")].parse().unwrap();
+        // Toward the centre of mass, by the candidate nearest to it (6 mm steps, ±30 mm).
+        assert!(
+            (dy_m + offset_m.clamp(-0.03, 0.03)).abs() <= 0.003 + 1e-6,
+            "{oracle:?}"
+        );
+        // oracle_visible: the same motion when an end is in view, else keep.
+        let visible = row("oracle_visible");
+        let dy_visible: f64 = visible[col("dy_m")].parse().unwrap();
+        if visible[col("end_visible")] == "1" {
+            assert_eq!(dy_visible, dy_m);
+        } else {
+            assert_eq!(dy_visible, 0.0);
+        }
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("table2.json")).unwrap())
+            .unwrap();
+    let direction = report["direction"].as_array().unwrap();
+    assert!(direction.iter().any(|r| r["policy"] == "oracle"));
+    // The oracle never moves away from the centre of mass.
+    for r in direction.iter().filter(|r| r["policy"] == "oracle") {
+        assert_eq!(r["away"][0], 0, "{r}");
+    }
+    // Impossible parameters: one line, exit 2.
+    for bad in [["--min-gain", "1.5"], ["--max-motion-mm", "-1"]] {
+        let out = Command::new(env!("CARGO_BIN_EXE_regrasp"))
+            .args(["eval", "regrasp", "--model"])
+            .arg(&model)
+            .args(bad)
+            .arg("--out")
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(bad[0]), "{err}");
+    }
+}
