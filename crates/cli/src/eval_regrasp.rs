@@ -931,36 +931,41 @@ rows = report["objects"] + [{"object": "mean", "policies": {
     p: {"success_rate": report["mean"][p]["success_rate"], "wilson95": None,
         "paper_success_rate": paper_mean.get(p)} for p in policies}}]
 objects = [o["object"] for o in rows]
-colors = {"none": "#888888", "centroid": "#e69f00", "tactile": "#0072b2"}
-fig, ax = plt.subplots(figsize=(max(8, 1.3 * len(objects) + 2), 4.5))
-x = np.arange(len(objects))
-width = 0.8 / (2 * len(policies))
-k = 0
+colors = {"none": "#888888", "centroid": "#e69f00", "tactile": "#0072b2",
+          "oracle": "#009e73", "oracle_visible": "#cc79a7"}
+# One bar per policy, plus the paper's bar where the paper reports that policy.
+slots = []
 for p in policies:
-    for source in ("sim", "paper"):
-        vals, err = [], [[], []]
-        for o in rows:
-            c = o["policies"][p]
-            if source == "sim":
-                v = 100 * c["success_rate"]
-                vals.append(v)
-                lo, hi = c["wilson95"] or (c["success_rate"], c["success_rate"])
-                err[0].append(v - 100 * lo); err[1].append(100 * hi - v)
-            else:
-                v = c["paper_success_rate"]
-                vals.append(np.nan if v is None else 100 * v)
-        pos = x - 0.4 + (k + 0.5) * width
+    slots.append((p, "sim"))
+    if any(o["policies"][p].get("paper_success_rate") is not None for o in rows):
+        slots.append((p, "paper"))
+fig, ax = plt.subplots(figsize=(max(8, 1.3 * len(objects) + 2), 4.8))
+x = np.arange(len(objects))
+width = 0.8 / len(slots)
+for k, (p, source) in enumerate(slots):
+    vals, err = [], [[], []]
+    for o in rows:
+        c = o["policies"][p]
         if source == "sim":
-            ax.bar(pos, vals, width, color=colors.get(p, "C0"), label=f"{p} (sim)", yerr=err, capsize=2)
+            v = 100 * c["success_rate"]
+            vals.append(v)
+            lo, hi = c["wilson95"] or (c["success_rate"], c["success_rate"])
+            err[0].append(v - 100 * lo); err[1].append(100 * hi - v)
         else:
-            ax.bar(pos, vals, width, color=colors.get(p, "C0"), alpha=0.35, hatch="//", label=f"{p} (paper)")
-        k += 1
+            v = c.get("paper_success_rate")
+            vals.append(np.nan if v is None else 100 * v)
+    pos = x - 0.4 + (k + 0.5) * width
+    label = p.replace("_", " ") + (" (paper)" if source == "paper" else "")
+    if source == "sim":
+        ax.bar(pos, vals, width, color=colors.get(p, "C0"), label=label, yerr=err, capsize=2)
+    else:
+        ax.bar(pos, vals, width, color=colors.get(p, "C0"), alpha=0.35, hatch="//", label=label)
 ax.set_xticks(x)
 ax.set_xticklabels([o.replace("_", " ") for o in objects], rotation=20)
 ax.set_ylabel("grasp success [%] (label > 0.5)")
 ax.set_ylim(0, 105)
-ax.set_title(f"Table II: regrasp policies, sim (95% Wilson) vs paper; {report['grasps_per_object']} grasps/object")
-ax.legend(ncol=len(policies), fontsize=8, loc="upper left")
+ax.set_title(f"Table II: regrasp policies, sim (95% Wilson) vs paper; {report['grasps_per_object']} grasps/object", pad=28)
+ax.legend(ncol=len(slots), fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), frameon=False)
 fig.tight_layout()
 fig.savefig(sys.argv[2], dpi=120)
 "##;

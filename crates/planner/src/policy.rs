@@ -431,11 +431,15 @@ impl<'m> Planner<'m> {
         let scores = self.model.score(batch)?;
         let score_s = start.elapsed().as_secs_f64();
         let start = Instant::now();
-        let in_contact = self
-            .candidates
-            .iter()
-            .map(|&m| self.keeps_contact(imprints, m))
-            .collect::<Result<Vec<_>, _>>()?;
+        let geometry = self.geometry_for(imprints);
+        let in_contact: Vec<bool> = match ContactMasks::new(imprints)? {
+            Some(masks) => self
+                .candidates
+                .iter()
+                .map(|&m| masks.keeps_contact(&geometry, m))
+                .collect(),
+            None => vec![true; self.candidates.len()],
+        };
         let kernel_s = kernel_s + start.elapsed().as_secs_f64();
         let ranked = rank_candidates(&self.candidates, &scores.quality, &in_contact);
         Ok((
@@ -484,28 +488,92 @@ impl<'m> Planner<'m> {
 
     /// Whether both simulated imprints after `motion` still show contact against their
     /// backgrounds (default [`regrasp_tactile::ContactMask`]); true without backgrounds.
+    ///
+    /// The simulated imprint only ever copies pixels from the part of the recorded image that
+    /// stays in view (the mirror fill folds that part), so it shows contact exactly when that
+    /// window of the recorded contact mask does: no image is built.
     pub fn keeps_contact(
         &self,
         imprints: &GraspImprints<'_>,
         motion: HandMotion,
     ) -> Result<bool, PlannerError> {
-        let (Some(bg_left), Some(bg_right)) = (imprints.background_left, imprints.background_right)
-        else {
+        let Some(masks) = ContactMasks::new(imprints)? else {
             return Ok(true);
         };
-        if motion.is_zero() {
-            return Ok(true);
-        }
+        Ok(masks.keeps_contact(&self.geometry_for(imprints), motion))
+    }
+}
+
+/// The contact masks of both pads as summed-area tables, to count contact pixels in any
+/// rectangle in O(1).
+struct ContactMasks {
+    /// Per pad, `(height + 1) × (width + 1)` running sums of the contact mask.
+    tables: [Vec<u32>; 2],
+    height: usize,
+    width: usize,
+    min_pixels: usize,
+}
+
+impl ContactMasks {
+    /// None without backgrounds.
+    fn new(imprints: &GraspImprints<'_>) -> Result<Option<Self>, PlannerError> {
+        imprints.validate()?;
         let mask = regrasp_tactile::ContactMask::default();
-        let [left, right] = self.simulated_imprints(imprints, motion)?;
-        for (image, background) in [(&left, bg_left), (&right, bg_right)] {
-            if regrasp_tactile::contact_column_span(image.view(), background.view(), &mask)?
-                .is_none()
-            {
-                return Ok(false);
+        let (height, width) = (imprints.left.height_px(), imprints.left.width_px());
+        let mut tables = [Vec::new(), Vec::new()];
+        for (table, pad) in tables.iter_mut().zip(PadSide::BOTH) {
+            let Some(background) = imprints.background(pad) else {
+                return Ok(None);
+            };
+            let magnitude =
+                regrasp_tactile::contact_magnitude(imprints.image(pad).view(), background.view())?;
+            let stride = width + 1;
+            *table = vec![0u32; (height + 1) * stride];
+            for v in 0..height {
+                let mut row_sum = 0u32;
+                for u in 0..width {
+                    row_sum += u32::from(magnitude[v * width + u] > mask.threshold);
+                    table[(v + 1) * stride + u + 1] = table[v * stride + u + 1] + row_sum;
+                }
             }
         }
-        Ok(true)
+        Ok(Some(Self {
+            tables,
+            height,
+            width,
+            min_pixels: mask.min_pixels.max(1),
+        }))
+    }
+
+    /// Contact pixels of pad `k` in rows `v0..v1`, columns `u0..u1`.
+    fn count(&self, k: usize, (v0, v1): (usize, usize), (u0, u1): (usize, usize)) -> usize {
+        let t = &self.tables[k];
+        let s = self.width + 1;
+        (t[v1 * s + u1] + t[v0 * s + u0] - t[v0 * s + u1] - t[v1 * s + u0]) as usize
+    }
+
+    /// The part `[start, end)` of an axis of `len` pixels that stays in view after a shift.
+    fn window(len: usize, shift_px: i64) -> (usize, usize) {
+        let shift = shift_px.unsigned_abs() as usize;
+        if shift >= len {
+            (0, 0)
+        } else if shift_px >= 0 {
+            (0, len - shift)
+        } else {
+            (shift, len)
+        }
+    }
+
+    fn keeps_contact(&self, geometry: &SensorGeometry, motion: HandMotion) -> bool {
+        if motion.is_zero() {
+            return true;
+        }
+        PadSide::BOTH.into_iter().enumerate().all(|(k, pad)| {
+            let [du, dv] = geometry.pixel_shift_for_hand_motion(pad, [motion.dy_m, motion.dz_m]);
+            let rows = Self::window(self.height, dv);
+            let cols = Self::window(self.width, du);
+            rows.0 < rows.1 && cols.0 < cols.1 && self.count(k, rows, cols) >= self.min_pixels
+        })
     }
 }
 

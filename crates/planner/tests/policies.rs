@@ -354,3 +354,33 @@ fn an_object_end_is_visible_when_the_contact_stops_inside_the_pad() {
     // Backgrounds are required.
     assert!(lateral_end_visible(&GraspImprints::new(&band, &band), 2).is_err());
 }
+
+#[test]
+fn the_contact_check_agrees_with_the_simulated_imprints() {
+    // keeps_contact counts contact in the part of the recording that stays in view; it must
+    // agree with looking for contact in the simulated imprints themselves.
+    let background = stripe(0, 0);
+    let model = FnModel::new(spec(), darkness);
+    let planner = Planner::new(&model, CandidateLayout::Grid11x11.motions()).unwrap();
+    let mask = regrasp_tactile::ContactMask::default();
+    let (mut kept, mut lost) = (0, 0);
+    for (left, right) in [
+        (stripe(112, 16), stripe(112, 16)),
+        (stripe(0, 10), stripe(60, 4)),
+        (stripe(124, 4), stripe(0, 4)),
+    ] {
+        let imprints = GraspImprints::new(&left, &right).with_backgrounds(&background, &background);
+        for &m in planner.candidates() {
+            let [l, r] = planner.simulated_imprints(&imprints, m).unwrap();
+            let seen = [l, r].iter().all(|img| {
+                regrasp_tactile::contact_column_span(img.view(), background.view(), &mask)
+                    .unwrap()
+                    .is_some()
+            });
+            assert_eq!(planner.keeps_contact(&imprints, m).unwrap(), seen, "{m:?}");
+            kept += usize::from(seen);
+            lost += usize::from(!seen);
+        }
+    }
+    assert!(kept > 0 && lost > 0, "kept {kept}, lost {lost}");
+}
