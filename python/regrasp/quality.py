@@ -42,11 +42,10 @@ from regrasp._cli import (
 from regrasp.dataset import GraspDataset, GraspRecords, files_sha256, split_mask
 from regrasp.model import BACKBONES
 from regrasp.train import (
-    AUGMENTATIONS,
     DECISION_BOUNDARY,
-    SCHEDULES,
     TrainConfig,
     accuracy,
+    add_recipe_arguments,
     fit,
     majority_accuracy,
     predict,
@@ -443,18 +442,7 @@ def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
     p.add_argument("--test-fraction", type=fraction, default=0.1)
     p.add_argument("--objects", nargs="+", default=None, help="leave-one-out over these objects")
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
-    p.add_argument(
-        "--schedule",
-        choices=SCHEDULES,
-        default=TrainConfig.schedule,
-        help="learning-rate schedule (default %(default)s)",
-    )
-    p.add_argument(
-        "--augment",
-        choices=AUGMENTATIONS,
-        default=TrainConfig.augment,
-        help="training-time symmetry augmentation (default %(default)s)",
-    )
+    add_recipe_arguments(p)
     p.add_argument(
         "--grasps-per-object",
         type=positive_int,

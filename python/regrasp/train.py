@@ -437,6 +437,23 @@ def train_files(
     return metadata
 
 
+def add_recipe_arguments(p: argparse.ArgumentParser) -> None:
+    """Adds the training-recipe options shared by ``regrasp train`` and ``regrasp eval quality``:
+    ``--schedule`` and ``--augment`` (defaults from :class:`TrainConfig`)."""
+    p.add_argument(
+        "--schedule",
+        choices=SCHEDULES,
+        default=TrainConfig.schedule,
+        help="learning-rate schedule (default %(default)s)",
+    )
+    p.add_argument(
+        "--augment",
+        choices=AUGMENTATIONS,
+        default=TrainConfig.augment,
+        help="training-time symmetry augmentation (default %(default)s)",
+    )
+
+
 def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
     """The command-line interface of ``python -m regrasp.train``."""
     p = ArgumentParser(prog=prog, description="Train the tactile grasp-quality network.")
@@ -452,18 +469,7 @@ def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
     p.add_argument("--val-fraction", type=fraction, default=TrainConfig.val_fraction)
     p.add_argument("--patience", type=positive_int, default=None, help="early stopping")
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
-    p.add_argument(
-        "--schedule",
-        choices=SCHEDULES,
-        default=TrainConfig.schedule,
-        help="learning-rate schedule (default %(default)s)",
-    )
-    p.add_argument(
-        "--augment",
-        choices=AUGMENTATIONS,
-        default=TrainConfig.augment,
-        help="training-time symmetry augmentation (default %(default)s)",
-    )
+    add_recipe_arguments(p)
     p.add_argument("--objects", nargs="+", default=None, help="train on these objects only")
     p.add_argument(
         "--no-background", action="store_true", help="do not subtract the background image"

@@ -24,15 +24,14 @@ torch.jit.save(torch.jit.script(LeftBright()), sys.argv[1],
                _extra_files={"metadata.json": json.dumps(meta)})
 "#;
 
-#[test]
-fn eval_writes_paired_tables() {
+/// Writes the tiny model into `dir`; None (with a SKIP message) without a venv with torch.
+fn tiny_model(dir: &std::path::Path) -> Option<std::path::PathBuf> {
     let Some(venv) = regrasp_planner::find_venv() else {
         eprintln!("SKIP: no .venv found");
-        return;
+        return None;
     };
-    let dir = tempfile::tempdir().unwrap();
-    let model = dir.path().join("m.pt");
-    let script = dir.path().join("write_model.py");
+    let model = dir.join("m.pt");
+    let script = dir.join("write_model.py");
     std::fs::write(&script, WRITE_MODEL).unwrap();
     let ok = Command::new(venv.join("bin").join("python"))
         .arg(&script)
@@ -42,8 +41,17 @@ fn eval_writes_paired_tables() {
         .unwrap_or(false);
     if !ok {
         eprintln!("SKIP: the venv's python cannot write a TorchScript model (torch missing?)");
-        return;
+        return None;
     }
+    Some(model)
+}
+
+#[test]
+fn eval_writes_paired_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(model) = tiny_model(dir.path()) else {
+        return;
+    };
     let out_dir = dir.path().join("results");
     let run = |seed: &str| {
         Command::new(env!("CARGO_BIN_EXE_regrasp"))
@@ -104,24 +112,10 @@ fn eval_writes_paired_tables() {
 
 #[test]
 fn oracles_move_toward_the_centre_of_mass() {
-    let Some(venv) = regrasp_planner::find_venv() else {
-        eprintln!("SKIP: no .venv found");
+    let dir = tempfile::tempdir().unwrap();
+    let Some(model) = tiny_model(dir.path()) else {
         return;
     };
-    let dir = tempfile::tempdir().unwrap();
-    let model = dir.path().join("m.pt");
-    let script = dir.path().join("write_model.py");
-    std::fs::write(&script, WRITE_MODEL).unwrap();
-    let ok = Command::new(venv.join("bin").join("python"))
-        .arg(&script)
-        .arg(&model)
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        eprintln!("SKIP: the venv's python cannot write a TorchScript model (torch missing?)");
-        return;
-    }
     let out_dir = dir.path().join("results");
     let out = Command::new(env!("CARGO_BIN_EXE_regrasp"))
         .args(["eval", "regrasp", "--model"])
