@@ -291,6 +291,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "ranked": plan.ranked.iter().map(|r| serde_json::json!({
                 "motion_in_hand_m": [r.motion.dy_m, r.motion.dz_m],
                 "quality": r.quality,
+                "in_contact": r.in_contact,
             })).collect::<Vec<_>>(),
             "timing_s": {
                 "kernel": plan.timing.kernel_s,
@@ -326,7 +327,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "rank", "dy [mm]", "dz [mm]", "quality"
         );
         for (i, r) in plan.ranked.iter().enumerate() {
-            let marker = if r.motion.is_zero() { "  (keep)" } else { "" };
+            let marker = if r.motion.is_zero() {
+                "  (keep)"
+            } else if !r.in_contact {
+                "  (loses contact)"
+            } else {
+                ""
+            };
             println!(
                 "{:>4}  {:>+8.1}  {:>+8.1}  {:>8.3}{marker}",
                 i + 1,

@@ -133,6 +133,7 @@ fn plan_on_pngs_ranks_all_candidates_and_writes_a_strip() {
         .collect();
     assert!(qualities.windows(2).all(|w| w[0] >= w[1]));
     assert!(v["initial_quality"].as_f64().unwrap() < qualities[0]);
+    assert!(ranked.iter().all(|r| r["in_contact"].is_boolean()), "{v}");
     // The strip: recorded row + 11 candidate rows of two 96 × 128 tiles, 4 px gaps.
     let (w, h) = image::image_dimensions(&strip).unwrap();
     assert_eq!((w, h), (2 * 128 + 3 * 4, 12 * (96 + 4) + 4));
