@@ -177,7 +177,8 @@ fn default_in_contact() -> bool {
 /// Where the time of one plan went, seconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlanTiming {
-    /// Filling the candidate tensor (shift + mirror + preprocessing, the tactile batch kernel).
+    /// Filling the candidate tensor (shift + mirror + preprocessing, the tactile batch kernel)
+    /// and the candidates' contact check.
     pub kernel_s: f64,
     /// The whole call into the model (bridge + forward pass).
     pub score_s: f64,
