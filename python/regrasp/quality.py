@@ -475,6 +475,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         progress=False,
         augment=args.augment,
         schedule=args.schedule,
+        balance=args.balance,
     )
     report = evaluate(
         args.data,

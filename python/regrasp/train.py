@@ -54,6 +54,24 @@ from regrasp.model import BACKBONES, GraspQualityNet
 DECISION_BOUNDARY = 0.5
 
 
+#: The loss weightings :class:`TrainConfig` accepts.
+BALANCES: tuple[str, ...] = ("none", "objects")
+
+
+def object_balance_weights(objects: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """Per-grasp loss weights under which each object's successes and failures weigh the same
+    (½ each of the object's grasp count; an object with one outcome only keeps weight 1)."""
+    weights = np.ones(len(labels), dtype=np.float32)
+    success = labels > DECISION_BOUNDARY
+    for obj in np.unique(objects):
+        mine = objects == obj
+        n, k = int(mine.sum()), int((success & mine).sum())
+        if 0 < k < n:
+            weights[mine & success] = 0.5 * n / k
+            weights[mine & ~success] = 0.5 * n / (n - k)
+    return weights
+
+
 #: The learning-rate schedules :class:`TrainConfig` accepts.
 SCHEDULES: tuple[str, ...] = ("cosine", "constant")
 
@@ -107,6 +125,10 @@ class TrainConfig:
     #: mirrors the lateral image axis of both pads (the mirror-image world; exact for the contact
     #: geometry, not for the sensor's light directions); ``"none"``.
     augment: str = "swap"
+    #: ``"objects"`` weights each training grasp so that every object's successes and failures
+    #: carry equal total weight in the loss (an object's success rate then says nothing, so the
+    #: network cannot learn "big contact = heavy object = failure" across objects); ``"none"``.
+    balance: str = "none"
     #: Learning-rate schedule: ``"cosine"`` anneals Adam's rate from ``lr`` to 0 over the run
     #: (per batch), ``"constant"`` keeps it.
     schedule: str = "cosine"
@@ -124,6 +146,10 @@ class TrainConfig:
         if not 0.0 <= self.val_fraction < 1.0:
             raise RegraspInputError(
                 f"validation fraction must be in [0, 1), got {self.val_fraction}"
+            )
+        if self.balance not in BALANCES:
+            raise RegraspInputError(
+                f"unknown balance {self.balance!r}; expected one of {', '.join(BALANCES)}"
             )
         if self.schedule not in SCHEDULES:
             raise RegraspInputError(
@@ -180,8 +206,18 @@ class Batches:
     pass (no per-item collation). With ``shuffle`` the order is a fresh permutation per pass,
     drawn from a generator seeded once with ``seed``, so the whole run is reproducible."""
 
-    def __init__(self, dataset: GraspDataset, batch_size: int, shuffle: bool, seed: int) -> None:
+    def __init__(
+        self,
+        dataset: GraspDataset,
+        batch_size: int,
+        shuffle: bool,
+        seed: int,
+        weights: np.ndarray | None = None,
+    ) -> None:
         self.dataset = dataset
+        #: Per-grasp loss weights, see :meth:`weights_of`.
+        self.weights = None if weights is None else torch.from_numpy(weights.astype(np.float32))
+        self.last_index: torch.Tensor | None = None
         self.batch_size = batch_size
         self.shuffle = shuffle
         self.generator = torch.Generator()
@@ -204,7 +240,14 @@ class Batches:
                 pairs = [self.dataset.transform(a, b) for a, b in zip(left, right, strict=True)]
                 left = torch.stack([a for a, _ in pairs])
                 right = torch.stack([b for _, b in pairs])
-            yield left, right, labels[torch.from_numpy(index)]
+            self.last_index = torch.from_numpy(index)
+            yield left, right, labels[self.last_index]
+
+    def weights_of_last_batch(self) -> torch.Tensor | None:
+        """The loss weights of the batch just yielded (None without weights)."""
+        if self.weights is None or self.last_index is None:
+            return None
+        return self.weights[self.last_index]
 
 
 @torch.no_grad()
@@ -291,7 +334,12 @@ def fit(
     torch.manual_seed(config.seed)
     model = GraspQualityNet(config.backbone, pretrained=config.pretrained)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
-    loader = Batches(train_set, config.batch_size, shuffle=True, seed=config.seed)
+    weights = (
+        object_balance_weights(train_set.objects, train_set.labels)
+        if config.balance == "objects"
+        else None
+    )
+    loader = Batches(train_set, config.batch_size, shuffle=True, seed=config.seed, weights=weights)
     augment_generator = torch.Generator()
     augment_generator.manual_seed(config.seed + 1)
     scheduler = (
@@ -321,7 +369,9 @@ def fit(
             left, right = augment_batch(left, right, config.augment, augment_generator)
             optimizer.zero_grad()
             logits = model.logits(left, right)
-            loss = F.binary_cross_entropy_with_logits(logits, label)
+            loss = F.binary_cross_entropy_with_logits(
+                logits, label, weight=loader.weights_of_last_batch()
+            )
             loss.backward()
             optimizer.step()
             if scheduler is not None:
@@ -452,6 +502,12 @@ def add_recipe_arguments(p: argparse.ArgumentParser) -> None:
         default=TrainConfig.augment,
         help="training-time symmetry augmentation (default %(default)s)",
     )
+    p.add_argument(
+        "--balance",
+        choices=BALANCES,
+        default=TrainConfig.balance,
+        help="loss weighting: 'objects' gives each object's successes and failures equal weight",
+    )
 
 
 def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
@@ -496,6 +552,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         progress=not args.quiet,
         augment=args.augment,
         schedule=args.schedule,
+        balance=args.balance,
     )
     metadata = train_files(args.data, args.out, config, objects=args.objects)
     m = metadata["training"]["metrics"]

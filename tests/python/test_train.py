@@ -332,3 +332,33 @@ def test_augmentation_moves_whole_pairs_and_is_seeded(mode):
 def test_unknown_augmentation_is_an_input_error():
     with pytest.raises(RegraspInputError, match="unknown augmentation"):
         TrainConfig(augment="rotate").check()
+
+
+def test_object_balance_weights_equalise_each_objects_outcomes():
+    from regrasp.train import object_balance_weights
+
+    objects = np.array(["a"] * 10 + ["b"] * 4 + ["c"] * 3)
+    labels = np.array([1.0] * 8 + [0.0] * 2 + [1.0, 0.0, 0.0, 0.0] + [1.0] * 3, np.float32)
+    w = object_balance_weights(objects, labels)
+    for obj, n in (("a", 10), ("b", 4)):
+        mine = objects == obj
+        assert w[mine & (labels > 0.5)].sum() == pytest.approx(n / 2)
+        assert w[mine & (labels <= 0.5)].sum() == pytest.approx(n / 2)
+    # One outcome only: nothing to balance.
+    assert np.all(w[objects == "c"] == 1.0)
+    # Each object keeps its total weight.
+    assert w.sum() == pytest.approx(len(labels))
+
+
+def test_balanced_training_runs_and_unknown_balance_is_an_error():
+    records = records_from_dict(
+        synthetic_grasps(objects=("bar_a", "bar_b"), grasps_per_object=16, seed=3), "synthetic"
+    )
+    config = TrainConfig(
+        epochs=1, batch_size=8, val_fraction=0.0, progress=False, input_size_px=(48, 64),
+        balance="objects",
+    )  # fmt: skip
+    result = fit(GraspDataset(records=records), None, config)
+    assert len(result.history) == 1 and np.isfinite(result.history[0]["train_loss"])
+    with pytest.raises(RegraspInputError, match="unknown balance"):
+        TrainConfig(balance="classes").check()
