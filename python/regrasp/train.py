@@ -147,18 +147,15 @@ class TrainConfig:
             raise RegraspInputError(
                 f"validation fraction must be in [0, 1), got {self.val_fraction}"
             )
-        if self.balance not in BALANCES:
-            raise RegraspInputError(
-                f"unknown balance {self.balance!r}; expected one of {', '.join(BALANCES)}"
-            )
-        if self.schedule not in SCHEDULES:
-            raise RegraspInputError(
-                f"unknown schedule {self.schedule!r}; expected one of {', '.join(SCHEDULES)}"
-            )
-        if self.augment not in AUGMENTATIONS:
-            raise RegraspInputError(
-                f"unknown augmentation {self.augment!r}; expected one of {', '.join(AUGMENTATIONS)}"
-            )
+        for what, value, allowed in (
+            ("balance", self.balance, BALANCES),
+            ("schedule", self.schedule, SCHEDULES),
+            ("augmentation", self.augment, AUGMENTATIONS),
+        ):
+            if value not in allowed:
+                raise RegraspInputError(
+                    f"unknown {what} {value!r}; expected one of {', '.join(allowed)}"
+                )
         if self.patience is not None and self.val_fraction == 0.0:
             raise RegraspInputError("early stopping (--patience) needs a validation split")
         if self.input_size_px is not None:
@@ -202,9 +199,11 @@ def majority_accuracy(train_label: np.ndarray, test_label: np.ndarray) -> float:
 
 
 class Batches:
-    """Mini-batches ``(left, right, label)`` of a :class:`GraspDataset`, each preprocessed in one
-    pass (no per-item collation). With ``shuffle`` the order is a fresh permutation per pass,
-    drawn from a generator seeded once with ``seed``, so the whole run is reproducible."""
+    """Mini-batches ``(left, right, label, weight)`` of a :class:`GraspDataset`, each
+    preprocessed in one pass (no per-item collation); ``weight`` holds the batch's per-grasp loss
+    weights, or is None when the loader was given none. With ``shuffle`` the order is a fresh
+    permutation per pass, drawn from a generator seeded once with ``seed``, so the whole run is
+    reproducible."""
 
     def __init__(
         self,
@@ -215,9 +214,8 @@ class Batches:
         weights: np.ndarray | None = None,
     ) -> None:
         self.dataset = dataset
-        #: Per-grasp loss weights, see :meth:`weights_of`.
+        #: Per-grasp loss weights (dataset order), or None.
         self.weights = None if weights is None else torch.from_numpy(weights.astype(np.float32))
-        self.last_index: torch.Tensor | None = None
         self.batch_size = batch_size
         self.shuffle = shuffle
         self.generator = torch.Generator()
@@ -226,7 +224,9 @@ class Batches:
     def __len__(self) -> int:
         return (len(self.dataset) + self.batch_size - 1) // self.batch_size
 
-    def __iter__(self) -> Iterator[tuple[torch.Tensor, torch.Tensor, torch.Tensor]]:
+    def __iter__(
+        self,
+    ) -> Iterator[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None]]:
         n = len(self.dataset)
         if self.shuffle:
             order = torch.randperm(n, generator=self.generator).numpy()
@@ -240,14 +240,9 @@ class Batches:
                 pairs = [self.dataset.transform(a, b) for a, b in zip(left, right, strict=True)]
                 left = torch.stack([a for a, _ in pairs])
                 right = torch.stack([b for _, b in pairs])
-            self.last_index = torch.from_numpy(index)
-            yield left, right, labels[self.last_index]
-
-    def weights_of_last_batch(self) -> torch.Tensor | None:
-        """The loss weights of the batch just yielded (None without weights)."""
-        if self.weights is None or self.last_index is None:
-            return None
-        return self.weights[self.last_index]
+            rows = torch.from_numpy(index)
+            weight = None if self.weights is None else self.weights[rows]
+            yield left, right, labels[rows], weight
 
 
 @torch.no_grad()
@@ -258,7 +253,7 @@ def predict(
     labels, as float32 arrays in dataset order."""
     model.eval()
     preds, labels = [], []
-    for left, right, label in Batches(dataset, batch_size, shuffle=False, seed=0):
+    for left, right, label, _ in Batches(dataset, batch_size, shuffle=False, seed=0):
         preds.append(model(left, right).float().numpy())
         labels.append(label.numpy())
     return np.concatenate(preds), np.concatenate(labels)
@@ -365,13 +360,11 @@ def fit(
             batches = tqdm(
                 loader, desc=f"epoch {epoch}/{config.epochs}", leave=False, file=sys.stderr
             )
-        for left, right, label in batches:
+        for left, right, label, weight in batches:
             left, right = augment_batch(left, right, config.augment, augment_generator)
             optimizer.zero_grad()
             logits = model.logits(left, right)
-            loss = F.binary_cross_entropy_with_logits(
-                logits, label, weight=loader.weights_of_last_batch()
-            )
+            loss = F.binary_cross_entropy_with_logits(logits, label, weight=weight)
             loss.backward()
             optimizer.step()
             if scheduler is not None:
