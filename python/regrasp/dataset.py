@@ -149,7 +149,10 @@ class GraspRecords:
     ``left``/``right`` and their backgrounds are N×H×W×3 uint8; ``label`` is N float32 in [0, 1];
     ``objects`` and ``grasp_ids`` name each grasp; ``sources`` the files read. ``offset_m`` is
     the simulator's lateral noise (metres, N float64) where the log has it: privileged ground
-    truth for analysis only, never a model input.
+    truth for analysis only, never a model input. ``regrasp_motion_m`` (N×2, ``(dy, dz)`` in the
+    hand frame, metres) and ``regrasp_label`` (N) describe the executed regrasp of a paired trial
+    (``regrasp collect --random-regrasp-mm``), NaN for grasps without one; see
+    :func:`with_simulated_regrasps`.
     """
 
     left: np.ndarray
@@ -161,6 +164,8 @@ class GraspRecords:
     grasp_ids: np.ndarray
     sources: list[str] = field(default_factory=list)
     offset_m: np.ndarray | None = None
+    regrasp_motion_m: np.ndarray | None = None
+    regrasp_label: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.label)
@@ -177,7 +182,18 @@ class GraspRecords:
             grasp_ids=self.grasp_ids[mask_or_index],
             sources=list(self.sources),
             offset_m=None if self.offset_m is None else self.offset_m[mask_or_index],
+            regrasp_motion_m=(
+                None if self.regrasp_motion_m is None else self.regrasp_motion_m[mask_or_index]
+            ),
+            regrasp_label=None if self.regrasp_label is None else self.regrasp_label[mask_or_index],
         )
+
+    @property
+    def has_regrasp(self) -> np.ndarray:
+        """Which grasps carry an executed regrasp (motion and label)."""
+        if self.regrasp_label is None:
+            return np.zeros(len(self), dtype=bool)
+        return np.isfinite(self.regrasp_label)
 
     @staticmethod
     def concatenate(parts: Sequence[GraspRecords]) -> GraspRecords:
@@ -196,7 +212,77 @@ class GraspRecords:
                 if all(p.offset_m is not None for p in parts)
                 else None
             ),
+            regrasp_motion_m=(
+                np.concatenate([_or_nan(p.regrasp_motion_m, (len(p), 2)) for p in parts])
+                if any(p.regrasp_motion_m is not None for p in parts)
+                else None
+            ),
+            regrasp_label=(
+                np.concatenate([_or_nan(p.regrasp_label, (len(p),)) for p in parts])
+                if any(p.regrasp_label is not None for p in parts)
+                else None
+            ),
         )
+
+
+def _or_nan(values: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray:
+    return np.full(shape, np.nan) if values is None else values
+
+
+def with_simulated_regrasps(
+    records: GraspRecords,
+    active_area_m: Sequence[float] = (0.024, 0.032),
+    mirror_width_px: int = 15,
+) -> GraspRecords:
+    """``records`` followed by one *simulated* grasp per executed regrasp: the initial imprints
+    (and their backgrounds) shifted by the regrasp's pixel motion and mirror-filled by the Rust
+    kernel, exactly the images the planner scores for that motion (``regrasp.candidate_batch``
+    shifts the background difference; shifting image and background by the same gather is the
+    same thing), labelled with the executed regrasp's Eq. 1 label. A simulated grasp keeps its
+    source's object and grasp id, so a split by grasp id keeps the pair together; its own
+    regrasp fields are NaN. ``active_area_m`` is the sensor's (rows, columns) extent, metres.
+
+    This trains the metric on the planner's own input distribution with labels the sim measured
+    (self-supervised, like Eq. 1); it is an addition to the paper's recipe, not part of it.
+    """
+    from regrasp import _native
+
+    rows = np.flatnonzero(records.has_regrasp)
+    if len(rows) == 0:
+        return records
+    assert records.regrasp_motion_m is not None and records.regrasp_label is not None
+    resolution = tuple(int(v) for v in records.left.shape[1:3])
+    area = (float(active_area_m[0]), float(active_area_m[1]))
+    shifted = {
+        name: np.empty((len(rows), *records.left.shape[1:]), np.uint8)
+        for name in ("left", "right", "left_background", "right_background")
+    }
+    for k, row in enumerate(rows):
+        motion = (float(records.regrasp_motion_m[row, 0]), float(records.regrasp_motion_m[row, 1]))
+        for pad in ("left", "right"):
+            du, dv = _native.pixel_shift_for_hand_motion(
+                pad, motion, resolution_px=resolution, active_area_m=area
+            )
+            for name in (pad, f"{pad}_background"):
+                image = np.ascontiguousarray(getattr(records, name)[row])
+                shifted[name][k] = _native.shift_mirror(image, du, dv, mirror_width_px)
+    n = len(rows)
+    virtual = GraspRecords(
+        left=shifted["left"],
+        right=shifted["right"],
+        left_background=shifted["left_background"],
+        right_background=shifted["right_background"],
+        label=records.regrasp_label[rows].astype(np.float32),
+        objects=records.objects[rows],
+        grasp_ids=records.grasp_ids[rows],
+        sources=[],
+        offset_m=None if records.offset_m is None else records.offset_m[rows],
+        regrasp_motion_m=np.full((n, 2), np.nan),
+        regrasp_label=np.full(n, np.nan),
+    )
+    out = GraspRecords.concatenate([records, virtual])
+    out.sources = list(records.sources)
+    return out
 
 
 def _pick(data: dict[str, Any], names: Sequence[str], source: str) -> Any:
@@ -247,6 +333,21 @@ def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
         if offset_m.shape != (n,):
             raise RegraspInputError(f"{source}: noise_offset_m must have {n} values")
 
+    regrasp_motion_m = regrasp_label = None
+    if data.get("has_regrasp") is not None and data.get("regrasp_label") is not None:
+        has = np.asarray(data["has_regrasp"], dtype=bool)
+        motion = np.asarray(data["regrasp_motion_m"], dtype=np.float64)
+        rlabel = np.asarray(data["regrasp_label"], dtype=np.float64)
+        if has.shape != (n,) or motion.shape != (n, 2) or rlabel.shape != (n,):
+            raise RegraspInputError(f"{source}: regrasp fields must have {n} rows")
+        regrasp_motion_m = np.where(has[:, None], motion, np.nan)
+        regrasp_label = np.where(has, rlabel, np.nan)
+        finite = regrasp_label[has]
+        if not np.all(np.isfinite(finite)) or np.any(finite < 0) or np.any(finite > 1):
+            raise RegraspInputError(f"{source}: regrasp labels must be finite and in [0, 1]")
+        if not np.all(np.isfinite(regrasp_motion_m[has])):
+            raise RegraspInputError(f"{source}: regrasp motions must be finite")
+
     return GraspRecords(
         left=left,
         right=right,
@@ -257,6 +358,8 @@ def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
         grasp_ids=grasp_ids,
         sources=[source],
         offset_m=offset_m,
+        regrasp_motion_m=regrasp_motion_m,
+        regrasp_label=regrasp_label,
     )
 
 

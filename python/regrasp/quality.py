@@ -49,6 +49,7 @@ from regrasp.train import (
     fit,
     majority_accuracy,
     predict,
+    training_view,
 )
 
 #: The paper's Table I objects, in the table's order, with their unknown-object accuracy.
@@ -117,8 +118,11 @@ def known_objects(
     if held_out.all():
         raise RegraspInputError("the train split is empty; lower --test-fraction")
     train_set, test_set = dataset.subset(~held_out), dataset.subset(held_out)
+    # Simulated regrasp samples (if asked for) join the training side only: the test grasps
+    # stay the paper's, initial imprints with their own labels.
+    fit_set = training_view(train_set, config)
     start, cpu_start = time.perf_counter(), time.process_time()
-    result = fit(train_set, None, config)
+    result = fit(fit_set, None, config)
     train_pred, train_label = predict(result.model, train_set.with_preprocess(result.preprocess))
     test_pred, test_label = predict(result.model, test_set.with_preprocess(result.preprocess))
     return {
@@ -162,7 +166,7 @@ def _fold(pool: GraspDataset, obj: str, config: TrainConfig) -> dict[str, Any]:
     start, cpu_start = time.perf_counter(), time.process_time()
     is_obj = pool.objects == obj
     train_set, test_set = pool.subset(~is_obj), pool.subset(is_obj)
-    result = fit(train_set, None, config)
+    result = fit(training_view(train_set, config), None, config)
     pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
     return {
         "object": obj,
@@ -476,6 +480,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         augment=args.augment,
         schedule=args.schedule,
         balance=args.balance,
+        regrasp_samples=args.regrasp_samples,
     )
     report = evaluate(
         args.data,

@@ -46,6 +46,7 @@ from regrasp.dataset import (
     channel_stats,
     files_sha256,
     split_mask,
+    with_simulated_regrasps,
 )
 from regrasp.export import DEFAULT_SENSOR, build_metadata, export_torchscript
 from regrasp.model import BACKBONES, GraspQualityNet
@@ -53,6 +54,9 @@ from regrasp.model import BACKBONES, GraspQualityNet
 #: Decision boundary between failed and successful grasps (on labels and predictions).
 DECISION_BOUNDARY = 0.5
 
+
+#: What :class:`TrainConfig` does with the executed regrasps of exploration data.
+REGRASP_SAMPLES: tuple[str, ...] = ("none", "simulated")
 
 #: The loss weightings :class:`TrainConfig` accepts.
 BALANCES: tuple[str, ...] = ("none", "objects")
@@ -132,6 +136,11 @@ class TrainConfig:
     #: Learning-rate schedule: ``"cosine"`` anneals Adam's rate from ``lr`` to 0 over the run
     #: (per batch), ``"constant"`` keeps it.
     schedule: str = "cosine"
+    #: ``"simulated"`` adds, for every executed regrasp in the data (``regrasp collect
+    #: --random-regrasp-mm``), the shift + mirror of its initial imprints labelled with the
+    #: regrasp's outcome (:func:`regrasp.dataset.with_simulated_regrasps`): the planner's own
+    #: input, measured. ``"none"``: the paper's recipe, initial imprints only.
+    regrasp_samples: str = "none"
 
     def check(self) -> None:
         """Raises :class:`RegraspInputError` on an impossible parameter."""
@@ -151,6 +160,7 @@ class TrainConfig:
             ("balance", self.balance, BALANCES),
             ("schedule", self.schedule, SCHEDULES),
             ("augmentation", self.augment, AUGMENTATIONS),
+            ("regrasp samples", self.regrasp_samples, REGRASP_SAMPLES),
         ):
             if value not in allowed:
                 raise RegraspInputError(
@@ -418,6 +428,31 @@ def fit(
     return result
 
 
+def training_view(dataset: GraspDataset, config: TrainConfig) -> GraspDataset:
+    """The grasps ``fit`` trains on for ``config``: ``dataset`` itself, or with
+    ``regrasp_samples="simulated"`` ``dataset`` plus the simulated imprints of its executed
+    regrasps (:func:`regrasp.dataset.with_simulated_regrasps`, with the shipped sensor geometry
+    and mirror width). Raises :class:`RegraspInputError` when that option meets data without
+    regrasps."""
+    if config.regrasp_samples == "none":
+        return dataset
+    if not dataset.records.has_regrasp.any():
+        where = ", ".join(dataset.records.sources) or "the data"
+        raise RegraspInputError(
+            f"{where}: --regrasp-samples simulated needs data collected with "
+            "`regrasp collect --random-regrasp-mm`; these grasps have no regrasp"
+        )
+    return GraspDataset(
+        records=with_simulated_regrasps(
+            dataset.records,
+            active_area_m=DEFAULT_SENSOR["active_area_m"],
+            mirror_width_px=dataset.preprocess.mirror_width_px,
+        ),
+        transform=dataset.transform,
+        preprocess=dataset.preprocess,
+    )
+
+
 def train_files(
     paths: Sequence[str | Path],
     out: str | Path,
@@ -428,7 +463,7 @@ def train_files(
     ``out``. Returns the metadata written into the model."""
     config.check()
     out = Path(out)
-    dataset = GraspDataset(paths, objects=objects)
+    dataset = training_view(GraspDataset(paths, objects=objects), config)
     held_out = split_mask(
         dataset.objects, dataset.records.grasp_ids, config.val_fraction, config.seed
     )
@@ -501,6 +536,13 @@ def add_recipe_arguments(p: argparse.ArgumentParser) -> None:
         default=TrainConfig.balance,
         help="loss weighting: 'objects' gives each object's successes and failures equal weight",
     )
+    p.add_argument(
+        "--regrasp-samples",
+        choices=REGRASP_SAMPLES,
+        default=TrainConfig.regrasp_samples,
+        help="'simulated': also train on shift+mirror imprints labelled by executed regrasps "
+        "(data from `regrasp collect --random-regrasp-mm`)",
+    )
 
 
 def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
@@ -546,6 +588,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         augment=args.augment,
         schedule=args.schedule,
         balance=args.balance,
+        regrasp_samples=args.regrasp_samples,
     )
     metadata = train_files(args.data, args.out, config, objects=args.objects)
     m = metadata["training"]["metrics"]

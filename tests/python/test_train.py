@@ -362,3 +362,101 @@ def test_balanced_training_runs_and_unknown_balance_is_an_error():
     assert len(result.history) == 1 and np.isfinite(result.history[0]["train_loss"])
     with pytest.raises(RegraspInputError, match="unknown balance"):
         TrainConfig(balance="classes").check()
+
+
+def _with_regrasps(data, seed=0):
+    """Synthetic grasps given executed regrasps: every other grasp moved by a lattice motion."""
+    rng = np.random.default_rng(seed)
+    n = len(data["label"])
+    has = np.arange(n) % 2 == 0
+    motion = np.zeros((n, 2))
+    motion[:, 0] = rng.integers(-5, 6, n) * 0.006
+    motion[has, 1] = 0.0
+    data = dict(data)
+    data["has_regrasp"] = has
+    data["regrasp_motion_m"] = motion
+    data["regrasp_label"] = np.where(has, rng.uniform(0, 1, n), 0.0)
+    return data
+
+
+def test_simulated_regrasps_are_exactly_the_planner_candidates():
+    from regrasp.dataset import with_simulated_regrasps
+
+    data = _with_regrasps(synthetic_grasps(grasps_per_object=6, seed=3))
+    records = records_from_dict(data, "synthetic")
+    out = with_simulated_regrasps(records)
+    rows = np.flatnonzero(data["has_regrasp"])
+    assert len(out) == len(records) + len(rows)
+    assert np.array_equal(out.label[: len(records)], records.label)
+    virtual = out.select(np.arange(len(records), len(out)))
+    np.testing.assert_allclose(virtual.label, data["regrasp_label"][rows].astype(np.float32))
+    assert np.array_equal(virtual.grasp_ids, records.grasp_ids[rows])
+    assert np.array_equal(virtual.objects, records.objects[rows])
+    assert not virtual.has_regrasp.any()
+    # The simulated grasp, preprocessed as training does, is the planner's candidate input.
+    ds = GraspDataset(records=virtual)
+    left, right = ds.tensors(np.arange(len(rows)))
+    for k, row in enumerate(rows):
+        batch = _native.candidate_batch(
+            data["left"][row], data["right"][row], data["regrasp_motion_m"][row : row + 1],
+            background_left=data["left_background"][row],
+            background_right=data["right_background"][row],
+        )  # fmt: skip
+        assert np.array_equal(batch[0, 0], left[k].numpy()), k
+        assert np.array_equal(batch[0, 1], right[k].numpy()), k
+    # A moved grasp looks different from its source (the shift is not a no-op).
+    moved = np.flatnonzero(data["regrasp_motion_m"][rows, 0] != 0)
+    assert len(moved) > 0
+    assert not np.array_equal(virtual.left[moved[0]], records.left[rows[moved[0]]])
+
+
+def test_regrasp_samples_need_data_with_regrasps(fake_files, tmp_path):
+    from regrasp.train import training_view
+
+    config = TrainConfig(regrasp_samples="simulated")
+    plain = GraspDataset(records=records_from_dict(synthetic_grasps(grasps_per_object=4), "x.npz"))
+    with pytest.raises(RegraspInputError, match="random-regrasp-mm"):
+        training_view(plain, config)
+    assert training_view(plain, TrainConfig()) is plain
+    with pytest.raises(RegraspInputError, match="regrasp samples"):
+        TrainConfig(regrasp_samples="executed").check()
+    # Through the entry point: one line, exit 2.
+    path = fake_files("plain", grasps_per_object=4)
+    argv = ["--data", str(path), "--out", str(tmp_path / "m.pt"), "--regrasp-samples",
+            "simulated", "--quiet"]  # fmt: skip
+    assert run_main("regrasp train", main, argv) == 2
+
+
+def test_exploration_collect_trains_on_its_simulated_regrasps(tmp_path):
+    # `regrasp collect --random-regrasp-mm` on the real cell, then `regrasp train
+    # --regrasp-samples simulated`: each grasp gives its own sample and its regrasp's.
+    import subprocess
+    import sys
+
+    binary = _regrasp_binary()
+    if binary is None:
+        pytest.skip("the regrasp binary is not built (make setup builds it)")
+    data = tmp_path / "explore.mcap"
+    subprocess.run(
+        [binary, "collect", "--objects", "dog_bone", "--grasps-per-object", "12",
+         "--seed", "4", "--random-regrasp-mm", "12", "--out", str(data)],
+        check=True, capture_output=True,
+    )  # fmt: skip
+    g = regrasp.read_grasps(data)
+    assert g["has_regrasp"].all()
+    steps = g["regrasp_motion_m"][:, 0] / 0.006
+    assert np.allclose(steps, steps.round()) and np.abs(steps).max() <= 2 + 1e-9
+    assert np.all(g["regrasp_motion_m"][:, 1] == 0.0)
+    assert len(set(steps.round().tolist())) >= 3
+    assert np.all((g["regrasp_label"] >= 0) & (g["regrasp_label"] <= 1))
+    model = tmp_path / "model.pt"
+    env = {**__import__("os").environ, "REGRASP_PYTHON": sys.executable}
+    subprocess.run(
+        [binary, "train", "--data", str(data), "--out", str(model), "--epochs", "1",
+         "--input-size", "48", "64", "--val-fraction", "0", "--regrasp-samples", "simulated",
+         "--quiet"],
+        check=True, capture_output=True, env=env,
+    )  # fmt: skip
+    _, meta = load_torchscript(model)
+    assert meta["training"]["metrics"]["train_grasps"] == 24
+    assert meta["training"]["config"]["regrasp_samples"] == "simulated"

@@ -13,8 +13,8 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use regrasp_sim::cell::CellConfig;
-use regrasp_sim::collect::{collect, CollectPlan, CollectSummary};
-use regrasp_sim::episode::run_episode;
+use regrasp_sim::collect::{collect, CollectPlan, CollectSummary, RandomRegrasp};
+use regrasp_sim::episode::{run_episode, run_paired};
 use regrasp_sim::gripper::GripperSpec;
 use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
 use regrasp_sim::record::ObjectSet;
@@ -47,6 +47,20 @@ pub struct Args {
     /// Continue an interrupted run in `--out` (same objects, grasps per object and seed).
     #[arg(long)]
     pub resume: bool,
+    /// Exploration data: after the imprints, regrasp every grasp by a random lateral motion of
+    /// up to this many millimetres (multiples of `--random-regrasp-step-mm`, drawn from
+    /// (seed, object, index) alone) and shake both the grasp and its regrasped twin (twice the
+    /// time). Training can then score shifted imprints against the executed regrasps.
+    #[arg(long, value_name = "MM")]
+    pub random_regrasp_mm: Option<f64>,
+    /// Step of the exploration motions, millimetres.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 6.0,
+        requires = "random_regrasp_mm"
+    )]
+    pub random_regrasp_step_mm: f64,
 }
 
 /// The gripper's sensor config path for a gripper URDF: `<dir>/<stem>.sensor.json`.
@@ -141,7 +155,14 @@ pub fn run(args: Args) -> Result<()> {
         threads,
         out: args.out.clone(),
         resume: args.resume,
+        random_regrasp: args.random_regrasp_mm.map(|max_mm| RandomRegrasp {
+            max_m: max_mm * 1e-3,
+            step_m: args.random_regrasp_step_mm * 1e-3,
+        }),
     };
+    if let Some(explore) = &plan.random_regrasp {
+        explore.validate().context("--random-regrasp-mm")?;
+    }
     let total = objects.len() as u64 * u64::from(grasps_per_object);
     let bar = ProgressBar::new(total);
     bar.set_style(
@@ -154,7 +175,15 @@ pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let summary = collect(
         &plan,
-        |task| run_episode(&cfg, &objects[task.object_index], task.seed, task.index),
+        |task| {
+            let object = &objects[task.object_index];
+            match task.regrasp_motion_m {
+                None => run_episode(&cfg, object, task.seed, task.index),
+                Some(motion_m) => {
+                    run_paired(&cfg, object, task.seed, task.index, |_, _| Ok(motion_m))
+                }
+            }
+        },
         |p| {
             if p.done == p.resumed && p.resumed > 0 {
                 // Resumed grasps are not new work: keep them out of the ETA.

@@ -20,6 +20,7 @@
 //!     threads: 2,
 //!     out: dir.path().join("run.mcap"),
 //!     resume: false,
+//!     random_regrasp: None,
 //! };
 //! let summary = collect(
 //!     &plan,
@@ -56,10 +57,85 @@ pub struct CollectPlan {
     pub out: PathBuf,
     /// Continue an interrupted run in `out` instead of starting afresh.
     pub resume: bool,
+    /// Exploration regrasps: when set, every grasp is a paired trial regrasped by a random
+    /// lateral motion (see [`RandomRegrasp`]); `None` collects the paper's plain grasps.
+    pub random_regrasp: Option<RandomRegrasp>,
+}
+
+/// Random lateral regrasp motions for exploration data: grasp `(seed, object, index)` is moved by
+/// `k * step_m` along the hand's lateral axis, `k` drawn uniformly from `-n..=n` with
+/// `n = floor(max_m / step_m)` by a generator seeded from the triple alone (so sharded runs draw
+/// the same motions). With the defaults this is the planner's 11 lateral candidates (±30 mm in
+/// 6 mm steps, zero included).
+///
+/// ```
+/// use regrasp_sim::collect::RandomRegrasp;
+/// let explore = RandomRegrasp::default();
+/// let dy_m = explore.motion_m(1, "dog_bone", 7);
+/// assert_eq!(dy_m, explore.motion_m(1, "dog_bone", 7));
+/// assert!(dy_m.abs() <= 0.030 + 1e-12);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RandomRegrasp {
+    /// Largest |motion|, metres (> 0).
+    pub max_m: f64,
+    /// Motion step, metres (> 0, ≤ `max_m`).
+    pub step_m: f64,
+}
+
+impl Default for RandomRegrasp {
+    fn default() -> Self {
+        Self {
+            max_m: 0.030,
+            step_m: 0.006,
+        }
+    }
+}
+
+impl RandomRegrasp {
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] unless `0 < step_m <= max_m <= 0.1` (finite).
+    pub fn validate(&self) -> Result<(), SimError> {
+        let ok = self.max_m.is_finite()
+            && self.step_m.is_finite()
+            && self.step_m > 0.0
+            && self.step_m <= self.max_m
+            && self.max_m <= 0.1;
+        if ok {
+            Ok(())
+        } else {
+            Err(SimError::InvalidParameter {
+                name: "random-regrasp".into(),
+                reason: format!(
+                    "need 0 < step <= max <= 100 mm, got max {} mm, step {} mm",
+                    self.max_m * 1e3,
+                    self.step_m * 1e3
+                ),
+            })
+        }
+    }
+
+    /// Number of motions on each side of zero.
+    pub fn steps_per_side(&self) -> i64 {
+        (self.max_m / self.step_m + 1e-9).floor() as i64
+    }
+
+    /// The lateral motion (`dy` in the hand frame, metres) of grasp `(seed, object, index)`.
+    pub fn motion_m(&self, seed: u64, object: &str, index: u32) -> f64 {
+        use rand::{Rng, SeedableRng};
+        // A stream of its own: the episode's seed mixed with a constant, so the motion draw
+        // never correlates with the episode's own noise.
+        let stream = crate::episode::episode_seed(seed, object, index) ^ 0x5eed_0f_7e67_a5b1;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(stream);
+        let n = self.steps_per_side();
+        rng.random_range(-n..=n) as f64 * self.step_m
+    }
 }
 
 /// One grasp to run.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GraspTask {
     /// Position of the grasp in the run (0-based, object-major).
     pub sequence: usize,
@@ -71,6 +147,9 @@ pub struct GraspTask {
     pub index: u32,
     /// Run seed.
     pub seed: u64,
+    /// The exploration regrasp `(dy, dz)` in the hand frame, metres, when the plan has
+    /// [`CollectPlan::random_regrasp`].
+    pub regrasp_motion_m: Option<[f64; 2]>,
 }
 
 /// Progress after each written grasp.
@@ -170,6 +249,9 @@ impl CollectPlan {
         if self.threads == 0 {
             return Err(bad("threads", "must be at least 1".into()));
         }
+        if let Some(explore) = &self.random_regrasp {
+            explore.validate()?;
+        }
         Ok(())
     }
 
@@ -184,6 +266,9 @@ impl CollectPlan {
                     object: object.clone(),
                     index,
                     seed: self.seed,
+                    regrasp_motion_m: self
+                        .random_regrasp
+                        .map(|e| [e.motion_m(self.seed, object, index), 0.0]),
                 });
             }
         }
@@ -192,7 +277,21 @@ impl CollectPlan {
 }
 
 fn matches_task(info: &GraspInfo, task: &GraspTask) -> bool {
-    info.object == task.object && info.index == task.index && info.seed == task.seed
+    let same_regrasp = match (&info.regrasp, task.regrasp_motion_m) {
+        // A plain run takes whatever the runner did after the imprints.
+        (_, None) => true,
+        // The motion went through JSON: equal to well below a micrometre.
+        (Some(r), Some(m)) => (0..2).all(|k| (r.motion_in_hand_m[k] - m[k]).abs() < 1e-9),
+        (None, Some(_)) => false,
+    };
+    info.object == task.object && info.index == task.index && info.seed == task.seed && same_regrasp
+}
+
+/// `", regrasp dy N mm"` for an exploration task, else nothing (for error messages).
+fn regrasp_note(task: &GraspTask) -> String {
+    task.regrasp_motion_m
+        .map(|m| format!(", regrasp dy {:.0} mm", m[0] * 1e3))
+        .unwrap_or_default()
 }
 
 /// A sibling path for the resume rewrite (`run.mcap` → `run.mcap.resume-tmp`).
@@ -290,13 +389,15 @@ fn copy_complete_grasps(
                 name: "resume".into(),
                 reason: format!(
                     "{}: grasp {k} is {} with seed {}, but this run's grasp {k} is {}/{} with \
-                     seed {} (different --seed, objects or --grasps-per-object?)",
+                     seed {}{} (different --seed, objects, --grasps-per-object or \
+                     --random-regrasp-mm?)",
                     out.display(),
                     info.grasp_id,
                     info.seed,
                     task.object,
                     task.index,
-                    task.seed
+                    task.seed,
+                    regrasp_note(task)
                 ),
             });
         }
@@ -416,10 +517,11 @@ where
                             SimError::InvalidParameter {
                                 name: "episode".into(),
                                 reason: format!(
-                                    "asked for {}/{} (seed {}), got record {} (seed {})",
+                                    "asked for {}/{} (seed {}{}), got record {} (seed {})",
                                     task.object,
                                     task.index,
                                     task.seed,
+                                    regrasp_note(task),
                                     r.info.grasp_id,
                                     r.info.seed
                                 ),

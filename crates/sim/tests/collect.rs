@@ -17,6 +17,7 @@ fn plan(out: &Path, threads: usize, resume: bool) -> CollectPlan {
         threads,
         out: out.to_path_buf(),
         resume,
+        random_regrasp: None,
     }
 }
 
@@ -192,4 +193,58 @@ fn a_runner_returning_the_wrong_grasp_is_caught() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("bar/0") && e.contains("bar/1"), "{e}");
+}
+
+#[test]
+fn random_regrasp_motions_are_the_candidate_lattice_and_depend_on_the_triple_alone() {
+    use regrasp_sim::collect::RandomRegrasp;
+    let explore = RandomRegrasp::default();
+    assert_eq!(explore.steps_per_side(), 5);
+    let mut seen = std::collections::BTreeSet::new();
+    for index in 0..400 {
+        let dy_m = explore.motion_m(1, "dog_bone", index);
+        assert_eq!(dy_m, explore.motion_m(1, "dog_bone", index));
+        let k = dy_m / explore.step_m;
+        assert!(
+            (k - k.round()).abs() < 1e-9 && k.abs() <= 5.0 + 1e-9,
+            "{dy_m}"
+        );
+        seen.insert(k.round() as i64);
+    }
+    // All 11 motions, the zero motion included, are drawn.
+    assert_eq!(seen.len(), 11);
+    // Another seed or object draws other motions.
+    let a: Vec<f64> = (0..50)
+        .map(|i| explore.motion_m(1, "dog_bone", i))
+        .collect();
+    let b: Vec<f64> = (0..50)
+        .map(|i| explore.motion_m(2, "dog_bone", i))
+        .collect();
+    let c: Vec<f64> = (0..50)
+        .map(|i| explore.motion_m(1, "metal_bar", i))
+        .collect();
+    assert!(a != b && a != c);
+    // Impossible parameters are refused by the plan.
+    let dir = tempfile::tempdir().unwrap();
+    for (max_m, step_m) in [(0.03, 0.0), (0.03, 0.04), (f64::NAN, 0.006), (0.5, 0.006)] {
+        let mut p = plan(&dir.path().join("x.mcap"), 1, false);
+        p.random_regrasp = Some(RandomRegrasp { max_m, step_m });
+        let e = collect(&p, episode, |_| {}).unwrap_err().to_string();
+        assert!(e.contains("random-regrasp"), "{e}");
+    }
+}
+
+#[test]
+fn resume_refuses_plain_grasps_for_an_exploration_run() {
+    use regrasp_sim::collect::RandomRegrasp;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    run(&plan(&path, 1, false));
+    let before = std::fs::read(&path).unwrap();
+    let mut explore = plan(&path, 1, true);
+    explore.random_regrasp = Some(RandomRegrasp::default());
+    let tasks = explore.tasks();
+    assert!(tasks.iter().all(|t| t.regrasp_motion_m.is_some()));
+    assert!(collect(&explore, episode, |_| {}).is_err());
+    assert_eq!(std::fs::read(&path).unwrap(), before);
 }
