@@ -127,7 +127,7 @@ impl RandomRegrasp {
         use rand::{Rng, SeedableRng};
         // A stream of its own: the episode's seed mixed with a constant, so the motion draw
         // never correlates with the episode's own noise.
-        let stream = crate::episode::episode_seed(seed, object, index) ^ 0x5eed_0f_7e67_a5b1;
+        let stream = crate::episode::episode_seed(seed, object, index) ^ 0x005e_ed0f_7e67_a5b1;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(stream);
         let n = self.steps_per_side();
         rng.random_range(-n..=n) as f64 * self.step_m
