@@ -127,6 +127,8 @@ def known_objects(
     test_pred, test_label = predict(result.model, test_set.with_preprocess(result.preprocess))
     return {
         "train_grasps": len(train_set),
+        # What the model was fitted on (more than train_grasps with --regrasp-samples).
+        "fit_grasps": len(fit_set),
         "test_grasps": len(test_set),
         "train_accuracy": accuracy(train_pred, train_label),
         "test_accuracy": accuracy(test_pred, test_label),

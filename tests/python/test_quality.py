@@ -150,3 +150,28 @@ def test_parallel_folds_give_the_same_table(tmp_path):
         rows[jobs] = [(r["object"], r["accuracy"], r["grasps"]) for r in report["unknown"]["rows"]]
     assert [r[0] for r in rows[1]] == ["bar_a", "bar_b", "bar_c"]
     assert rows[1] == rows[2]
+
+
+def test_simulated_regrasp_samples_join_the_training_side_only():
+    from regrasp.dataset import GraspDataset, records_from_dict
+    from regrasp.quality import known_objects
+    from regrasp.train import TrainConfig
+
+    data = synthetic_grasps(objects=("bar_a", "bar_b"), grasps_per_object=12, seed=4)
+    n = len(data["label"])
+    data["has_regrasp"] = np.ones(n, dtype=bool)
+    data["regrasp_motion_m"] = np.tile([0.006, 0.0], (n, 1))
+    data["regrasp_label"] = np.full(n, 0.25)
+    dataset = GraspDataset(records=records_from_dict(data, "synthetic"))
+    config = TrainConfig(epochs=1, input_size_px=(48, 64), progress=False, val_fraction=0.0)
+    plain = known_objects(dataset, config, test_fraction=0.3)
+    both = known_objects(
+        dataset, TrainConfig(**{**config.__dict__, "regrasp_samples": "simulated"}), 0.3
+    )
+    # The test split and the reported train split are the initial grasps in both runs; the model
+    # was fitted on twice as many grasps (each train grasp and its simulated regrasp).
+    assert both["test_grasps"] == plain["test_grasps"] > 0
+    assert both["train_grasps"] == plain["train_grasps"] == n - plain["test_grasps"]
+    assert both["test_offset_oracle_accuracy"] == plain["test_offset_oracle_accuracy"]
+    assert plain["fit_grasps"] == plain["train_grasps"]
+    assert both["fit_grasps"] == 2 * plain["train_grasps"]

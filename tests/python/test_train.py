@@ -460,3 +460,14 @@ def test_exploration_collect_trains_on_its_simulated_regrasps(tmp_path):
     _, meta = load_torchscript(model)
     assert meta["training"]["metrics"]["train_grasps"] == 24
     assert meta["training"]["config"]["regrasp_samples"] == "simulated"
+
+
+def test_malformed_regrasp_fields_name_the_file():
+    data = _with_regrasps(synthetic_grasps(grasps_per_object=4, seed=1))
+    data["regrasp_label"] = np.where(data["has_regrasp"], 1.5, 0.0)
+    with pytest.raises(RegraspInputError, match="bad.mcap: regrasp labels"):
+        records_from_dict(data, "bad.mcap")
+    data = _with_regrasps(synthetic_grasps(grasps_per_object=4, seed=1))
+    data["regrasp_motion_m"] = data["regrasp_motion_m"][:3]
+    with pytest.raises(RegraspInputError, match="bad.mcap: regrasp fields"):
+        records_from_dict(data, "bad.mcap")
