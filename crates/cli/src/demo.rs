@@ -48,13 +48,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let steps: Vec<(&str, Vec<String>)> = vec![
         (
-            "collect a small self-labelled training set in the simulated cell",
+            "collect a small self-labelled training set in the simulated cell, each grasp also \
+             regrasped by a random lateral motion (exploration data)",
             vec![
                 "collect".into(),
                 "--objects".into(),
                 "train".into(),
                 "--grasps-per-object".into(),
                 args.train_grasps_per_object.to_string(),
+                "--random-regrasp-mm".into(),
+                "30".into(),
                 "--seed".into(),
                 seed.clone(),
                 "--out".into(),
@@ -73,7 +76,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             ],
         ),
         (
-            "train a grasp-quality network on it (a few epochs, to show training works)",
+            "train a grasp-quality network on it and its simulated regrasps (a few epochs, to show \
+             training works)",
             vec![
                 "train".into(),
                 "--data".into(),
@@ -82,6 +86,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 path_arg(&model),
                 "--epochs".into(),
                 args.epochs.to_string(),
+                "--regrasp-samples".into(),
+                "simulated".into(),
                 "--seed".into(),
                 seed.clone(),
             ],
