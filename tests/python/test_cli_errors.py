@@ -413,6 +413,22 @@ def test_collect_non_numeric_grasps_per_object(fx: Fixtures, existing_out: Path)
     )
 
 
+@pytest.mark.parametrize(
+    "extra",
+    [
+        ["--random-regrasp-mm", "30", "--random-regrasp-step-mm", "40"],
+        ["--random-regrasp-mm", "nan"],
+        ["--random-regrasp-mm=-6"],
+    ],
+)
+def test_collect_impossible_exploration_motions(
+    fx: Fixtures, existing_out: Path, extra: list[str]
+) -> None:
+    collect_fails(
+        fx, existing_out, ["--objects", "blue_tube", *extra], ["--random-regrasp-mm"], r"step|max"
+    )
+
+
 def test_collect_out_under_a_regular_file(tmp_path: Path) -> None:
     plain = write_bytes(tmp_path / "plain_file", b"a regular file, not a folder\n")
     proc = regrasp(
