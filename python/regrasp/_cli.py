@@ -66,29 +66,30 @@ def non_negative_int(text: str) -> int:
     return value
 
 
-def positive_float(text: str) -> float:
-    """``argparse`` type: a finite float > 0."""
-    import argparse
+def _finite_float(text: str, ok: Callable[[float], bool], what: str) -> float:
+    """``argparse`` type helper: a finite float for which ``ok`` holds, else an
+    ``ArgumentTypeError`` saying it ``must be`` ``what``."""
     import math
 
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    if not math.isfinite(value) or not ok(value):
+        raise argparse.ArgumentTypeError(f"must be {what}, got {text}")
     return value
+
+
+def positive_float(text: str) -> float:
+    """``argparse`` type: a finite float > 0."""
+    return _finite_float(text, lambda v: v > 0, "a finite number > 0")
+
+
+def non_negative_float(text: str) -> float:
+    """``argparse`` type: a finite float ≥ 0."""
+    return _finite_float(text, lambda v: v >= 0, "a finite number >= 0")
 
 
 def fraction(text: str) -> float:
     """``argparse`` type: a float in [0, 1)."""
-    import argparse
-    import math
-
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value) or not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
-    return value
+    return _finite_float(text, lambda v: 0.0 <= v < 1.0, "in [0, 1)")

@@ -152,7 +152,8 @@ class GraspRecords:
     truth for analysis only, never a model input. ``regrasp_motion_m`` (N×2, ``(dy, dz)`` in the
     hand frame, metres) and ``regrasp_label`` (N) describe the executed regrasp of a paired trial
     (``regrasp collect --random-regrasp-mm``), NaN for grasps without one; see
-    :func:`with_simulated_regrasps`.
+    :func:`with_simulated_regrasps`. ``pair_id`` (N int64, or None) links each simulated grasp
+    to the real grasp it was made from: both carry the same id ≥ 0, every other grasp −1.
     """
 
     left: np.ndarray
@@ -166,6 +167,7 @@ class GraspRecords:
     offset_m: np.ndarray | None = None
     regrasp_motion_m: np.ndarray | None = None
     regrasp_label: np.ndarray | None = None
+    pair_id: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.label)
@@ -186,6 +188,7 @@ class GraspRecords:
                 None if self.regrasp_motion_m is None else self.regrasp_motion_m[mask_or_index]
             ),
             regrasp_label=None if self.regrasp_label is None else self.regrasp_label[mask_or_index],
+            pair_id=None if self.pair_id is None else self.pair_id[mask_or_index],
         )
 
     @property
@@ -222,7 +225,36 @@ class GraspRecords:
                 if any(p.regrasp_label is not None for p in parts)
                 else None
             ),
+            pair_id=_concatenate_pair_ids(parts),
         )
+
+    def pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """Row indices ``(real, simulated)`` of every (real grasp, simulated regrasp of it)
+        pair present in these records (see :attr:`pair_id`); empty arrays without any."""
+        empty = np.zeros(0, dtype=np.int64)
+        if self.pair_id is None:
+            return empty, empty
+        ids = self.pair_id
+        real_rows = np.flatnonzero((ids >= 0) & self.has_regrasp)
+        sim_rows = np.flatnonzero((ids >= 0) & ~self.has_regrasp)
+        sim_of = {int(ids[r]): int(r) for r in sim_rows}
+        real = [int(r) for r in real_rows if int(ids[r]) in sim_of]
+        sim = [sim_of[int(ids[r])] for r in real]
+        return np.asarray(real, dtype=np.int64), np.asarray(sim, dtype=np.int64)
+
+
+def _concatenate_pair_ids(parts: Sequence[GraspRecords]) -> np.ndarray | None:
+    """The parts' pair ids joined, each part's ids offset past the previous parts' so that
+    pairs from different parts never share an id."""
+    if all(p.pair_id is None for p in parts):
+        return None
+    out, next_id = [], 0
+    for p in parts:
+        ids = np.full(len(p), -1, dtype=np.int64) if p.pair_id is None else p.pair_id
+        out.append(np.where(ids >= 0, ids + next_id, -1))
+        if len(ids) and ids.max() >= 0:
+            next_id += int(ids.max()) + 1
+    return np.concatenate(out)
 
 
 def _or_nan(values: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray:
@@ -280,8 +312,11 @@ def with_simulated_regrasps(
         regrasp_motion_m=np.full((n, 2), np.nan),
         regrasp_label=np.full(n, np.nan),
     )
-    out = GraspRecords.concatenate([records, virtual])
+    out = GraspRecords.concatenate([dataclasses.replace(records, pair_id=None), virtual])
     out.sources = list(records.sources)
+    out.pair_id = np.full(len(out), -1, dtype=np.int64)
+    out.pair_id[rows] = np.arange(n)
+    out.pair_id[len(records) + np.arange(n)] = np.arange(n)
     return out
 
 

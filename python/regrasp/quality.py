@@ -483,6 +483,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         schedule=args.schedule,
         balance=args.balance,
         regrasp_samples=args.regrasp_samples,
+        pair_weight=args.pair_weight,
     )
     report = evaluate(
         args.data,

@@ -35,6 +35,7 @@ from regrasp._cli import (
     ArgumentParser,
     RegraspInputError,
     fraction,
+    non_negative_float,
     non_negative_int,
     positive_float,
     positive_int,
@@ -141,6 +142,14 @@ class TrainConfig:
     #: regrasp's outcome (:func:`regrasp.dataset.with_simulated_regrasps`): the planner's own
     #: input, measured. ``"none"``: the paper's recipe, initial imprints only.
     regrasp_samples: str = "none"
+    #: Weight of the within-grasp ranking loss (0: off). For every (real grasp, simulated
+    #: regrasp of it) pair in the training split (:meth:`regrasp.dataset.GraspRecords.pairs`,
+    #: so it needs ``regrasp_samples="simulated"``), a Bradley–Terry term
+    #: ``BCE(σ(logit_regrasp − logit_initial), ½ + (label_regrasp − label_initial)/2)`` on
+    #: ``batch_size / 2`` pairs per step: it trains exactly what the planner uses, the *order* of
+    #: the candidates of one grasp, which the per-grasp BCE only gets through the objects'
+    #: success rates. An addition to the paper's recipe.
+    pair_weight: float = 0.0
 
     def check(self) -> None:
         """Raises :class:`RegraspInputError` on an impossible parameter."""
@@ -166,6 +175,13 @@ class TrainConfig:
                 raise RegraspInputError(
                     f"unknown {what} {value!r}; expected one of {', '.join(allowed)}"
                 )
+        if not math.isfinite(self.pair_weight) or self.pair_weight < 0:
+            raise RegraspInputError(f"pair weight must be finite and >= 0, got {self.pair_weight}")
+        if self.pair_weight > 0 and self.regrasp_samples != "simulated":
+            raise RegraspInputError(
+                "--pair-weight needs --regrasp-samples simulated (its pairs are the simulated "
+                "regrasps of exploration data)"
+            )
         if self.patience is not None and self.val_fraction == 0.0:
             raise RegraspInputError("early stopping (--patience) needs a validation split")
         if self.input_size_px is not None:
@@ -253,6 +269,61 @@ class Batches:
             rows = torch.from_numpy(index)
             weight = None if self.weights is None else self.weights[rows]
             yield left, right, labels[rows], weight
+
+
+class PairBatches:
+    """Mini-batches of (real grasp, simulated regrasp of it) pairs of a :class:`GraspDataset`
+    (:meth:`regrasp.dataset.GraspRecords.pairs`) for the ranking loss: each item is
+    ``(initial left, initial right, regrasp left, regrasp right, target)`` with the
+    Bradley–Terry target ``½ + (label_regrasp − label_initial) / 2``. Seeded like
+    :class:`Batches`."""
+
+    def __init__(self, dataset: GraspDataset, batch_size: int, seed: int) -> None:
+        self.dataset = dataset
+        self.batch_size = batch_size
+        #: Row indices of the pairs' real and simulated grasps.
+        self.real, self.sim = dataset.records.pairs()
+        labels = dataset.labels.astype(np.float32)
+        diff = labels[self.sim] - labels[self.real] if len(self.real) else np.zeros(0, np.float32)
+        #: Target probability that the regrasp is the better grasp.
+        self.target = torch.from_numpy(np.clip(0.5 + 0.5 * diff, 0.0, 1.0).astype(np.float32))
+        self.generator = torch.Generator()
+        self.generator.manual_seed(seed)
+
+    def __len__(self) -> int:
+        return len(self.real)
+
+    def forever(
+        self,
+    ) -> Iterator[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]]:
+        """Endless batches, a fresh permutation of the pairs per pass."""
+        while True:
+            order = torch.randperm(len(self.real), generator=self.generator).numpy()
+            for start in range(0, len(order), self.batch_size):
+                index = order[start : start + self.batch_size]
+                left0, right0 = self.dataset.tensors(self.real[index])
+                left1, right1 = self.dataset.tensors(self.sim[index])
+                yield left0, right0, left1, right1, self.target[torch.from_numpy(index)]
+
+
+def pair_loss(
+    model: GraspQualityNet,
+    batch: tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor],
+    augment: str,
+    generator: torch.Generator,
+) -> torch.Tensor:
+    """The Bradley–Terry ranking loss of :attr:`TrainConfig.pair_weight` on one
+    :class:`PairBatches` batch, both grasps of a pair under the same symmetry augmentation."""
+    left0, right0, left1, right1, target = batch
+    n, c = len(target), left0.shape[1]
+    # Stacked along channels, a pair takes one draw of the (channel-agnostic) augmentation.
+    left, right = augment_batch(
+        torch.cat([left0, left1], dim=1), torch.cat([right0, right1], dim=1), augment, generator
+    )
+    left = torch.cat([left[:, :c], left[:, c:]])
+    right = torch.cat([right[:, :c], right[:, c:]])
+    logits = model.logits(left, right)
+    return F.binary_cross_entropy_with_logits(logits[n:] - logits[:n], target)
 
 
 @torch.no_grad()
@@ -353,6 +424,13 @@ def fit(
         else None
     )
 
+    pairs = PairBatches(train_set, max(1, config.batch_size // 2), config.seed + 2)
+    if config.pair_weight > 0 and len(pairs) == 0:
+        raise RegraspInputError(
+            "--pair-weight: the training split holds no (grasp, simulated regrasp) pair"
+        )
+    pair_stream = pairs.forever() if config.pair_weight > 0 else None
+
     result = TrainResult(model=model, preprocess=preprocess)
     best_loss = math.inf
     best_state: dict[str, torch.Tensor] | None = None
@@ -375,6 +453,10 @@ def fit(
             optimizer.zero_grad()
             logits = model.logits(left, right)
             loss = F.binary_cross_entropy_with_logits(logits, label, weight=weight)
+            if pair_stream is not None:
+                loss = loss + config.pair_weight * pair_loss(
+                    model, next(pair_stream), config.augment, augment_generator
+                )
             loss.backward()
             optimizer.step()
             if scheduler is not None:
@@ -543,6 +625,13 @@ def add_recipe_arguments(p: argparse.ArgumentParser) -> None:
         help="'simulated': also train on shift+mirror imprints labelled by executed regrasps "
         "(data from `regrasp collect --random-regrasp-mm`)",
     )
+    p.add_argument(
+        "--pair-weight",
+        type=non_negative_float,
+        default=TrainConfig.pair_weight,
+        help="weight of the within-grasp ranking loss on (grasp, simulated regrasp) pairs "
+        "(needs --regrasp-samples simulated; default %(default)s: off)",
+    )
 
 
 def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
@@ -589,6 +678,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         schedule=args.schedule,
         balance=args.balance,
         regrasp_samples=args.regrasp_samples,
+        pair_weight=args.pair_weight,
     )
     metadata = train_files(args.data, args.out, config, objects=args.objects)
     m = metadata["training"]["metrics"]

@@ -471,3 +471,72 @@ def test_malformed_regrasp_fields_name_the_file():
     data["regrasp_motion_m"] = data["regrasp_motion_m"][:3]
     with pytest.raises(RegraspInputError, match="bad.mcap: regrasp fields"):
         records_from_dict(data, "bad.mcap")
+
+
+def test_simulated_regrasps_are_paired_with_their_source_through_splits():
+    from regrasp.dataset import GraspRecords, with_simulated_regrasps
+
+    data = _with_regrasps(synthetic_grasps(grasps_per_object=6, seed=3))
+    records = records_from_dict(data, "synthetic")
+    assert records.pair_id is None and len(records.pairs()[0]) == 0
+    out = with_simulated_regrasps(records)
+    real, sim = out.pairs()
+    assert np.array_equal(real, np.flatnonzero(data["has_regrasp"]))
+    assert np.array_equal(sim, len(records) + np.arange(len(real)))
+    np.testing.assert_allclose(out.label[sim], data["regrasp_label"][real].astype(np.float32))
+    # A subset keeps the pairs whose two grasps it holds, and only those.
+    keep = np.ones(len(out), dtype=bool)
+    keep[sim[0]] = False
+    sub = out.select(keep)
+    r2, s2 = sub.pairs()
+    assert len(r2) == len(real) - 1
+    assert np.array_equal(sub.grasp_ids[r2], sub.grasp_ids[s2])
+    # Joined record sets keep their pairs apart.
+    both = GraspRecords.concatenate([out, out])
+    r3, s3 = both.pairs()
+    assert len(r3) == 2 * len(real)
+    assert len(set(both.pair_id[r3].tolist())) == 2 * len(real)
+
+
+def test_pair_ranking_loss_trains_and_needs_pairs():
+    from regrasp.dataset import with_simulated_regrasps
+    from regrasp.train import PairBatches, pair_loss
+
+    data = _with_regrasps(synthetic_grasps(grasps_per_object=8, seed=5))
+    ds = GraspDataset(records=with_simulated_regrasps(records_from_dict(data, "synthetic")))
+    pairs = PairBatches(ds, 4, seed=0)
+    assert len(pairs) == int(data["has_regrasp"].sum())
+    expected = np.clip(0.5 + 0.5 * (ds.labels[pairs.sim] - ds.labels[pairs.real]), 0, 1)
+    np.testing.assert_allclose(pairs.target.numpy(), expected, atol=1e-6)
+    batch = next(pairs.forever())
+    assert batch[0].shape == batch[2].shape and len(batch[4]) == 4
+    # The loss is the Bradley-Terry BCE of the logit difference: a model whose score ignores
+    # its input gives log 2 whatever the targets.
+    from regrasp.model import GraspQualityNet
+
+    torch.manual_seed(0)
+    model = GraspQualityNet("small").eval()
+    with torch.no_grad():
+        for p in model.parameters():
+            p.zero_()
+    loss = pair_loss(model, batch, "swap", torch.Generator().manual_seed(0))
+    assert abs(float(loss.detach()) - np.log(2.0)) < 1e-6
+    config = TrainConfig(
+        epochs=1, batch_size=8, seed=0, progress=False, input_size_px=(48, 64),
+        regrasp_samples="simulated", pair_weight=1.0,
+    )  # fmt: skip
+    result = fit(ds, None, config)
+    assert np.isfinite(result.history[0]["train_loss"])
+    # Same seed, same run; the ranking term changes the run.
+    again = fit(ds, None, config)
+    assert result.history[0]["train_loss"] == again.history[0]["train_loss"]
+    plain = fit(ds, None, TrainConfig(**{**config.__dict__, "pair_weight": 0.0}))
+    assert plain.history[0]["train_loss"] != result.history[0]["train_loss"]
+    # Impossible settings are input errors.
+    with pytest.raises(RegraspInputError, match="needs --regrasp-samples simulated"):
+        TrainConfig(pair_weight=1.0).check()
+    with pytest.raises(RegraspInputError, match="pair weight"):
+        TrainConfig(pair_weight=float("nan"), regrasp_samples="simulated").check()
+    no_pairs = GraspDataset(records=records_from_dict(synthetic_grasps(grasps_per_object=4), "x"))
+    with pytest.raises(RegraspInputError, match="no \\(grasp, simulated regrasp\\) pair"):
+        fit(no_pairs, None, config)
