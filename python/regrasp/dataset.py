@@ -261,6 +261,29 @@ def _or_nan(values: np.ndarray | None, shape: tuple[int, ...]) -> np.ndarray:
     return np.full(shape, np.nan) if values is None else values
 
 
+def lateral_end_visible(records: GraspRecords, margin_px: int = 2) -> np.ndarray:
+    """Per grasp, whether either imprint shows a lateral end of the object: its contact
+    (against the background, the Rust ``ContactMask`` defaults) stops more than ``margin_px``
+    short of the left or right image border. The same test as the planner's
+    ``lateral_end_visible`` and ``eval regrasp``'s "end visible" column."""
+    from regrasp import _native
+
+    width = records.left.shape[2]
+    out = np.zeros(len(records), dtype=bool)
+    for row in range(len(records)):
+        for image, background in (
+            (records.left[row], records.left_background[row]),
+            (records.right[row], records.right_background[row]),
+        ):
+            span = _native.contact_column_span(
+                np.ascontiguousarray(image), np.ascontiguousarray(background)
+            )
+            if span is not None and (span[0] > margin_px or span[1] + margin_px + 1 < width):
+                out[row] = True
+                break
+    return out
+
+
 def with_simulated_regrasps(
     records: GraspRecords,
     active_area_m: Sequence[float] = (0.024, 0.032),

@@ -39,7 +39,13 @@ from regrasp._cli import (
     positive_int,
     run_main,
 )
-from regrasp.dataset import GraspDataset, GraspRecords, files_sha256, split_mask
+from regrasp.dataset import (
+    GraspDataset,
+    GraspRecords,
+    files_sha256,
+    lateral_end_visible,
+    split_mask,
+)
 from regrasp.model import BACKBONES
 from regrasp.train import (
     DECISION_BOUNDARY,
@@ -82,6 +88,14 @@ def _success_rate(label: np.ndarray) -> float:
 ORACLE_NEIGHBOURS = 31
 
 
+def _nearest_offset_majority(
+    pool_offset: np.ndarray, pool_success: np.ndarray, offset: float, neighbours: int
+) -> bool:
+    """Majority outcome of the ``neighbours`` pool grasps whose offsets are nearest ``offset``."""
+    nearest = np.argsort(np.abs(pool_offset - offset), kind="stable")[:neighbours]
+    return bool(pool_success[nearest].mean() > 0.5)
+
+
 def offset_oracle_accuracy(
     train: GraspRecords, test: GraspRecords, neighbours: int = ORACLE_NEIGHBOURS
 ) -> float | None:
@@ -100,9 +114,43 @@ def offset_oracle_accuracy(
             continue
         mine = test.objects == obj
         for offset, label in zip(test.offset_m[mine], test.label[mine], strict=True):
-            nearest = np.argsort(np.abs(pool_offset - offset), kind="stable")[:neighbours]
-            predicted = pool_success[nearest].mean() > 0.5
+            predicted = _nearest_offset_majority(pool_offset, pool_success, offset, neighbours)
             correct += int(predicted == (label > DECISION_BOUNDARY))
+    return correct / len(test)
+
+
+def visible_oracle_accuracy(
+    train: GraspRecords, test: GraspRecords, neighbours: int = ORACLE_NEIGHBOURS
+) -> float | None:
+    """The :func:`offset_oracle_accuracy` reference limited to what the imprints show of the
+    lateral position: a test grasp whose imprints show a lateral end of the object
+    (:func:`regrasp.dataset.lateral_end_visible`) is predicted from the nearest-offset training
+    grasps of its object that show an end too (with the object known, the end's place in the
+    image gives the offset); one that shows none (the pads see the middle of the object, the
+    offset is hidden) gets the majority outcome of its object's training grasps that show none.
+    It estimates the known-object accuracy reachable from object identity plus the imprints'
+    lateral information. None when the log has no offsets."""
+    if train.offset_m is None or test.offset_m is None or len(test) == 0:
+        return None
+    train_end, test_end = lateral_end_visible(train), lateral_end_visible(test)
+    correct = 0
+    for obj in np.unique(test.objects):
+        for end in (True, False):
+            pool = (train.objects == obj) & (train_end == end)
+            if not pool.any():
+                pool = train.objects == obj
+            pool_offset, pool_success = train.offset_m[pool], train.label[pool] > DECISION_BOUNDARY
+            if len(pool_offset) == 0:
+                continue
+            mine = (test.objects == obj) & (test_end == end)
+            for offset, label in zip(test.offset_m[mine], test.label[mine], strict=True):
+                if end:
+                    predicted = _nearest_offset_majority(
+                        pool_offset, pool_success, offset, neighbours
+                    )
+                else:
+                    predicted = bool(pool_success.mean() > 0.5)
+                correct += int(predicted == (label > DECISION_BOUNDARY))
     return correct / len(test)
 
 
@@ -140,6 +188,10 @@ def known_objects(
         "paper_train_accuracy": PAPER_KNOWN_TRAIN_ACCURACY,
         "paper_test_accuracy": PAPER_KNOWN_TEST_ACCURACY,
         "test_offset_oracle_accuracy": offset_oracle_accuracy(train_set.records, test_set.records),
+        "test_visible_oracle_accuracy": visible_oracle_accuracy(
+            train_set.records, test_set.records
+        ),
+        "test_end_visible_fraction": float(np.mean(lateral_end_visible(test_set.records))),
     }
 
 
@@ -288,6 +340,17 @@ def render_markdown(report: dict[str, Any]) -> str:
                 "any predictor that knows only where along the object the hand closed.",
                 "",
             ]
+        visible = known.get("test_visible_oracle_accuracy")
+        if visible is not None:
+            lines += [
+                f"The same reference limited to what the imprints show (the offset used only "
+                f"where an imprint shows a lateral end of the object, "
+                f"{_pct(known['test_end_visible_fraction'])} of the test grasps; elsewhere the "
+                f"object's majority among its grasps that show none) scores "
+                f"**{_pct(visible)}**: the accuracy reachable from the object's identity and "
+                "the imprints' lateral information.",
+                "",
+            ]
     unknown = report.get("unknown")
     if unknown:
         lines += [
@@ -341,6 +404,17 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         "test_offset_oracle",
                         known["test_grasps"],
                         f"{known['test_offset_oracle_accuracy']:.4f}",
+                        "",
+                        "",
+                    ]
+                )
+            if known.get("test_visible_oracle_accuracy") is not None:
+                out.writerow(
+                    [
+                        "known",
+                        "test_visible_oracle",
+                        known["test_grasps"],
+                        f"{known['test_visible_oracle_accuracy']:.4f}",
                         "",
                         "",
                     ]

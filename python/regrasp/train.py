@@ -81,7 +81,35 @@ def object_balance_weights(objects: np.ndarray, labels: np.ndarray) -> np.ndarra
 SCHEDULES: tuple[str, ...] = ("cosine", "constant")
 
 #: The training-time augmentations :class:`TrainConfig` accepts.
-AUGMENTATIONS: tuple[str, ...] = ("none", "swap", "swap+flip")
+AUGMENTATIONS: tuple[str, ...] = ("none", "swap", "swap+flip", "swap+jitter")
+
+#: ``"swap+jitter"``: largest vertical stretch (fraction) and shift (fraction of the image
+#: height) of :func:`vertical_jitter`.
+JITTER_SCALE, JITTER_SHIFT = 0.25, 0.125
+
+
+def vertical_jitter(
+    left: torch.Tensor, right: torch.Tensor, generator: torch.Generator
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Stretches each grasp's two imprints vertically (rows, the hand's z axis) by one random
+    factor ``1 / (1 ± JITTER_SCALE)`` (0.8–1.33) and shifts them by one random fraction ``± JITTER_SHIFT`` of
+    the height (bilinear, border values repeated). Columns — the lateral axis, along which the
+    planner moves and an object's ends show — are left exactly as they are. Where along the
+    pad's height a contact sits and how wide its stripe is depend mostly on the object (its
+    size, how it lies in the bin), so jittering them keeps the network from naming the object
+    by them and so from learning the objects' success rates instead of the grasp's."""
+    n = left.shape[0]
+    theta = torch.zeros(n, 2, 3)
+    theta[:, 0, 0] = 1.0
+    theta[:, 1, 1] = 1.0 + JITTER_SCALE * (2.0 * torch.rand(n, generator=generator) - 1.0)
+    # affine_grid's coordinates span [-1, 1] over the height: a shift of 2·f moves by f heights.
+    theta[:, 1, 2] = 2.0 * JITTER_SHIFT * (2.0 * torch.rand(n, generator=generator) - 1.0)
+    grid = F.affine_grid(theta, list(left.shape), align_corners=False)
+    out = [
+        F.grid_sample(x, grid, mode="bilinear", padding_mode="border", align_corners=False)
+        for x in (left, right)
+    ]
+    return out[0], out[1]
 
 
 def augment_batch(
@@ -98,6 +126,8 @@ def augment_batch(
         flip = (torch.rand(n, generator=generator) < 0.5).view(n, 1, 1, 1)
         left = torch.where(flip, left.flip(3), left)
         right = torch.where(flip, right.flip(3), right)
+    if mode == "swap+jitter":
+        left, right = vertical_jitter(left, right, generator)
     return left, right
 
 
@@ -128,7 +158,8 @@ class TrainConfig:
     #: each batch (the hand turned 180° about its vertical axis gives the same grasp with the pads
     #: exchanged, and each pad's image axes are defined in its own frame); ``"swap+flip"`` also
     #: mirrors the lateral image axis of both pads (the mirror-image world; exact for the contact
-    #: geometry, not for the sensor's light directions); ``"none"``.
+    #: geometry, not for the sensor's light directions); ``"swap+jitter"`` adds
+    #: :func:`vertical_jitter` (stretch and shift along the pad's height only); ``"none"``.
     augment: str = "swap"
     #: ``"objects"`` weights each training grasp so that every object's successes and failures
     #: carry equal total weight in the loss (an object's success rate then says nothing, so the

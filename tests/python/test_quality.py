@@ -50,9 +50,12 @@ def test_table1_writes_all_reports(fake_file, tmp_path, capsys):
     )
     with open(out / "table1.csv") as handle:
         table = list(csv.DictReader(handle))
-    names = ["train", "test", "test_offset_oracle", "bar_a", "bar_b", "bar_c", "mean"]
+    names = ["train", "test", "test_offset_oracle", "test_visible_oracle"]
+    names += ["bar_a", "bar_b", "bar_c", "mean"]
     assert [r["name"] for r in table] == names
     assert 0.0 <= known["test_offset_oracle_accuracy"] <= 1.0
+    assert 0.0 <= known["test_visible_oracle_accuracy"] <= 1.0
+    assert 0.0 <= known["test_end_visible_fraction"] <= 1.0
     md = (out / "table1.md").read_text()
     assert "majority baseline" in md and "| bar_b | 10 |" in md and "privileged" in md
     assert (out / "table1.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -133,6 +136,31 @@ def test_offset_oracle_reads_the_ground_truth_offset():
     no_offsets = {k: v for k, v in data.items() if k != "noise_offset_m"}
     records = records_from_dict(no_offsets, "no offsets")
     assert offset_oracle_accuracy(records.select(~test), records.select(test)) is None
+
+
+def test_visible_oracle_uses_the_offset_only_where_an_end_is_in_view():
+    from regrasp.dataset import lateral_end_visible, records_from_dict
+    from regrasp.quality import visible_oracle_accuracy
+
+    # Synthetic grasps: a held grasp's bar covers the whole pad, a failed one's ends in view.
+    data = synthetic_grasps(objects=("bar_a", "bar_b"), grasps_per_object=80, seed=4)
+    records = records_from_dict(data, "synthetic")
+    end = lateral_end_visible(records)
+    assert np.array_equal(end, records.label <= 0.5)
+    # A pad without contact shows no end; a contact that stops short of a border does.
+    blank = records.select(np.arange(2))
+    blank.left[:] = blank.left_background
+    blank.right[:] = blank.right_background
+    assert not lateral_end_visible(blank).any()
+    test = records.grasp_ids % 5 == 0
+    assert visible_oracle_accuracy(records.select(~test), records.select(test), 5) >= 0.9
+    # Labels that no longer follow what the pads show: the reference falls to chance.
+    shuffled = dict(data, label=np.random.default_rng(0).permutation(data["label"]))
+    records = records_from_dict(shuffled, "shuffled")
+    assert visible_oracle_accuracy(records.select(~test), records.select(test), 5) < 0.8
+    no_offsets = {k: v for k, v in data.items() if k != "noise_offset_m"}
+    records = records_from_dict(no_offsets, "no offsets")
+    assert visible_oracle_accuracy(records.select(~test), records.select(test)) is None
 
 
 def test_parallel_folds_give_the_same_table(tmp_path):

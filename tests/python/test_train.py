@@ -329,6 +329,32 @@ def test_augmentation_moves_whole_pairs_and_is_seeded(mode):
     assert torch.equal(out_left, again_left) and torch.equal(out_right, again_right)
 
 
+def test_vertical_jitter_keeps_columns_and_moves_both_pads_alike():
+    from regrasp.train import augment_batch
+
+    g = torch.Generator()
+    g.manual_seed(0)
+    # A pattern along the columns only (an object's end at some u): kept exactly.
+    columns = torch.arange(128.0).view(1, 1, 1, 128).expand(16, 3, 96, 128).contiguous()
+    a, b = augment_batch(columns, columns.clone(), "swap+jitter", g)
+    assert torch.allclose(a, columns, atol=1e-4) and torch.allclose(b, columns, atol=1e-4)
+    # A horizontal stripe (a contact at some height): moved and stretched, the same way on both
+    # pads of a grasp, differently across grasps, reproducibly under a seed.
+    stripe = torch.zeros(16, 3, 96, 128)
+    stripe[:, :, 40:56] = 1.0
+    g.manual_seed(1)
+    a, b = augment_batch(stripe, stripe.clone(), "swap+jitter", g)
+    assert torch.allclose(a, b)
+    rows = a[:, 0, :, 64]
+    centre = (rows * torch.arange(96.0)).sum(1) / rows.sum(1)
+    width = rows.sum(1)
+    assert centre.std() > 2.0 and width.std() > 1.0
+    assert torch.all((width > 16 / 1.25 - 0.5) & (width < 16 / 0.75 + 0.5))
+    g.manual_seed(1)
+    again, _ = augment_batch(stripe, stripe.clone(), "swap+jitter", g)
+    assert torch.equal(a, again)
+
+
 def test_unknown_augmentation_is_an_input_error():
     with pytest.raises(RegraspInputError, match="unknown augmentation"):
         TrainConfig(augment="rotate").check()

@@ -358,6 +358,31 @@ fn contact_centroid<'py>(
         .transpose()
 }
 
+/// The first and last image column (`u`) holding contact in one pad's image against its
+/// no-contact reference, or `None` without contact (the test behind the planner's
+/// `lateral_end_visible`: a span that stops short of a border shows an end of the object).
+#[pyfunction]
+#[pyo3(signature = (image, background, *, threshold = ContactMask::default().threshold, min_pixels = ContactMask::default().min_pixels))]
+fn contact_column_span(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    background: &Bound<'_, PyAny>,
+    threshold: u8,
+    min_pixels: usize,
+) -> PyResult<Option<(usize, usize)>> {
+    let (img_a, bg_a) = (
+        image_arg("image", image)?,
+        image_arg("background", background)?,
+    );
+    let (img, bg) = (view("image", &img_a)?, view("background", &bg_a)?);
+    let mask = ContactMask {
+        threshold,
+        min_pixels,
+    };
+    py.detach(|| regrasp_tactile::contact_column_span(img, bg, &mask))
+        .map_err(value_error)
+}
+
 /// The imprint shift `(du, dv)` in pixels (rounded) that a hand motion `(dy, dz)` in metres
 /// produces on `pad` ("left" or "right"), by the convention of `ARCHITECTURE.md`.
 #[pyfunction]
@@ -390,6 +415,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(preprocess, m)?)?;
     m.add_function(wrap_pyfunction!(candidate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(contact_centroid, m)?)?;
+    m.add_function(wrap_pyfunction!(contact_column_span, m)?)?;
     m.add_function(wrap_pyfunction!(pixel_shift_for_hand_motion, m)?)?;
     m.add("DEFAULT_MIRROR_WIDTH_PX", DEFAULT_MIRROR_WIDTH_PX)?;
     Ok(())
