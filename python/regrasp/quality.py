@@ -154,6 +154,24 @@ def visible_oracle_accuracy(
     return correct / len(test)
 
 
+def end_rule_accuracy(train: GraspRecords, test: GraspRecords) -> float:
+    """A one-bit, non-privileged reference for unknown objects: from ``train`` it learns the
+    majority outcome of the grasps whose imprints show a lateral end of the object
+    (:func:`regrasp.dataset.lateral_end_visible`) and of those that show none, and predicts
+    every ``test`` grasp by that group's outcome. What a predictor that looked only at "is an end
+    of the object in view" would score. NaN for no test grasps."""
+    if len(test) == 0:
+        return float("nan")
+    train_end, test_end = lateral_end_visible(train), lateral_end_visible(test)
+    success = train.label > DECISION_BOUNDARY
+    predicted = np.empty(len(test), dtype=bool)
+    for end in (True, False):
+        group = success[train_end == end]
+        outcome = bool(group.mean() > 0.5) if len(group) else bool(success.mean() > 0.5)
+        predicted[test_end == end] = outcome
+    return float(np.mean(predicted == (test.label > DECISION_BOUNDARY)))
+
+
 def known_objects(
     dataset: GraspDataset, config: TrainConfig, test_fraction: float
 ) -> dict[str, Any]:
@@ -228,6 +246,7 @@ def _fold(pool: GraspDataset, obj: str, config: TrainConfig) -> dict[str, Any]:
         "success_rate": _success_rate(label),
         "accuracy": accuracy(pred, label),
         "majority_accuracy": majority_accuracy(train_set.labels, label),
+        "end_rule_accuracy": end_rule_accuracy(train_set.records, test_set.records),
         "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
         "seconds": time.perf_counter() - start,
         "cpu_seconds": time.process_time() - cpu_start,
@@ -356,20 +375,29 @@ def render_markdown(report: dict[str, Any]) -> str:
         lines += [
             "## Unknown objects (leave one object out)",
             "",
-            "| object | grasps | success rate | accuracy | majority baseline | paper |",
-            "|---|---:|---:|---:|---:|---:|",
+            "| object | grasps | success rate | accuracy | majority baseline | end-visible rule "
+            "| paper |",
+            "|---|---:|---:|---:|---:|---:|---:|",
         ]
         for row in unknown["rows"]:
             lines.append(
                 f"| {row['object']} | {row['grasps']} | {_pct(row['success_rate'])} | "
                 f"{_pct(row['accuracy'])} | {_pct(row['majority_accuracy'])} | "
-                f"{_pct(row['paper_accuracy'])} |"
+                f"{_pct(row.get('end_rule_accuracy'))} | {_pct(row['paper_accuracy'])} |"
             )
         lines.append(
             f"| **mean** | | | **{_pct(unknown['mean_accuracy'])}** | "
-            f"{_pct(unknown['mean_majority_accuracy'])} | {_pct(PAPER_UNKNOWN_MEAN_ACCURACY)} |"
+            f"{_pct(unknown['mean_majority_accuracy'])} | "
+            f"{_pct(unknown.get('mean_end_rule_accuracy'))} | "
+            f"{_pct(PAPER_UNKNOWN_MEAN_ACCURACY)} |"
         )
-        lines.append("")
+        lines += [
+            "",
+            "End-visible rule (reference, no privileged input): the training objects' majority "
+            "outcome of the grasps whose imprints show a lateral end of the object, and of those "
+            "that show none, applied to the left-out object.",
+            "",
+        ]
     jobs = report.get("jobs", 1)
     lines.append(
         f"Wall time: {report['seconds']:.0f} s (CPU time {report['cpu_seconds']:.0f} s, "
@@ -380,10 +408,21 @@ def render_markdown(report: dict[str, Any]) -> str:
 
 
 def write_csv(report: dict[str, Any], path: Path) -> None:
-    """One row per Table I row: kind, name, grasps, accuracy, majority, paper."""
+    """One row per Table I row: kind, name, grasps, accuracy, majority, paper, and the
+    end-visible rule's accuracy (leave-one-out rows only)."""
     with open(path, "w", newline="") as handle:
         out = csv.writer(handle)
-        out.writerow(["kind", "name", "grasps", "accuracy", "majority_accuracy", "paper_accuracy"])
+        out.writerow(
+            [
+                "kind",
+                "name",
+                "grasps",
+                "accuracy",
+                "majority_accuracy",
+                "paper_accuracy",
+                "end_rule_accuracy",
+            ]
+        )
         known = report.get("known")
         if known:
             for split in ("train", "test"):
@@ -395,6 +434,7 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         f"{known[f'{split}_accuracy']:.4f}",
                         f"{known[f'{split}_majority_accuracy']:.4f}",
                         known[f"paper_{split}_accuracy"],
+                        "",
                     ]
                 )
             if known.get("test_offset_oracle_accuracy") is not None:
@@ -406,6 +446,7 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         f"{known['test_offset_oracle_accuracy']:.4f}",
                         "",
                         "",
+                        "",
                     ]
                 )
             if known.get("test_visible_oracle_accuracy") is not None:
@@ -415,6 +456,7 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         "test_visible_oracle",
                         known["test_grasps"],
                         f"{known['test_visible_oracle_accuracy']:.4f}",
+                        "",
                         "",
                         "",
                     ]
@@ -430,6 +472,7 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         f"{row['accuracy']:.4f}",
                         f"{row['majority_accuracy']:.4f}",
                         "" if row["paper_accuracy"] is None else row["paper_accuracy"],
+                        f"{row['end_rule_accuracy']:.4f}",
                     ]
                 )
             out.writerow(
@@ -440,6 +483,7 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                     f"{unknown['mean_accuracy']:.4f}",
                     f"{unknown['mean_majority_accuracy']:.4f}",
                     PAPER_UNKNOWN_MEAN_ACCURACY,
+                    f"{unknown['mean_end_rule_accuracy']:.4f}",
                 ]
             )
 
@@ -494,6 +538,7 @@ def evaluate(
             "rows": rows,
             "mean_accuracy": float(np.mean([r["accuracy"] for r in rows])),
             "mean_majority_accuracy": float(np.mean([r["majority_accuracy"] for r in rows])),
+            "mean_end_rule_accuracy": float(np.mean([r["end_rule_accuracy"] for r in rows])),
         }
     report["seconds"] = time.perf_counter() - start
     report["cpu_seconds"] = time.process_time() - cpu_start

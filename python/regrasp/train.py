@@ -92,12 +92,13 @@ def vertical_jitter(
     left: torch.Tensor, right: torch.Tensor, generator: torch.Generator
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Stretches each grasp's two imprints vertically (rows, the hand's z axis) by one random
-    factor ``1 / (1 ± JITTER_SCALE)`` (0.8–1.33) and shifts them by one random fraction ``± JITTER_SHIFT`` of
-    the height (bilinear, border values repeated). Columns — the lateral axis, along which the
-    planner moves and an object's ends show — are left exactly as they are. Where along the
-    pad's height a contact sits and how wide its stripe is depend mostly on the object (its
-    size, how it lies in the bin), so jittering them keeps the network from naming the object
-    by them and so from learning the objects' success rates instead of the grasp's."""
+    factor ``1 / (1 ± JITTER_SCALE)`` (0.8–1.33) and shifts them by one random fraction
+    ``± JITTER_SHIFT`` of the height (bilinear, border values repeated). Columns — the
+    lateral axis, along which the planner moves and an object's ends show — are left exactly
+    as they are. Where along the pad's height a contact sits and how wide its stripe is
+    depend mostly on the object (its size, how it lies in the bin), so jittering them keeps the
+    network from naming the object by them and so from learning the objects' success rates
+    instead of the grasp's."""
     n = left.shape[0]
     theta = torch.zeros(n, 2, 3)
     theta[:, 0, 0] = 1.0

@@ -45,6 +45,7 @@ def test_table1_writes_all_reports(fake_file, tmp_path, capsys):
     rows = report["unknown"]["rows"]
     assert [r["object"] for r in rows] == ["bar_a", "bar_b", "bar_c"]
     assert all(r["grasps"] == 10 and r["paper_accuracy"] is None for r in rows)
+    assert all(0.0 <= r["end_rule_accuracy"] <= 1.0 for r in rows)
     assert report["unknown"]["mean_accuracy"] == pytest.approx(
         np.mean([r["accuracy"] for r in rows])
     )
@@ -161,6 +162,22 @@ def test_visible_oracle_uses_the_offset_only_where_an_end_is_in_view():
     no_offsets = {k: v for k, v in data.items() if k != "noise_offset_m"}
     records = records_from_dict(no_offsets, "no offsets")
     assert visible_oracle_accuracy(records.select(~test), records.select(test)) is None
+
+
+def test_end_rule_learns_the_outcome_of_an_end_in_view():
+    from regrasp.dataset import records_from_dict
+    from regrasp.quality import end_rule_accuracy
+
+    # Synthetic grasps show an end exactly when they fail: the rule learned on one object
+    # predicts another perfectly; with the outcomes shuffled it cannot.
+    data = synthetic_grasps(objects=("bar_a", "bar_b"), grasps_per_object=60, seed=5)
+    records = records_from_dict(data, "synthetic")
+    a, b = records.objects == "bar_a", records.objects == "bar_b"
+    assert end_rule_accuracy(records.select(a), records.select(b)) == 1.0
+    shuffled = dict(data, label=np.random.default_rng(1).permutation(data["label"]))
+    records = records_from_dict(shuffled, "shuffled")
+    assert end_rule_accuracy(records.select(a), records.select(b)) < 0.8
+    assert np.isnan(end_rule_accuracy(records.select(a), records.select(np.zeros(120, bool))))
 
 
 def test_parallel_folds_give_the_same_table(tmp_path):
