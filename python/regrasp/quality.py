@@ -437,30 +437,14 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         "",
                     ]
                 )
-            if known.get("test_offset_oracle_accuracy") is not None:
-                out.writerow(
-                    [
-                        "known",
-                        "test_offset_oracle",
-                        known["test_grasps"],
-                        f"{known['test_offset_oracle_accuracy']:.4f}",
-                        "",
-                        "",
-                        "",
-                    ]
-                )
-            if known.get("test_visible_oracle_accuracy") is not None:
-                out.writerow(
-                    [
-                        "known",
-                        "test_visible_oracle",
-                        known["test_grasps"],
-                        f"{known['test_visible_oracle_accuracy']:.4f}",
-                        "",
-                        "",
-                        "",
-                    ]
-                )
+            for key, name in (
+                ("test_offset_oracle_accuracy", "test_offset_oracle"),
+                ("test_visible_oracle_accuracy", "test_visible_oracle"),
+            ):
+                if known.get(key) is not None:
+                    out.writerow(
+                        ["known", name, known["test_grasps"], f"{known[key]:.4f}", "", "", ""]
+                    )
         unknown = report.get("unknown")
         if unknown:
             for row in unknown["rows"]:
