@@ -602,6 +602,20 @@ def test_train_nan_learning_rate(fx: Fixtures, tmp_path: Path) -> None:
     )
 
 
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--pair-weight", "-1"], r">= 0"),
+        (["--pair-weight", "nan"], r"finite"),
+        (["--pair-weight", "1"], r"needs --regrasp-samples simulated"),
+    ],
+)
+def test_train_impossible_pair_weight(
+    extra: list[str], message: str, fx: Fixtures, tmp_path: Path
+) -> None:
+    python_command_fails("train", tmp_path, ["--data", fx.mcap, *extra], ["--pair-weight"], message)
+
+
 def test_cam_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
     proc = regrasp(
         ["cam", "--model", fx.random_model, "--data", fx.mcap, "--grasp", "0", "--out", "c.png"],
