@@ -456,12 +456,14 @@ def fit(
         else None
     )
 
-    pairs = PairBatches(train_set, max(1, config.batch_size // 2), config.seed + 2)
-    if config.pair_weight > 0 and len(pairs) == 0:
-        raise RegraspInputError(
-            "--pair-weight: the training split holds no (grasp, simulated regrasp) pair"
-        )
-    pair_stream = pairs.forever() if config.pair_weight > 0 else None
+    pair_stream = None
+    if config.pair_weight > 0:
+        pairs = PairBatches(train_set, max(1, config.batch_size // 2), config.seed + 2)
+        if len(pairs) == 0:
+            raise RegraspInputError(
+                "--pair-weight: the training split holds no (grasp, simulated regrasp) pair"
+            )
+        pair_stream = pairs.forever()
 
     result = TrainResult(model=model, preprocess=preprocess)
     best_loss = math.inf
