@@ -10,6 +10,13 @@
     data has them, else every object in the data); each fold's model is trained for the same fixed
     number of epochs on the other objects and scored on the held-out one.
 
+``--extra-train-data FILE...`` adds grasps that every model trains on (the known-object model and
+each fold's) and that are never scored: e.g. procedurally generated objects (``regrasp collect
+--procedural N``), so that "unknown objects" means objects none of whose grasps were seen, with a
+wider training distribution than the paper's 11. The extra files must not hold any scored object.
+With ``--extra-only``, (b) is instead one model trained on the extra grasps alone and scored on
+every object of ``--data``: objects of which the training set holds *none*.
+
 Every row also gets the **majority-class baseline**: the accuracy of always predicting the
 training set's majority class, which tells whether the network learned anything.
 
@@ -172,10 +179,26 @@ def end_rule_accuracy(train: GraspRecords, test: GraspRecords) -> float:
     return float(np.mean(predicted == (test.label > DECISION_BOUNDARY)))
 
 
+def with_extra(train_set: GraspDataset, extra: GraspDataset | None) -> GraspDataset:
+    """``train_set`` plus the always-trained ``extra`` grasps (``--extra-train-data``), under
+    ``train_set``'s preprocessing; ``train_set`` itself when there are none."""
+    if extra is None:
+        return train_set
+    return GraspDataset(
+        records=GraspRecords.concatenate([train_set.records, extra.records]),
+        transform=train_set.transform,
+        preprocess=train_set.preprocess,
+    )
+
+
 def known_objects(
-    dataset: GraspDataset, config: TrainConfig, test_fraction: float
+    dataset: GraspDataset,
+    config: TrainConfig,
+    test_fraction: float,
+    extra: GraspDataset | None = None,
 ) -> dict[str, Any]:
-    """Table I (a): one model on a seeded per-object train/test split."""
+    """Table I (a): one model on a seeded per-object train/test split (plus ``extra``, always
+    in training)."""
     held_out = split_mask(dataset.objects, dataset.records.grasp_ids, test_fraction, config.seed)
     if not held_out.any():
         raise RegraspInputError(
@@ -186,7 +209,7 @@ def known_objects(
     train_set, test_set = dataset.subset(~held_out), dataset.subset(held_out)
     # Simulated regrasp samples (if asked for) join the training side only: the test grasps
     # stay the paper's, initial imprints with their own labels.
-    fit_set = training_view(train_set, config)
+    fit_set = training_view(with_extra(train_set, extra), config)
     start, cpu_start = time.perf_counter(), time.process_time()
     result = fit(fit_set, None, config)
     train_pred, train_label = predict(result.model, train_set.with_preprocess(result.preprocess))
@@ -233,12 +256,15 @@ def loo_objects(dataset: GraspDataset, requested: Sequence[str] | None) -> list[
     return chosen
 
 
-def _fold(pool: GraspDataset, obj: str, config: TrainConfig) -> dict[str, Any]:
-    """One leave-one-object-out fold: train on ``pool`` without ``obj``, score on ``obj``."""
+def _fold(
+    pool: GraspDataset, obj: str, config: TrainConfig, extra: GraspDataset | None = None
+) -> dict[str, Any]:
+    """One leave-one-object-out fold: train on ``pool`` without ``obj`` (plus ``extra``),
+    score on ``obj``."""
     start, cpu_start = time.perf_counter(), time.process_time()
     is_obj = pool.objects == obj
     train_set, test_set = pool.subset(~is_obj), pool.subset(is_obj)
-    result = fit(training_view(train_set, config), None, config)
+    result = fit(training_view(with_extra(train_set, extra), config), None, config)
     pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
     return {
         "object": obj,
@@ -251,6 +277,36 @@ def _fold(pool: GraspDataset, obj: str, config: TrainConfig) -> dict[str, Any]:
         "seconds": time.perf_counter() - start,
         "cpu_seconds": time.process_time() - cpu_start,
     }
+
+
+def extra_only_objects(
+    dataset: GraspDataset, extra: GraspDataset, config: TrainConfig, objects: Sequence[str]
+) -> list[dict[str, Any]]:
+    """Table I (b) without folds: one model trained on ``extra`` alone, scored on each of
+    ``objects`` (all of them unseen). Rows as :func:`unknown_objects`'; the fit's time is in
+    every row's ``fit_seconds``."""
+    start, cpu_start = time.perf_counter(), time.process_time()
+    result = fit(training_view(extra, config), None, config)
+    fit_seconds, fit_cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
+    rows = []
+    for obj in objects:
+        test_set = dataset.subset(dataset.objects == obj)
+        pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
+        rows.append(
+            {
+                "object": obj,
+                "grasps": len(test_set),
+                "success_rate": _success_rate(label),
+                "accuracy": accuracy(pred, label),
+                "majority_accuracy": majority_accuracy(extra.labels, label),
+                "end_rule_accuracy": end_rule_accuracy(extra.records, test_set.records),
+                "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
+                "seconds": fit_seconds,
+                "cpu_seconds": fit_cpu_seconds,
+            }
+        )
+        _report_fold(rows[-1], len(rows), len(objects))
+    return rows
 
 
 def _loo_pool(
@@ -268,9 +324,11 @@ def _fold_in_worker(
     objects: Sequence[str],
     obj: str,
     config: TrainConfig,
+    extra_paths: Sequence[str | Path] = (),
 ) -> dict[str, Any]:
     """:func:`_fold` in a worker process: reads the data itself (nothing large is pickled)."""
-    return _fold(_loo_pool(paths, grasps_per_object, objects), obj, config)
+    extra = GraspDataset(list(extra_paths)) if extra_paths else None
+    return _fold(_loo_pool(paths, grasps_per_object, objects), obj, config, extra)
 
 
 def _report_fold(row: dict[str, Any], done: int, total: int) -> None:
@@ -289,16 +347,19 @@ def unknown_objects(
     jobs: int = 1,
     paths: Sequence[str | Path] | None = None,
     grasps_per_object: int | None = None,
+    extra_paths: Sequence[str | Path] = (),
 ) -> list[dict[str, Any]]:
-    """Table I (b): for each object, a model trained on the others (``objects`` only), scored on
-    it. With ``jobs`` > 1 the folds run in that many worker processes (each re-reads ``paths``,
-    the files ``dataset`` came from, limited to ``grasps_per_object``); every fold is seeded by
-    ``config`` alone, so the rows are the same whatever ``jobs``."""
+    """Table I (b): for each object, a model trained on the others (``objects`` only, plus the
+    grasps of ``extra_paths``), scored on it. With ``jobs`` > 1 the folds run in that many worker
+    processes (each re-reads ``paths``, the files ``dataset`` came from, limited to
+    ``grasps_per_object``, and ``extra_paths``); every fold is seeded by ``config`` alone, so the
+    rows are the same whatever ``jobs``."""
     if jobs <= 1 or paths is None:
         pool = dataset.subset(np.isin(dataset.objects, list(objects)))
+        extra = GraspDataset(list(extra_paths)) if extra_paths else None
         rows = []
         for index, obj in enumerate(objects):
-            rows.append(_fold(pool, obj, config))
+            rows.append(_fold(pool, obj, config, extra))
             _report_fold(rows[-1], index + 1, len(objects))
         return rows
     import multiprocessing
@@ -309,7 +370,13 @@ def unknown_objects(
     with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as executor:
         futures = [
             executor.submit(
-                _fold_in_worker, list(paths), grasps_per_object, list(objects), obj, config
+                _fold_in_worker,
+                list(paths),
+                grasps_per_object,
+                list(objects),
+                obj,
+                config,
+                list(extra_paths),
             )
             for obj in objects
         ]
@@ -337,6 +404,14 @@ def render_markdown(report: dict[str, Any]) -> str:
         "predicting the training set's majority class."
     )
     lines.append("")
+    extra = report.get("extra_train")
+    if extra:
+        lines += [
+            f"Every model also trained on {extra['grasps']} grasps of {extra['objects']} other "
+            f"objects that are never scored ({', '.join(extra['files'])}, sha256 "
+            f"{extra['sha256'][:12]}…): an addition to the paper's protocol.",
+            "",
+        ]
     known = report.get("known")
     if known:
         lines += [
@@ -372,8 +447,14 @@ def render_markdown(report: dict[str, Any]) -> str:
             ]
     unknown = report.get("unknown")
     if unknown:
+        extra_only = unknown.get("protocol") == "extra_only"
+        heading = (
+            "## Unknown objects (one model trained on the extra data only)"
+            if extra_only
+            else "## Unknown objects (leave one object out)"
+        )
         lines += [
-            "## Unknown objects (leave one object out)",
+            heading,
             "",
             "| object | grasps | success rate | accuracy | majority baseline | end-visible rule "
             "| paper |",
@@ -395,7 +476,8 @@ def render_markdown(report: dict[str, Any]) -> str:
             "",
             "End-visible rule (reference, no privileged input): the training objects' majority "
             "outcome of the grasps whose imprints show a lateral end of the object, and of those "
-            "that show none, applied to the left-out object.",
+            "that show none, applied to the "
+            + ("scored object." if extra_only else "left-out object."),
             "",
         ]
     jobs = report.get("jobs", 1)
@@ -482,21 +564,37 @@ def evaluate(
     unknown: bool = True,
     grasps_per_object: int | None = None,
     jobs: int = 1,
+    extra_train: Sequence[str | Path] = (),
+    extra_only: bool = False,
 ) -> dict[str, Any]:
     """Runs Table I on ``paths``, writes the report files into ``out_dir``, returns the report.
-    ``jobs``: worker processes for the leave-one-object-out folds."""
+    ``jobs``: worker processes for the leave-one-object-out folds. ``extra_train``: files whose
+    grasps every model also trains on and none is scored on (no scored object may be in them;
+    ``grasps_per_object`` does not limit them). ``extra_only``: (b) is one model trained on
+    ``extra_train`` alone instead of leave-one-out folds."""
     from regrasp.plots import plot_table1
 
     config = replace(config, val_fraction=0.0, patience=None)
     config.check()
     if not known and not unknown:
         raise RegraspInputError("nothing to do: both --skip-known and --skip-unknown given")
+    if extra_only and not extra_train:
+        raise RegraspInputError("--extra-only needs --extra-train-data")
     out_dir = Path(out_dir)
     start, cpu_start = time.perf_counter(), time.process_time()
     dataset = GraspDataset(paths)
     if grasps_per_object is not None:
         dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
     loo = loo_objects(dataset, objects) if unknown else []
+    extra = GraspDataset(list(extra_train)) if extra_train else None
+    if extra is not None:
+        scored = set(loo) | (set(dataset.objects.tolist()) if known else set())
+        overlap = sorted(scored & set(extra.objects.tolist()))
+        if overlap:
+            raise RegraspInputError(
+                f"--extra-train-data {', '.join(map(str, extra_train))}: holds scored object(s) "
+                f"{', '.join(overlap)}; extra training data must not contain them"
+            )
     report: dict[str, Any] = {
         "data_files": [str(p) for p in paths],
         "data_sha256": files_sha256(paths),
@@ -506,19 +604,36 @@ def evaluate(
         "grasps_per_object_limit": grasps_per_object,
         "jobs": jobs,
     }
+    if extra is not None:
+        report["extra_train"] = {
+            "files": [str(p) for p in extra_train],
+            "sha256": files_sha256(extra_train),
+            "grasps": len(extra),
+            "objects": len(set(extra.objects.tolist())),
+        }
     if known:
-        report["known"] = known_objects(dataset, config, test_fraction)
+        report["known"] = known_objects(dataset, config, test_fraction, extra)
         k = report["known"]
         print(
             f"known objects: train {k['train_accuracy']:.3f}, test {k['test_accuracy']:.3f} "
             f"(majority {k['test_majority_accuracy']:.3f})",
             file=sys.stderr,
         )
-    if unknown:
+    if unknown and extra is not None and extra_only:
+        rows = extra_only_objects(dataset, extra, config, loo)
+    elif unknown:
         rows = unknown_objects(
-            dataset, config, loo, jobs=jobs, paths=paths, grasps_per_object=grasps_per_object
+            dataset,
+            config,
+            loo,
+            jobs=jobs,
+            paths=paths,
+            grasps_per_object=grasps_per_object,
+            extra_paths=list(extra_train),
         )
+    if unknown:
         report["unknown"] = {
+            "protocol": "extra_only" if extra_only else "leave_one_out",
             "rows": rows,
             "mean_accuracy": float(np.mean([r["accuracy"] for r in rows])),
             "mean_majority_accuracy": float(np.mean([r["majority_accuracy"] for r in rows])),
@@ -564,6 +679,20 @@ def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
         default=1,
         help="worker processes for the leave-one-object-out folds (same results whatever N)",
     )
+    p.add_argument(
+        "--extra-train-data",
+        nargs="+",
+        default=[],
+        metavar="FILE.mcap",
+        help="grasps every model also trains on, never scored (e.g. `regrasp collect "
+        "--procedural N` objects); must not hold a scored object",
+    )
+    p.add_argument(
+        "--extra-only",
+        action="store_true",
+        help="unknown objects: one model trained on --extra-train-data alone, scored on every "
+        "object (instead of leave-one-out folds)",
+    )
     p.add_argument("--skip-known", action="store_true")
     p.add_argument("--skip-unknown", action="store_true")
     return p
@@ -598,6 +727,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         unknown=not args.skip_unknown,
         grasps_per_object=args.grasps_per_object,
         jobs=args.jobs,
+        extra_train=args.extra_train_data,
+        extra_only=args.extra_only,
     )
     print(render_markdown(report))
 

@@ -220,3 +220,49 @@ def test_simulated_regrasp_samples_join_the_training_side_only():
     assert both["test_offset_oracle_accuracy"] == plain["test_offset_oracle_accuracy"]
     assert plain["fit_grasps"] == plain["train_grasps"]
     assert both["fit_grasps"] == 2 * plain["train_grasps"]
+
+
+def test_extra_training_data_is_trained_on_and_never_scored(fake_file, tmp_path):
+    data = fake_file("s", objects=("bar_a", "bar_b"), grasps_per_object=8, seed=3)
+    extra = fake_file("x", objects=("proc_1_000", "proc_1_001"), grasps_per_object=5, seed=6)
+    out = tmp_path / "t"
+    argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "32", "32",
+            "--test-fraction", "0.25", "--extra-train-data", str(extra)]  # fmt: skip
+    assert run_main("regrasp eval quality", main, argv) == 0
+    report = json.loads((out / "table1.json").read_text())
+    assert report["extra_train"]["grasps"] == 10 and report["extra_train"]["objects"] == 2
+    known = report["known"]
+    # Scored on the data's own grasps only; fitted on its train split plus every extra grasp.
+    assert known["train_grasps"] + known["test_grasps"] == 16
+    assert known["fit_grasps"] == known["train_grasps"] + 10
+    assert [r["object"] for r in report["unknown"]["rows"]] == ["bar_a", "bar_b"]
+    assert "never scored" in (out / "table1.md").read_text()
+
+
+def test_extra_training_data_must_not_hold_a_scored_object(fake_file, tmp_path, capsys):
+    data = fake_file("s", objects=("bar_a", "bar_b"), grasps_per_object=4)
+    extra = fake_file("x", objects=("bar_b", "proc_1_000"), grasps_per_object=4)
+    argv = ["--data", str(data), "--out", str(tmp_path / "o"), "--epochs", "1",
+            "--extra-train-data", str(extra)]  # fmt: skip
+    assert run_main("regrasp eval quality", main, argv) == 2
+    err = capsys.readouterr().err
+    assert "holds scored object(s) bar_b" in err and err.count("\n") == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_extra_only_scores_every_object_with_one_model(fake_file, tmp_path, capsys):
+    data = fake_file("s", objects=("bar_a", "bar_b", "bar_c"), grasps_per_object=6, seed=3)
+    extra = fake_file("x", objects=("proc_1_000", "proc_1_001"), grasps_per_object=8, seed=6)
+    out = tmp_path / "t"
+    argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "32", "32",
+            "--skip-known", "--extra-train-data", str(extra), "--extra-only"]  # fmt: skip
+    assert run_main("regrasp eval quality", main, argv) == 0
+    unknown = json.loads((out / "table1.json").read_text())["unknown"]
+    assert unknown["protocol"] == "extra_only"
+    assert [r["object"] for r in unknown["rows"]] == ["bar_a", "bar_b", "bar_c"]
+    assert len({r["seconds"] for r in unknown["rows"]}) == 1  # one fit for all rows
+    assert "trained on the extra data only" in (out / "table1.md").read_text()
+    capsys.readouterr()
+    argv = ["--data", str(data), "--out", str(tmp_path / "u"), "--extra-only"]
+    assert run_main("regrasp eval quality", main, argv) == 2
+    assert "--extra-only needs --extra-train-data" in capsys.readouterr().err

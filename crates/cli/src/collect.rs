@@ -17,18 +17,28 @@ use regrasp_sim::collect::{collect, CollectPlan, CollectSummary, RandomRegrasp};
 use regrasp_sim::episode::{run_episode, run_paired};
 use regrasp_sim::gripper::GripperSpec;
 use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
+use regrasp_sim::procedural::procedural_objects;
 use regrasp_sim::record::ObjectSet;
 
 /// Arguments of `regrasp collect`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Which objects: `train`, `test`, `all`, or a comma-separated list of names. Default:
-    /// `train`, or only the `--object-urdf` objects when some are given.
+    /// `train`, or none when `--procedural` or `--object-urdf` objects are given.
     #[arg(long)]
     pub objects: Option<String>,
-    /// A user object (URDF); repeatable. Collected after the `--objects` ones.
+    /// A user object (URDF); repeatable. Collected after the `--objects` and `--procedural`
+    /// ones.
     #[arg(long = "object-urdf", value_name = "PATH")]
     pub object_urdf: Vec<PathBuf>,
+    /// Also collect this many generated objects (`proc_<seed>_<index>`: boxes and cylinders
+    /// with random size, mass, centre of mass and friction, each from (procedural seed, index)
+    /// alone; see `regrasp objects --procedural N`). Collected after the `--objects` ones.
+    #[arg(long, value_name = "N")]
+    pub procedural: Option<u32>,
+    /// Seed of the generated objects (default: `--seed`).
+    #[arg(long, value_name = "SEED", requires = "procedural")]
+    pub procedural_seed: Option<u64>,
     /// Gripper URDF (its sensor config is `<stem>.sensor.json` beside it). Default: built-in.
     #[arg(long = "gripper-urdf", value_name = "PATH")]
     pub gripper_urdf: Option<PathBuf>,
@@ -85,11 +95,16 @@ pub fn cell_config(gripper_urdf: Option<&Path>) -> Result<CellConfig> {
     }
 }
 
-/// Resolves `--objects` and `--object-urdf` into the objects to collect, in order.
-pub fn resolve_objects(objects: Option<&str>, urdfs: &[PathBuf]) -> Result<Vec<ObjectSpec>> {
+/// Resolves `--objects`, `--procedural` (`(seed, count)`) and `--object-urdf` into the objects
+/// to collect, in that order.
+pub fn resolve_objects(
+    objects: Option<&str>,
+    procedural: Option<(u64, u32)>,
+    urdfs: &[PathBuf],
+) -> Result<Vec<ObjectSpec>> {
     let library = ObjectLibrary::builtin().context("built-in object library")?;
     let mut out: Vec<ObjectSpec> = match objects {
-        None if !urdfs.is_empty() => Vec::new(),
+        None if !urdfs.is_empty() || procedural.is_some() => Vec::new(),
         None => library.of_set(ObjectSet::Train).cloned().collect(),
         Some("train") => library.of_set(ObjectSet::Train).cloned().collect(),
         Some("test") => library.of_set(ObjectSet::Test).cloned().collect(),
@@ -105,6 +120,12 @@ pub fn resolve_objects(objects: Option<&str>, urdfs: &[PathBuf]) -> Result<Vec<O
             v
         }
     };
+    if let Some((seed, count)) = procedural {
+        if count == 0 {
+            bail!("--procedural must be at least 1, got 0");
+        }
+        out.extend(procedural_objects(seed, count).context("--procedural")?);
+    }
     for path in urdfs {
         let spec = ObjectSpec::from_urdf_file(path)
             .with_context(|| format!("--object-urdf {}", path.display()))?;
@@ -137,7 +158,10 @@ pub fn run(args: Args) -> Result<()> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let objects = resolve_objects(args.objects.as_deref(), &args.object_urdf)?;
+    let procedural = args
+        .procedural
+        .map(|count| (args.procedural_seed.unwrap_or(args.seed), count));
+    let objects = resolve_objects(args.objects.as_deref(), procedural, &args.object_urdf)?;
     let cfg = cell_config(args.gripper_urdf.as_deref())?;
     if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         if !parent.is_dir() {

@@ -385,7 +385,7 @@ pub fn run(args: Args) -> Result<()> {
     if !(args.min_gain.is_finite() && (0.0..1.0).contains(&args.min_gain)) {
         bail!("--min-gain must be in [0, 1), got {}", args.min_gain);
     }
-    let objects = crate::collect::resolve_objects(Some(&args.objects), &[])?;
+    let objects = crate::collect::resolve_objects(Some(&args.objects), None, &[])?;
     let cfg = crate::collect::cell_config(args.gripper_urdf.as_deref())?;
     let model = crate::plan::load_model(args.model.as_deref())?;
     std::fs::create_dir_all(&args.out)

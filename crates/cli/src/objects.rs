@@ -1,9 +1,11 @@
-//! `regrasp objects`: the object library as a table (name, set, mass, size, friction).
+//! `regrasp objects`: the object library as a table (name, set, mass, size, friction), with
+//! generated objects on request (`--procedural N`, their URDFs written by `--write-urdf DIR`).
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
+use regrasp_sim::procedural::{procedural_object, procedural_urdf};
 
 /// Arguments.
 #[derive(clap::Args, Debug)]
@@ -14,6 +16,21 @@ pub struct Args {
     /// Also list a user's object URDF (primitives or OBJ/STL meshes).
     #[arg(long = "object-urdf", value_name = "PATH")]
     object_urdf: Vec<PathBuf>,
+    /// Also list the first N generated objects of `--procedural-seed` (as `regrasp collect
+    /// --procedural N` makes them).
+    #[arg(long, value_name = "N")]
+    procedural: Option<u32>,
+    /// Seed of the generated objects.
+    #[arg(
+        long,
+        value_name = "SEED",
+        default_value_t = 1,
+        requires = "procedural"
+    )]
+    procedural_seed: u64,
+    /// Write the generated objects' URDFs into this folder (`<name>.urdf`).
+    #[arg(long, value_name = "DIR", requires = "procedural")]
+    write_urdf: Option<PathBuf>,
 }
 
 /// Runs the subcommand.
@@ -29,17 +46,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .collect(),
         other => anyhow::bail!("--set must be train, test or all, got '{other}'"),
     };
+    if let Some(count) = args.procedural {
+        if let Some(dir) = &args.write_urdf {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("--write-urdf {}: cannot create it", dir.display()))?;
+        }
+        for index in 0..count {
+            rows.push(procedural_object(args.procedural_seed, index)?);
+            if let Some(dir) = &args.write_urdf {
+                let generated = procedural_urdf(args.procedural_seed, index);
+                let path = dir.join(format!("{}.urdf", generated.name));
+                std::fs::write(&path, generated.urdf)
+                    .with_context(|| format!("--write-urdf: cannot write {}", path.display()))?;
+            }
+        }
+    }
     for path in &args.object_urdf {
         rows.push(ObjectSpec::from_urdf_file(path)?);
     }
     println!(
-        "{:<18} {:<5} {:>8} {:>18} {:>8} {:>6}",
+        "{:<18} {:<10} {:>8} {:>18} {:>8} {:>6}",
         "name", "set", "mass_g", "size_mm (x*y*z)", "friction", "parts"
     );
     for o in &rows {
         let s = o.size_m();
         println!(
-            "{:<18} {:<5} {:>8.0} {:>18} {:>8.2} {:>6}",
+            "{:<18} {:<10} {:>8.0} {:>18} {:>8.2} {:>6}",
             o.name,
             o.set.as_str(),
             o.mass_kg * 1000.0,

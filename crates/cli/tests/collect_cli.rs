@@ -139,3 +139,70 @@ fn bad_input_is_one_line_and_exit_code_2() {
     let out = regrasp(&["show", "absent.mcap", "--out", "k.png"], d);
     assert_one_line_error(&out, "absent.mcap");
 }
+
+#[test]
+fn procedural_objects_are_collected_listed_and_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let args = [
+        "collect",
+        "--procedural",
+        "2",
+        "--procedural-seed",
+        "9",
+        "--grasps-per-object",
+        "1",
+        "--seed",
+        "4",
+        "--threads",
+        "1",
+        "--out",
+        "p.mcap",
+    ];
+    let out = regrasp(&args, d);
+    assert!(out.status.success(), "{out:?}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    // Only the generated objects (no library default when --procedural is given).
+    assert!(
+        stdout.contains("proc_9_000") && stdout.contains("proc_9_001"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("dog_bone"), "{stdout}");
+
+    let listed = regrasp(
+        &[
+            "objects",
+            "--set",
+            "test",
+            "--procedural",
+            "2",
+            "--procedural-seed",
+            "9",
+            "--write-urdf",
+            "urdf",
+        ],
+        d,
+    );
+    assert!(listed.status.success(), "{listed:?}");
+    let table = String::from_utf8_lossy(&listed.stdout);
+    assert!(table.contains("proc_9_001") && table.contains("procedural"));
+    // The written URDF is an ordinary user object that loads back with the same name.
+    let again = regrasp(&["objects", "--object-urdf", "urdf/proc_9_001.urdf"], d);
+    assert!(again.status.success(), "{again:?}");
+    assert!(String::from_utf8_lossy(&again.stdout).contains("proc_9_001"));
+
+    let zero = regrasp(
+        &[
+            "collect",
+            "--procedural",
+            "0",
+            "--grasps-per-object",
+            "1",
+            "--out",
+            "z.mcap",
+        ],
+        d,
+    );
+    assert_one_line_error(&zero, "--procedural must be at least 1");
+    assert!(!d.join("z.mcap").exists());
+}

@@ -12,6 +12,7 @@ pub mod gripper;
 pub mod label;
 pub mod log;
 pub mod objects;
+pub mod procedural;
 pub mod record;
 
 pub use error::SimError;

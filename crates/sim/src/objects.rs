@@ -381,6 +381,7 @@ impl ObjectLibrary {
                 "train" => ObjectSet::Train,
                 "test" => ObjectSet::Test,
                 "user" => ObjectSet::User,
+                "procedural" => ObjectSet::Procedural,
                 other => {
                     return Err(SimError::Format {
                         path: label.to_path_buf(),

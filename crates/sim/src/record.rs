@@ -62,15 +62,19 @@ pub enum ObjectSet {
     Test,
     /// An object given by the user (`--object-urdf`).
     User,
+    /// A generated object ([`crate::procedural`], `--procedural N`).
+    Procedural,
 }
 
 impl ObjectSet {
-    /// The lowercase name used in the JSON and on the command line (`train`, `test`, `user`).
+    /// The lowercase name used in the JSON and on the command line (`train`, `test`, `user`,
+    /// `procedural`).
     pub fn as_str(self) -> &'static str {
         match self {
             ObjectSet::Train => "train",
             ObjectSet::Test => "test",
             ObjectSet::User => "user",
+            ObjectSet::Procedural => "procedural",
         }
     }
 }

@@ -1,0 +1,34 @@
+//! Generated objects: every one of them can be grasped in the cell (a proposal exists after the
+//! drop), and the same (seed, index) gives the same object.
+
+use regrasp_sim::cell::CellConfig;
+use regrasp_sim::episode::Episode;
+use regrasp_sim::procedural::{procedural_object, procedural_objects, procedural_urdf};
+
+#[test]
+fn generated_objects_get_a_grasp_proposal() {
+    let cfg = CellConfig::builtin().unwrap();
+    for seed in [0_u64, 1] {
+        for object in procedural_objects(seed, 24).unwrap() {
+            if let Err(e) = Episode::new(&cfg, &object, 3, 0) {
+                panic!(
+                    "{}: {e}\n{}",
+                    object.name,
+                    procedural_urdf(seed, object.name[object.name.len() - 3..].parse().unwrap())
+                        .urdf
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn generated_object_is_a_pure_function_of_seed_and_index() {
+    let a = procedural_object(5, 17).unwrap();
+    let b = procedural_object(5, 17).unwrap();
+    assert_eq!(a.name, "proc_5_017");
+    assert_eq!(a.mass_kg, b.mass_kg);
+    assert_eq!(a.com_in_object_m, b.com_in_object_m);
+    assert_eq!(a.size_m(), b.size_m());
+    assert_eq!(a.source, "procedural:5:17");
+}
