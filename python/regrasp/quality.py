@@ -406,10 +406,16 @@ def render_markdown(report: dict[str, Any]) -> str:
     lines.append("")
     extra = report.get("extra_train")
     if extra:
+        only = report.get("unknown", {}).get("protocol") == "extra_only"
         lines += [
-            f"Every model also trained on {extra['grasps']} grasps of {extra['objects']} other "
-            f"objects that are never scored ({', '.join(extra['files'])}, sha256 "
-            f"{extra['sha256'][:12]}…): an addition to the paper's protocol.",
+            (
+                "The unknown-object model was trained only on "
+                if only
+                else "Every model also trained on "
+            )
+            + f"{extra['grasps']} grasps of {extra['objects']} other objects that are never "
+            f"scored ({', '.join(extra['files'])}, sha256 {extra['sha256'][:12]}…): an "
+            "addition to the paper's protocol.",
             "",
         ]
     known = report.get("known")
