@@ -88,12 +88,21 @@ fn exit_on_usage_error(err: clap::Error) -> ! {
     ) {
         err.exit();
     }
+    // clap's first paragraph, joined: a missing-argument error names the arguments on the
+    // indented lines below its first line.
     let rendered = err.render().to_string();
-    let first = rendered
+    let paragraph: Vec<&str> = rendered
         .lines()
-        .find(|line| !line.trim().is_empty())
-        .unwrap_or("invalid command line");
-    let message = first.strip_prefix("error: ").unwrap_or(first);
+        .map(str::trim)
+        .skip_while(|line| line.is_empty())
+        .take_while(|line| !line.is_empty())
+        .collect();
+    let joined = if paragraph.is_empty() {
+        "invalid command line".to_string()
+    } else {
+        paragraph.join(" ")
+    };
+    let message = joined.strip_prefix("error: ").unwrap_or(&joined);
     eprintln!("regrasp: error: {message} (see --help)");
     std::process::exit(2);
 }

@@ -205,4 +205,8 @@ fn procedural_objects_are_collected_listed_and_written() {
     );
     assert_one_line_error(&zero, "--procedural must be at least 1");
     assert!(!d.join("z.mcap").exists());
+    // Regression: a missing required argument is named on the one line (clap puts it on the
+    // next line of its message, which used to be dropped).
+    let missing = regrasp(&["collect", "--procedural-seed", "3", "--out", "m.mcap"], d);
+    assert_one_line_error(&missing, "were not provided: --procedural <N>");
 }
