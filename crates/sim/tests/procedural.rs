@@ -32,3 +32,21 @@ fn generated_object_is_a_pure_function_of_seed_and_index() {
     assert_eq!(a.size_m(), b.size_m());
     assert_eq!(a.source, "procedural:5:17");
 }
+
+#[test]
+fn written_urdf_loads_back_as_the_same_object() {
+    use regrasp_sim::objects::ObjectSpec;
+    let dir = tempfile::tempdir().unwrap();
+    for index in 0..8 {
+        let generated = procedural_urdf(2, index);
+        let path = dir.path().join(format!("{}.urdf", generated.name));
+        std::fs::write(&path, &generated.urdf).unwrap();
+        let loaded = ObjectSpec::from_urdf_file(&path).unwrap();
+        let spec = procedural_object(2, index).unwrap();
+        assert_eq!(loaded.name, spec.name);
+        assert_eq!(loaded.friction, spec.friction, "{}", spec.name);
+        assert_eq!(loaded.mass_kg, spec.mass_kg);
+        assert_eq!(loaded.com_in_object_m, spec.com_in_object_m);
+        assert_eq!(loaded.size_m(), spec.size_m());
+    }
+}
