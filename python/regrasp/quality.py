@@ -57,6 +57,7 @@ from regrasp.model import BACKBONES
 from regrasp.train import (
     DECISION_BOUNDARY,
     TrainConfig,
+    TrainResult,
     accuracy,
     add_recipe_arguments,
     fit,
@@ -256,15 +257,11 @@ def loo_objects(dataset: GraspDataset, requested: Sequence[str] | None) -> list[
     return chosen
 
 
-def _fold(
-    pool: GraspDataset, obj: str, config: TrainConfig, extra: GraspDataset | None = None
+def _unknown_row(
+    result: TrainResult, train_set: GraspDataset, test_set: GraspDataset, obj: str
 ) -> dict[str, Any]:
-    """One leave-one-object-out fold: train on ``pool`` without ``obj`` (plus ``extra``),
-    score on ``obj``."""
-    start, cpu_start = time.perf_counter(), time.process_time()
-    is_obj = pool.objects == obj
-    train_set, test_set = pool.subset(~is_obj), pool.subset(is_obj)
-    result = fit(training_view(with_extra(train_set, extra), config), None, config)
+    """One Table I (b) row: ``result`` (trained on ``train_set``) scored on ``test_set``, the
+    grasps of ``obj``; the caller adds ``seconds`` and ``cpu_seconds``."""
     pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
     return {
         "object": obj,
@@ -274,37 +271,40 @@ def _fold(
         "majority_accuracy": majority_accuracy(train_set.labels, label),
         "end_rule_accuracy": end_rule_accuracy(train_set.records, test_set.records),
         "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
-        "seconds": time.perf_counter() - start,
-        "cpu_seconds": time.process_time() - cpu_start,
     }
+
+
+def _fold(
+    pool: GraspDataset, obj: str, config: TrainConfig, extra: GraspDataset | None = None
+) -> dict[str, Any]:
+    """One leave-one-object-out fold: train on ``pool`` without ``obj`` (plus ``extra``),
+    score on ``obj``."""
+    start, cpu_start = time.perf_counter(), time.process_time()
+    is_obj = pool.objects == obj
+    train_set, test_set = pool.subset(~is_obj), pool.subset(is_obj)
+    result = fit(training_view(with_extra(train_set, extra), config), None, config)
+    row = _unknown_row(result, train_set, test_set, obj)
+    row["seconds"] = time.perf_counter() - start
+    row["cpu_seconds"] = time.process_time() - cpu_start
+    return row
 
 
 def extra_only_objects(
     dataset: GraspDataset, extra: GraspDataset, config: TrainConfig, objects: Sequence[str]
 ) -> list[dict[str, Any]]:
     """Table I (b) without folds: one model trained on ``extra`` alone, scored on each of
-    ``objects`` (all of them unseen). Rows as :func:`unknown_objects`'; the fit's time is in
-    every row's ``fit_seconds``."""
+    ``objects`` (all of them unseen). Rows as :func:`unknown_objects`'; every row's
+    ``seconds`` / ``cpu_seconds`` are the one fit's."""
     start, cpu_start = time.perf_counter(), time.process_time()
     result = fit(training_view(extra, config), None, config)
-    fit_seconds, fit_cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
+    timing = {
+        "seconds": time.perf_counter() - start,
+        "cpu_seconds": time.process_time() - cpu_start,
+    }
     rows = []
     for obj in objects:
         test_set = dataset.subset(dataset.objects == obj)
-        pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
-        rows.append(
-            {
-                "object": obj,
-                "grasps": len(test_set),
-                "success_rate": _success_rate(label),
-                "accuracy": accuracy(pred, label),
-                "majority_accuracy": majority_accuracy(extra.labels, label),
-                "end_rule_accuracy": end_rule_accuracy(extra.records, test_set.records),
-                "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
-                "seconds": fit_seconds,
-                "cpu_seconds": fit_cpu_seconds,
-            }
-        )
+        rows.append({**_unknown_row(result, extra, test_set, obj), **timing})
         _report_fold(rows[-1], len(rows), len(objects))
     return rows
 
@@ -347,16 +347,16 @@ def unknown_objects(
     jobs: int = 1,
     paths: Sequence[str | Path] | None = None,
     grasps_per_object: int | None = None,
+    extra: GraspDataset | None = None,
     extra_paths: Sequence[str | Path] = (),
 ) -> list[dict[str, Any]]:
     """Table I (b): for each object, a model trained on the others (``objects`` only, plus the
     grasps of ``extra_paths``), scored on it. With ``jobs`` > 1 the folds run in that many worker
     processes (each re-reads ``paths``, the files ``dataset`` came from, limited to
-    ``grasps_per_object``, and ``extra_paths``); every fold is seeded by ``config`` alone, so the
-    rows are the same whatever ``jobs``."""
+    ``grasps_per_object``, and ``extra_paths``, the files ``extra`` came from); every fold is
+    seeded by ``config`` alone, so the rows are the same whatever ``jobs``."""
     if jobs <= 1 or paths is None:
         pool = dataset.subset(np.isin(dataset.objects, list(objects)))
-        extra = GraspDataset(list(extra_paths)) if extra_paths else None
         rows = []
         for index, obj in enumerate(objects):
             rows.append(_fold(pool, obj, config, extra))
@@ -635,6 +635,7 @@ def evaluate(
             jobs=jobs,
             paths=paths,
             grasps_per_object=grasps_per_object,
+            extra=extra,
             extra_paths=list(extra_train),
         )
     if unknown:

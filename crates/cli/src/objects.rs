@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
-use regrasp_sim::procedural::{procedural_object, procedural_urdf};
+use regrasp_sim::procedural::procedural_urdf;
 
 /// Arguments.
 #[derive(clap::Args, Debug)]
@@ -52,9 +52,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .with_context(|| format!("--write-urdf {}: cannot create it", dir.display()))?;
         }
         for index in 0..count {
-            rows.push(procedural_object(args.procedural_seed, index)?);
+            let generated = procedural_urdf(args.procedural_seed, index);
+            rows.push(generated.object()?);
             if let Some(dir) = &args.write_urdf {
-                let generated = procedural_urdf(args.procedural_seed, index);
                 let path = dir.join(format!("{}.urdf", generated.name));
                 std::fs::write(&path, generated.urdf)
                     .with_context(|| format!("--write-urdf: cannot write {}", path.display()))?;

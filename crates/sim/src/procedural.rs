@@ -44,6 +44,10 @@ pub const MAX_MASS_KG: f64 = 0.45;
 pub struct ProceduralUrdf {
     /// `proc_<seed>_<index>` (index zero-padded to three digits).
     pub name: String,
+    /// The generator's seed.
+    pub seed: u64,
+    /// The object's index under that seed.
+    pub index: u32,
     /// The object's URDF (collision primitives, mass, centre of mass, friction tag).
     pub urdf: String,
     /// Friction coefficient, also written (exactly: shortest round-trip decimal) in the URDF's
@@ -56,7 +60,7 @@ pub fn procedural_name(seed: u64, index: u32) -> String {
     format!("{PROCEDURAL_PREFIX}_{seed}_{index:03}")
 }
 
-/// One collision primitive: kind, dimensions, position and roll-pitch-yaw in the object frame.
+/// The shape of one collision primitive (its pose in the object frame travels beside it).
 enum Part {
     Box { size_m: [f64; 3] },
     Cylinder { radius_m: f64, length_m: f64 },
@@ -143,29 +147,41 @@ pub fn procedural_urdf(seed: u64, index: u32) -> ProceduralUrdf {
     let _ = writeln!(urdf, "</robot>");
     ProceduralUrdf {
         name,
+        seed,
+        index,
         urdf,
         friction,
     }
 }
 
-/// Procedural object `index` of `seed`, ready for the cell (set [`ObjectSet::Procedural`],
-/// lateral noise scale 1, source `procedural:<seed>:<index>`).
+impl ProceduralUrdf {
+    /// The object, ready for the cell (set [`ObjectSet::Procedural`], lateral noise scale 1,
+    /// source `procedural:<seed>:<index>`).
+    ///
+    /// # Errors
+    /// Only if the generated URDF does not parse (a bug, reported as [`SimError::Urdf`]).
+    pub fn object(&self) -> Result<ObjectSpec, SimError> {
+        let label = format!("procedural:{}:{}", self.seed, self.index);
+        let mut spec = ObjectSpec::from_urdf_str(
+            &self.urdf,
+            Path::new(&label),
+            Path::new("."),
+            ObjectSet::Procedural,
+            self.friction,
+        )?;
+        spec.name.clone_from(&self.name);
+        spec.source = label;
+        Ok(spec)
+    }
+}
+
+/// Procedural object `index` of `seed`, ready for the cell: [`ProceduralUrdf::object`] of
+/// [`procedural_urdf`].
 ///
 /// # Errors
-/// Only if the generated URDF does not parse (a bug, reported as [`SimError::Urdf`]).
+/// As [`ProceduralUrdf::object`].
 pub fn procedural_object(seed: u64, index: u32) -> Result<ObjectSpec, SimError> {
-    let generated = procedural_urdf(seed, index);
-    let label = format!("procedural:{seed}:{index}");
-    let mut spec = ObjectSpec::from_urdf_str(
-        &generated.urdf,
-        Path::new(&label),
-        Path::new("."),
-        ObjectSet::Procedural,
-        generated.friction,
-    )?;
-    spec.name = generated.name;
-    spec.source = label;
-    Ok(spec)
+    procedural_urdf(seed, index).object()
 }
 
 /// The first `count` procedural objects of `seed`, in index order.

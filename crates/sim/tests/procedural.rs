@@ -3,20 +3,17 @@
 
 use regrasp_sim::cell::CellConfig;
 use regrasp_sim::episode::Episode;
-use regrasp_sim::procedural::{procedural_object, procedural_objects, procedural_urdf};
+use regrasp_sim::procedural::{procedural_object, procedural_urdf};
 
 #[test]
 fn generated_objects_get_a_grasp_proposal() {
     let cfg = CellConfig::builtin().unwrap();
     for seed in [0_u64, 1] {
-        for object in procedural_objects(seed, 24).unwrap() {
+        for index in 0..24 {
+            let generated = procedural_urdf(seed, index);
+            let object = generated.object().unwrap();
             if let Err(e) = Episode::new(&cfg, &object, 3, 0) {
-                panic!(
-                    "{}: {e}\n{}",
-                    object.name,
-                    procedural_urdf(seed, object.name[object.name.len() - 3..].parse().unwrap())
-                        .urdf
-                );
+                panic!("{}: {e}\n{}", object.name, generated.urdf);
             }
         }
     }
