@@ -27,7 +27,21 @@ def run_main(
     prog: str, main: Callable[[Sequence[str] | None], None], argv: Sequence[str] | None
 ) -> int:
     """Runs ``main(argv)``; a :class:`RegraspInputError` becomes ``"<prog>: error: <message>"`` on
-    stderr and return value 2. Anything else propagates (a bug deserves its traceback)."""
+    stderr and return value 2. Anything else propagates (a bug deserves its traceback).
+    Warnings (a truncated file whose complete grasps are used, say) are printed as one line
+    each, ``"<prog>: warning: <message>"``."""
+    import warnings
+
+    def one_line(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        line: str | None = None,
+    ) -> str:
+        return f"{prog}: warning: {' '.join(str(message).split())}\n"
+
+    warnings.formatwarning = one_line
     try:
         main(argv)
     except RegraspInputError as err:

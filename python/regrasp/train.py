@@ -23,7 +23,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +47,7 @@ from regrasp.dataset import (
     PreprocessParams,
     channel_stats,
     files_sha256,
+    lateral_end_visible,
     split_mask,
     with_simulated_regrasps,
 )
@@ -403,25 +404,69 @@ def _keeps_contact(records: GraspRecords, row: int) -> bool:
     )
 
 
-def planner_choice(pred: np.ndarray, dataset: GraspDataset) -> dict[str, float] | None:
-    """What the tactile planner would have gained on the densely explored grasps of
-    ``dataset`` (``regrasp collect --explore-every-motion``), given the qualities ``pred``
-    predicted for every row (dataset order). For every real grasp with at least two non-zero
-    simulated motions, the candidates are the grasp itself (the zero motion: its imprints
-    unshifted, its outcome its own label) and its non-zero simulated motions (each outcome the
-    label that motion got when executed); the argmax is "executed" by looking its outcome up.
-    ``planner_success`` applies the planner's default contact check (a candidate whose
-    simulated imprints lose contact on a pad is never chosen),
-    ``planner_success_allow_contact_loss`` is the plain argmax (``--allow-contact-loss``).
-    Also returns the success rates (label > 0.5) of keeping every grasp and of the best
-    candidate (hindsight), the fraction of grasps the planner moves and the number of grasps;
-    None without such grasps. An offline proxy of Table II measured on the training objects'
-    own grasps, so that a recipe can be chosen without looking at the test objects."""
+@dataclass(frozen=True)
+class CandidateChoices:
+    """The tactile planner's choice replayed on densely explored grasps, one entry per grasp
+    (see :func:`candidate_choices`): labels of the outcome of each way of choosing."""
+
+    #: Object of each grasp.
+    objects: np.ndarray
+    #: Grasp id of each grasp.
+    grasp_ids: np.ndarray
+    #: Label of keeping the grasp (the zero motion).
+    keep: np.ndarray
+    #: Label of the plain argmax's candidate (the planner's default).
+    tactile: np.ndarray
+    #: Label of the best candidate that keeps contact on both pads (``--require-contact``).
+    tactile_require_contact: np.ndarray
+    #: The best label among the candidates (hindsight).
+    hindsight: np.ndarray
+    #: Whether the plain argmax moves the grasp.
+    moved: np.ndarray
+    #: Whether the grasp's imprints show a lateral end of the object
+    #: (:func:`regrasp.dataset.lateral_end_visible`, as in Table II's direction table).
+    end_visible: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.keep)
+
+    def select(self, mask: np.ndarray) -> CandidateChoices:
+        """The grasps where ``mask`` holds."""
+        return CandidateChoices(**{f.name: getattr(self, f.name)[mask] for f in fields(self)})
+
+    def summary(self) -> dict[str, float]:
+        """Success rates (label > 0.5) of each way of choosing, the fraction of grasps moved and
+        the number of grasps."""
+
+        def rate(values: np.ndarray) -> float:
+            return float(np.mean(values > DECISION_BOUNDARY))
+
+        return {
+            "planner_grasps": float(len(self)),
+            "keep_success": rate(self.keep),
+            "planner_success": rate(self.tactile),
+            "planner_success_require_contact": rate(self.tactile_require_contact),
+            "hindsight_success": rate(self.hindsight),
+            "planner_moved": float(np.mean(self.moved)),
+        }
+
+
+def candidate_choices(pred: np.ndarray, dataset: GraspDataset) -> CandidateChoices | None:
+    """What the tactile planner would have chosen on the densely explored grasps of ``dataset``
+    (``regrasp collect --explore-every-motion``), given the qualities ``pred`` predicted for
+    every row (dataset order), and the measured outcome of that choice. For every real grasp with
+    at least two non-zero simulated motions, the candidates are the grasp itself (the zero
+    motion: its imprints unshifted, its outcome its own label) and its non-zero simulated
+    motions (each outcome the label that motion got when executed); the argmax is "executed" by
+    looking its outcome up, as the plain argmax (the planner's default) and with the contact
+    check of ``--require-contact`` (a candidate whose simulated imprints lose contact on a pad
+    is never chosen). None without such grasps."""
     records = dataset.records
     if records.simulated_motion_m is None:
         return None
     labels = dataset.labels
-    keep, chosen, plain, best, moved = [], [], [], [], []
+    rows: list[int] = []
+    keep, plain, checked, best, moved = [], [], [], [], []
     for real, sim in records.candidate_groups():
         zero = np.all(np.abs(records.simulated_motion_m[sim]) < 1e-9, axis=1)
         candidates = np.concatenate([[real], sim[~zero]])
@@ -429,26 +474,36 @@ def planner_choice(pred: np.ndarray, dataset: GraspDataset) -> dict[str, float] 
             continue
         in_contact = np.asarray([True] + [_keeps_contact(records, r) for r in candidates[1:]])
         allowed = candidates[in_contact]
-        pick = int(np.argmax(pred[allowed]))
+        pick = int(np.argmax(pred[candidates]))
+        rows.append(real)
         keep.append(labels[real])
-        chosen.append(labels[allowed[pick]])
-        plain.append(labels[candidates[int(np.argmax(pred[candidates]))]])
+        plain.append(labels[candidates[pick]])
+        checked.append(labels[allowed[int(np.argmax(pred[allowed]))]])
         best.append(labels[candidates].max())
         moved.append(pick != 0)
-    if not keep:
+    if not rows:
         return None
+    return CandidateChoices(
+        objects=records.objects[rows],
+        grasp_ids=records.grasp_ids[rows],
+        keep=np.asarray(keep, dtype=np.float32),
+        tactile=np.asarray(plain, dtype=np.float32),
+        tactile_require_contact=np.asarray(checked, dtype=np.float32),
+        hindsight=np.asarray(best, dtype=np.float32),
+        moved=np.asarray(moved, dtype=bool),
+        end_visible=lateral_end_visible(records.select(np.asarray(rows))),
+    )
 
-    def rate(values: list[float]) -> float:
-        return float(np.mean(np.asarray(values) > DECISION_BOUNDARY))
 
-    return {
-        "planner_grasps": float(len(keep)),
-        "keep_success": rate(keep),
-        "planner_success": rate(chosen),
-        "planner_success_allow_contact_loss": rate(plain),
-        "hindsight_success": rate(best),
-        "planner_moved": float(np.mean(moved)),
-    }
+def planner_choice(pred: np.ndarray, dataset: GraspDataset) -> dict[str, float] | None:
+    """:meth:`CandidateChoices.summary` of :func:`candidate_choices`: an offline proxy of Table
+    II measured on the training objects' own grasps, so that a recipe can be chosen without
+    looking at the test objects. ``planner_success`` is the plain argmax (the planner's
+    default), ``planner_success_require_contact`` the choice with the contact check; also the
+    success of keeping every grasp and of the best candidate (hindsight), the fraction of
+    grasps moved and the number of grasps. None without densely explored grasps."""
+    choices = candidate_choices(pred, dataset)
+    return None if choices is None else choices.summary()
 
 
 @torch.no_grad()
@@ -831,7 +886,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         summary += (
             f"; planner on {int(choice['planner_grasps'])} explored validation grasps: "
             f"keep {choice['keep_success']:.1%}, tactile choice {choice['planner_success']:.1%} "
-            f"(plain argmax {choice['planner_success_allow_contact_loss']:.1%}), "
+            f"(with --require-contact {choice['planner_success_require_contact']:.1%}), "
             f"hindsight {choice['hindsight_success']:.1%}"
         )
     print(summary)

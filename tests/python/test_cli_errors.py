@@ -280,6 +280,7 @@ def fx(tmp_path_factory: pytest.TempPathFactory) -> Fixtures:
         ["eval"],
         ["eval", "quality"],
         ["eval", "regrasp"],
+        ["eval", "choice"],
         ["cam"],
         ["demo"],
     ],
@@ -623,6 +624,43 @@ def test_cam_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
     )
     assert_error(proc, [fx.random_model.name], NOT_TORCHSCRIPT)
     assert not (tmp_path / "c.png").exists()
+
+
+# --- eval choice ---------------------------------------------------------------------------
+
+
+def choice_fails(
+    fx: Fixtures, tmp_path: Path, model: Path, data: Path, names: Sequence[str | Path], problem: str
+) -> None:
+    """An ``eval choice`` that must fail on ``names`` and write nothing into its ``--out``."""
+    proc = regrasp(
+        ["eval", "choice", "--model", model, "--data", data, "--out", tmp_path / "choice"],
+        fx.folder,
+    )
+    assert_error(proc, names, problem)
+    assert not (tmp_path / "choice").exists()
+
+
+def test_eval_choice_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
+    choice_fails(fx, tmp_path, fx.random_model, fx.mcap, [fx.random_model.name], NOT_TORCHSCRIPT)
+
+
+def test_eval_choice_missing_model(fx: Fixtures, tmp_path: Path) -> None:
+    choice_fails(fx, tmp_path, Path("absent.pt"), fx.mcap, ["absent.pt"], MISSING)
+
+
+def test_eval_choice_wrong_output_shape(fx: Fixtures, tmp_path: Path) -> None:
+    choice_fails(
+        fx, tmp_path, fx.wrong_shape_model, fx.mcap, [fx.wrong_shape_model.name], r"shape|output"
+    )
+
+
+def test_eval_choice_data_without_dense_exploration(fx: Fixtures, tmp_path: Path) -> None:
+    choice_fails(fx, tmp_path, fx.model, fx.mcap, [fx.mcap.name], r"no densely explored grasps")
+
+
+def test_eval_choice_missing_data(fx: Fixtures, tmp_path: Path) -> None:
+    choice_fails(fx, tmp_path, fx.model, Path("absent.mcap"), ["absent.mcap"], MISSING)
 
 
 # --- plan ----------------------------------------------------------------------------------

@@ -651,21 +651,21 @@ def test_planner_choice_executes_the_argmax_candidate():
     # Predicting the labels themselves picks the best candidate; a constant keeps every grasp.
     oracle = planner_choice(labels.astype(np.float32), ds)
     assert oracle is not None and oracle["planner_grasps"] == len(groups)
-    assert oracle["planner_success_allow_contact_loss"] == pytest.approx(best)
+    assert oracle["planner_success"] == pytest.approx(best)
     assert oracle["hindsight_success"] == pytest.approx(best)
     assert oracle["keep_success"] == pytest.approx(keep)
     flat = planner_choice(np.zeros(len(ds), np.float32), ds)
     assert flat["planner_success"] == pytest.approx(keep) and flat["planner_moved"] == 0.0
+    assert flat["planner_success_require_contact"] == pytest.approx(keep)
     # Preferring the most negative motion executes it: its explored label decides.
     prefer = -np.nan_to_num(ds.records.simulated_motion_m[:, 0], nan=0.0)
     first = planner_choice(prefer.astype(np.float32), ds)
     assert first["planner_moved"] == 1.0
-    assert first["planner_success_allow_contact_loss"] == pytest.approx(
-        np.mean(data["explored_label"][:, 0] > 0.5)
-    )
-    # The contact check: a candidate whose simulated imprint shows no contact on a pad (here
-    # its image replaced by its background) is never chosen, however well it scores; the
-    # plain argmax takes it. Every other candidate gets its grasp's own imprints, which touch.
+    assert first["planner_success"] == pytest.approx(np.mean(data["explored_label"][:, 0] > 0.5))
+    # The contact check (--require-contact): a candidate whose simulated imprint shows no
+    # contact on a pad (here its image replaced by its background) is never chosen, however
+    # well it scores; the plain argmax, the default, takes it. Every other candidate gets its
+    # grasp's own imprints, which touch.
     records = ds.records
     for real, sim in groups:
         for row in sim:
@@ -676,11 +676,13 @@ def test_planner_choice_executes_the_argmax_candidate():
         records.left[target] = records.left_background[target]
         labels[target] = 1.0 if labels[real] <= 0.5 else 0.0
     checked = planner_choice(prefer.astype(np.float32), ds)
-    assert checked["planner_success_allow_contact_loss"] == pytest.approx(
+    assert checked["planner_success"] == pytest.approx(
         np.mean([labels[real] <= 0.5 for real, _ in groups])
     )
     second = [sim[np.argsort(records.simulated_motion_m[sim, 0])[1]] for _, sim in groups]
-    assert checked["planner_success"] == pytest.approx(np.mean(labels[second] > 0.5))
+    assert checked["planner_success_require_contact"] == pytest.approx(
+        np.mean(labels[second] > 0.5)
+    )
     assert checked["planner_moved"] == 1.0
     # Sparse exploration (one regrasp per grasp) is no candidate line: nothing to report.
     sparse = _with_regrasps(synthetic_grasps(grasps_per_object=6, seed=4))

@@ -94,10 +94,10 @@ pub struct Args {
     /// shift + mirror images of long motions are mostly mirror fill (see the NCC table).
     #[arg(long, allow_negative_numbers = true)]
     pub max_motion_mm: Option<f64>,
-    /// Let the tactile policy pick motions whose simulated imprints lose contact on a pad (the
-    /// paper's plain argmax; by default such motions are not chosen).
+    /// Never let the tactile policy pick a motion whose simulated imprints lose contact on a pad
+    /// (default: the paper's plain argmax over every candidate).
     #[arg(long)]
-    pub allow_contact_loss: bool,
+    pub require_contact: bool,
     /// Lateral noise options.
     #[command(flatten)]
     pub noise: crate::collect::NoiseArgs,
@@ -482,7 +482,7 @@ pub fn run(args: Args) -> Result<()> {
                     args.min_gain,
                     args.max_motion_mm
                         .map_or(f64::INFINITY, |mm| mm / 1000.0 + 1e-9),
-                    !args.allow_contact_loss,
+                    args.require_contact,
                 );
                 if let Ok(trial) = &r {
                     if let Ok(mut cells) = running.lock() {
@@ -628,7 +628,7 @@ struct RunConfig {
     floor_clearance_mm: f64,
     min_gain: f32,
     max_motion_mm: Option<f64>,
-    allow_contact_loss: bool,
+    require_contact: bool,
 }
 
 impl RunConfig {
@@ -654,7 +654,7 @@ impl RunConfig {
             floor_clearance_mm: args.floor_clearance_mm,
             min_gain: args.min_gain,
             max_motion_mm: args.max_motion_mm,
-            allow_contact_loss: args.allow_contact_loss,
+            require_contact: args.require_contact,
         })
     }
 

@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 mod cam;
 mod collect;
 mod demo;
+mod eval_choice;
 mod eval_quality;
 mod eval_regrasp;
 mod objects;
@@ -37,7 +38,8 @@ enum Command {
     Train(train::Args),
     /// Rank candidate regrasp motions for one grasp.
     Plan(plan::Args),
-    /// Evaluations: `quality` (Table I) and `regrasp` (Table II).
+    /// Evaluations: `quality` (Table I), `regrasp` (Table II) and `choice` (Table II's offline
+    /// proxy on densely explored grasps).
     #[command(subcommand)]
     Eval(EvalCommand),
     /// Class-activation maps of the model over one grasp's imprints.
@@ -52,6 +54,8 @@ enum EvalCommand {
     Quality(eval_quality::Args),
     /// Closed-loop regrasp success per policy (the paper's Table II).
     Regrasp(Box<eval_regrasp::Args>),
+    /// The planner's choice replayed on densely explored grasps (an offline Table II proxy).
+    Choice(eval_choice::Args),
 }
 
 fn main() {
@@ -68,6 +72,7 @@ fn main() {
         Command::Plan(args) => plan::run(args),
         Command::Eval(EvalCommand::Quality(args)) => eval_quality::run(args),
         Command::Eval(EvalCommand::Regrasp(args)) => eval_regrasp::run(*args),
+        Command::Eval(EvalCommand::Choice(args)) => eval_choice::run(args),
         Command::Cam(args) => cam::run(args),
         Command::Demo(args) => demo::run(args),
     };

@@ -49,9 +49,10 @@ pub struct Args {
     /// Tactile policy: move only when the best candidate beats keeping the grasp by this much.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub min_gain: f32,
-    /// Tactile policy: allow motions whose simulated imprints lose contact on a pad.
+    /// Tactile policy: never pick a motion whose simulated imprints lose contact on a pad (needs
+    /// backgrounds to tell contact; default: the paper's plain argmax over every candidate).
     #[arg(long)]
-    pub allow_contact_loss: bool,
+    pub require_contact: bool,
     /// Candidate set: lateral (the paper's 11 motions), grid5 (5 × 5) or grid11 (11 × 11).
     #[arg(long, default_value = "lateral")]
     pub candidates: CandidateLayout,
@@ -274,7 +275,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let planner = Planner::new(&model, args.candidates.motions())?
         .with_min_gain(args.min_gain)?
-        .with_contact_required(!args.allow_contact_loss);
+        .with_contact_required(args.require_contact);
     let imprints = grasp.view();
     let plan = planner.plan(args.policy, &imprints)?;
     if let Some(strip) = &args.strip {

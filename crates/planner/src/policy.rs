@@ -171,8 +171,8 @@ pub struct RankedCandidate {
     /// The model's predicted grasp quality after the motion, in [0, 1].
     pub quality: f32,
     /// Whether both simulated imprints still show contact (always true without backgrounds, when
-    /// contact cannot be told from the gel). The tactile policy never picks a non-zero motion
-    /// that loses contact on a pad, unless [`Planner::with_contact_required`] turned that off.
+    /// contact cannot be told from the gel). With [`Planner::with_contact_required`] the tactile
+    /// policy never picks a non-zero motion that loses contact on a pad.
     #[serde(default = "default_in_contact")]
     pub in_contact: bool,
 }
@@ -299,14 +299,15 @@ impl<'m> Planner<'m> {
             model,
             candidates,
             min_gain: 0.0,
-            contact_required: true,
+            contact_required: false,
         })
     }
 
     /// Whether the tactile policy may only pick motions whose simulated imprints keep contact on
-    /// both pads (default true: a pad without contact holds nothing, and the network, trained on
-    /// grasps that touched the object, has never seen an empty pad). `false` is the paper's plain
-    /// argmax over every candidate.
+    /// both pads (a pad without contact holds nothing, and the network, trained on grasps that
+    /// touched the object, has rarely seen an empty pad). The default, `false`, is the paper's
+    /// plain argmax over every candidate: on held-out grasps of the training objects the check
+    /// costs about two points of success (BENCHMARKS.md, Table II).
     pub fn with_contact_required(mut self, required: bool) -> Self {
         self.contact_required = required;
         self

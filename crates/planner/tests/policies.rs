@@ -319,15 +319,16 @@ fn the_tactile_policy_does_not_move_off_the_object() {
     let imprints = GraspImprints::new(&img, &img).with_backgrounds(&background, &background);
     let model = FnModel::new(spec(), darkness);
 
-    let plain = Planner::new(&model, CandidateLayout::Lateral11.motions())
-        .unwrap()
-        .with_contact_required(false);
+    // The default is the paper's plain argmax.
+    let plain = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
     let reckless = plain.plan(Policy::Tactile, &imprints).unwrap();
     // Without the check the argmax is a motion that leaves a pad without contact.
     assert!(!plain.keeps_contact(&imprints, reckless.chosen).unwrap());
     assert!(reckless.ranked.iter().any(|r| !r.in_contact));
 
-    let guarded = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let guarded = Planner::new(&model, CandidateLayout::Lateral11.motions())
+        .unwrap()
+        .with_contact_required(true);
     let plan = guarded.plan(Policy::Tactile, &imprints).unwrap();
     assert!(guarded.keeps_contact(&imprints, plan.chosen).unwrap());
     // It is the best of the candidates that keep contact, and the table still lists them all.

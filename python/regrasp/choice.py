@@ -1,0 +1,353 @@
+"""An offline proxy of Table II: ``python -m regrasp.choice`` (``regrasp eval choice`` calls it).
+
+On a densely explored collect file (``regrasp collect --random-regrasp-mm 30
+--explore-every-motion``) every non-zero lateral candidate of every grasp was executed in the
+simulator and labelled, so the tactile planner's choice can be replayed without simulating
+anything: each grasp's candidates are its own imprints (the zero motion) and their shift +
+mirror images for every explored motion, scored by the model in one pass; the outcome of the
+argmax is the label that motion got when it was executed (:func:`regrasp.train.candidate_choices`).
+
+Reported per object and over all grasps, for every ``--model``: the success (label > 0.5) of
+keeping the grasp, of the tactile choice (the plain argmax, the planner's default), of the
+tactile choice with the contact check (``--require-contact``) and of the best candidate
+(hindsight, the bound for any choice among these candidates), and how often the planner moves.
+Models after the first are compared with it on the same grasps (exact McNemar test on the
+grasps where exactly one of the two choices succeeds), and each model's contact check with its
+plain argmax.
+
+This measures a recipe or a planner option on the *training* objects' held-out grasps (collect
+them with a seed no training file used), so that it can be chosen without looking at the test
+objects' Table II. Writes ``choice.md``, ``choice.csv``, ``choice.json`` and ``choice.png`` into
+``--out``.
+
+Example::
+
+    python -m regrasp.choice --model assets/models/default.pt --data data/dense_val_s6.mcap \\
+        --out results/choice
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from regrasp._cli import ArgumentParser, RegraspInputError, positive_int, run_main
+from regrasp.dataset import (
+    GraspDataset,
+    GraspRecords,
+    files_sha256,
+    read_records,
+    with_simulated_regrasps,
+)
+from regrasp.export import DEFAULT_SENSOR, load_torchscript, preprocess_of
+from regrasp.train import DECISION_BOUNDARY, CandidateChoices, candidate_choices, predict
+
+#: Columns of the per-object table: key in :meth:`CandidateChoices.summary`, header.
+COLUMNS: tuple[tuple[str, str], ...] = (
+    ("keep_success", "keep"),
+    ("planner_success", "tactile"),
+    ("planner_success_require_contact", "tactile, --require-contact"),
+    ("hindsight_success", "hindsight"),
+    ("planner_moved", "moved"),
+)
+
+
+def default_model() -> Path:
+    """``$REGRASP_MODEL`` if set, else the shipped ``assets/models/default.pt`` of the repository
+    this package lives in (the planner's default)."""
+    env = os.environ.get("REGRASP_MODEL")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "assets" / "models" / "default.pt"
+
+
+def mcnemar(first: np.ndarray, second: np.ndarray) -> dict[str, float]:
+    """Exact two-sided McNemar test of two paired success vectors (labels): ``only_first`` and
+    ``only_second`` count the grasps exactly one of them holds, ``p_value`` is the binomial test
+    of those discordant grasps against ½ (1 when there are none)."""
+    from scipy.stats import binomtest
+
+    a = np.asarray(first) > DECISION_BOUNDARY
+    b = np.asarray(second) > DECISION_BOUNDARY
+    only_first, only_second = int(np.sum(a & ~b)), int(np.sum(~a & b))
+    n = only_first + only_second
+    p = 1.0 if n == 0 else float(binomtest(only_first, n, 0.5).pvalue)
+    return {"only_first": only_first, "only_second": only_second, "p_value": p}
+
+
+def _rows(choices: CandidateChoices) -> list[dict[str, Any]]:
+    """One summary per object (sorted by name), then the ``all`` row."""
+    rows = []
+    for name in sorted(set(choices.objects.tolist())):
+        rows.append({"object": name, **choices.select(choices.objects == name).summary()})
+    rows.append({"object": "all", **choices.summary()})
+    return rows
+
+
+def _end_rows(choices: CandidateChoices) -> list[dict[str, Any]]:
+    """Summaries over all objects of the grasps whose imprints show a lateral end of the object
+    and of those that show none (rows without grasps are left out)."""
+    rows = []
+    for visible in (True, False):
+        mask = choices.end_visible == visible
+        if mask.any():
+            rows.append({"end_visible": visible, **choices.select(mask).summary()})
+    return rows
+
+
+def _not_dense(paths: Sequence[str | Path]) -> RegraspInputError:
+    """The error for data without densely explored grasps, naming the files."""
+    return RegraspInputError(
+        f"{', '.join(map(str, paths))}: no densely explored grasps (collect them with "
+        "`regrasp collect --random-regrasp-mm 30 --explore-every-motion`)"
+    )
+
+
+def load_model(path: Path) -> tuple[torch.jit.ScriptModule, dict[str, Any]]:
+    """Loads the TorchScript model at ``path`` and checks on two blank imprint pairs that it
+    returns one finite quality per pair; any problem is a :class:`RegraspInputError` naming
+    the file."""
+    if not path.is_file():
+        raise RegraspInputError(f"{path}: model file not found")
+    module, metadata = load_torchscript(path)
+    height, width = preprocess_of(metadata).input_hw
+    blank = torch.zeros(2, 3, height, width)
+    try:
+        with torch.inference_mode():
+            out = module(blank, blank)
+    except RuntimeError as err:  # a forward that does not take (left, right) N×3×H×W tensors
+        message = " ".join(str(err).split())[:300]
+        raise RegraspInputError(f"{path}: the model cannot score imprints: {message}") from None
+    if not isinstance(out, torch.Tensor) or tuple(out.shape) != (2,):
+        shape = tuple(out.shape) if isinstance(out, torch.Tensor) else type(out).__name__
+        raise RegraspInputError(
+            f"{path}: the model's output must be one quality per grasp (shape (N,)), got {shape} "
+            "for N = 2"
+        )
+    return module, metadata
+
+
+def score_model(
+    path: Path, module: torch.jit.ScriptModule, metadata: dict[str, Any], records: GraspRecords
+) -> tuple[CandidateChoices, dict[str, Any]]:
+    """Builds the planner's candidate images of ``records`` with the model's own preprocessing
+    and sensor geometry, scores them with ``module`` (loaded from ``path``) and replays the
+    choice. Returns the choices and the model's description (path, sha256)."""
+    preprocess = preprocess_of(metadata)
+    sensor = metadata.get("sensor", DEFAULT_SENSOR)
+    simulated = with_simulated_regrasps(
+        records,
+        active_area_m=sensor.get("active_area_m", DEFAULT_SENSOR["active_area_m"]),
+        mirror_width_px=preprocess.mirror_width_px,
+    )
+    dataset = GraspDataset(records=simulated).with_preprocess(preprocess)
+    pred, _ = predict(module, dataset)
+    if not np.all(np.isfinite(pred)):
+        raise RegraspInputError(f"{path}: the model returned non-finite qualities")
+    choices = candidate_choices(pred, dataset)
+    if choices is None:
+        raise _not_dense(records.sources)
+    return choices, {"path": str(path), "sha256": files_sha256([path])}
+
+
+def evaluate(
+    models: Sequence[str | Path],
+    paths: Sequence[str | Path],
+    out_dir: str | Path,
+    objects: Sequence[str] | None = None,
+) -> dict[str, Any]:
+    """Replays the planner's choice for every model on the densely explored grasps of ``paths``
+    (only ``objects`` if given), writes the report files into ``out_dir`` and returns the
+    report."""
+    if not models:
+        raise RegraspInputError("no model given")
+    start = time.perf_counter()
+    loaded = [(Path(model), *load_model(Path(model))) for model in models]
+    records = read_records(paths)
+    if records.explored_label is None:
+        raise _not_dense(paths)
+    if objects:
+        unknown = sorted(set(objects) - set(records.objects.tolist()))
+        if unknown:
+            raise RegraspInputError(
+                f"{', '.join(map(str, paths))}: no grasps of object(s) {', '.join(unknown)}"
+            )
+        records = records.select(np.isin(records.objects, list(objects)))
+    results: list[tuple[CandidateChoices, dict[str, Any]]] = []
+    for path, module, metadata in tqdm(loaded, desc="models", unit="model"):
+        results.append(score_model(path, module, metadata, records))
+    first = results[0][0]
+    report: dict[str, Any] = {
+        "data_files": [str(p) for p in paths],
+        "data_sha256": files_sha256(paths),
+        "objects": objects and list(objects),
+        "models": [],
+    }
+    for k, (choices, info) in enumerate(results):
+        if k > 0 and not (
+            np.array_equal(choices.objects, first.objects)
+            and np.array_equal(choices.grasp_ids, first.grasp_ids)
+        ):
+            raise RegraspInputError(
+                f"{info['path']}: its candidate set differs from the first model's (another "
+                "sensor geometry or mirror width), so the two cannot be compared grasp by grasp"
+            )
+        entry: dict[str, Any] = {
+            **info,
+            "rows": _rows(choices),
+            "by_end_visibility": _end_rows(choices),
+            "require_contact_vs_plain": mcnemar(choices.tactile_require_contact, choices.tactile),
+        }
+        if k > 0:
+            entry["vs_first_model"] = mcnemar(choices.tactile, first.tactile)
+        report["models"].append(entry)
+    report["seconds"] = time.perf_counter() - start
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "choice.json").write_text(json.dumps(report, indent=2))
+    (out_dir / "choice.md").write_text(render_markdown(report))
+    write_csv(report, out_dir / "choice.csv")
+    plot_choice(report, out_dir / "choice.png")
+    return report
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.1f} %"
+
+
+def render_markdown(report: dict[str, Any]) -> str:
+    """The report as Markdown: one table per model, then the comparisons."""
+    out = [
+        "# Offline Table II proxy: the planner's choice on densely explored grasps\n",
+        f"Data: {', '.join(report['data_files'])} (sha256 {report['data_sha256'][:12]}…). "
+        "Each grasp's candidates are its own imprints and the shift + mirror images of its "
+        "explored motions; the chosen candidate's outcome is the label its motion got when "
+        "executed. Success = label > 0.5.\n",
+    ]
+    for k, model in enumerate(report["models"]):
+        out.append(f"\n## Model {k + 1}: `{model['path']}` (sha256 {model['sha256'][:12]}…)\n")
+        out.append("| object | grasps | " + " | ".join(h for _, h in COLUMNS) + " |")
+        out.append("|---|---|" + "---|" * len(COLUMNS))
+        for row in model["rows"]:
+            name = f"**{row['object']}**" if row["object"] == "all" else row["object"]
+            cells = " | ".join(_pct(row[key]) for key, _ in COLUMNS)
+            out.append(f"| {name} | {int(row['planner_grasps'])} | {cells} |")
+        out.append(
+            "\nBy what the imprints show (all objects; an end in view = a pad's contact stops "
+            "short of a lateral border):\n"
+        )
+        out.append("| end in view | grasps | " + " | ".join(h for _, h in COLUMNS) + " |")
+        out.append("|---|---|" + "---|" * len(COLUMNS))
+        for row in model["by_end_visibility"]:
+            cells = " | ".join(_pct(row[key]) for key, _ in COLUMNS)
+            seen = "yes" if row["end_visible"] else "no"
+            out.append(f"| {seen} | {int(row['planner_grasps'])} | {cells} |")
+        test = model["require_contact_vs_plain"]
+        out.append(
+            f"\n`--require-contact` vs the plain argmax: {test['only_first']} grasps only the "
+            f"contact check holds, {test['only_second']} only the plain argmax "
+            f"(exact McNemar p = {test['p_value']:.3g})."
+        )
+        if "vs_first_model" in model:
+            test = model["vs_first_model"]
+            out.append(
+                f"Against model 1 (tactile, plain argmax): {test['only_first']} grasps only this "
+                f"model holds, {test['only_second']} only model 1 (p = {test['p_value']:.3g})."
+            )
+    return "\n".join(out) + "\n"
+
+
+def write_csv(report: dict[str, Any], path: Path) -> None:
+    """One row per (model, object)."""
+    with path.open("w", newline="") as handle:
+        out = csv.writer(handle)
+        out.writerow(["model", "object", "grasps", *(key for key, _ in COLUMNS)])
+        for model in report["models"]:
+            for row in model["rows"]:
+                out.writerow(
+                    [model["path"], row["object"], int(row["planner_grasps"])]
+                    + [f"{row[key]:.4f}" for key, _ in COLUMNS]
+                )
+
+
+def plot_choice(report: dict[str, Any], path: Path) -> Path:
+    """Bars per object: keep, each model's tactile choice, hindsight."""
+    from regrasp.plots import _pyplot
+
+    plt = _pyplot()
+    models = report["models"]
+    names = [row["object"] for row in models[0]["rows"]]
+    series = [("keep", [r["keep_success"] for r in models[0]["rows"]], "#c8c8c8")]
+    palette = ["#3b75af", "#e07b39", "#519e3e", "#8d69b8", "#c03d3e"]
+    for k, model in enumerate(models):
+        label = f"tactile, model {k + 1}" if len(models) > 1 else "tactile"
+        rates = [r["planner_success"] for r in model["rows"]]
+        series.append((label, rates, palette[k % len(palette)]))
+    series.append(("hindsight", [r["hindsight_success"] for r in models[0]["rows"]], "#555555"))
+    x = np.arange(len(names))
+    width = 0.8 / len(series)
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(names) + 2), 4.2))
+    for k, (label, rates, colour) in enumerate(series):
+        offset = (k - (len(series) - 1) / 2) * width
+        ax.bar(x + offset, 100 * np.asarray(rates), width, label=label, color=colour)
+    ax.set_xticks(x, names, rotation=45, ha="right")
+    ax.set_ylabel("success (%)")
+    ax.set_ylim(0, 112)
+    ax.set_yticks(range(0, 101, 20))
+    ax.set_title("Planner's choice on densely explored grasps (offline)")
+    ax.legend(loc="upper left", ncols=len(series), fontsize=8, frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
+    """The command-line interface of ``python -m regrasp.choice``."""
+    p = ArgumentParser(
+        prog=prog,
+        description="Offline Table II proxy: the planner's choice replayed on densely explored "
+        "grasps (collect --explore-every-motion).",
+    )
+    p.add_argument(
+        "--model",
+        nargs="+",
+        default=None,
+        metavar="MODEL.pt",
+        help="TorchScript model(s); the later ones are compared with the first "
+        "(default: the shipped assets/models/default.pt)",
+    )
+    p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--objects", nargs="+", default=None, help="only these objects' grasps")
+    p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point of ``python -m regrasp.choice``."""
+    args = build_parser().parse_args(argv)
+    torch.set_num_threads(args.threads)
+    models = args.model or [default_model()]
+    report = evaluate(models, args.data, args.out, objects=args.objects)
+    print(render_markdown(report))
+    print(
+        f"wrote {Path(args.out) / 'choice.md'}, choice.csv, choice.json, choice.png "
+        f"({report['seconds']:.0f} s)",
+        file=sys.stderr,
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(run_main("regrasp eval choice", main, None))

@@ -1,0 +1,101 @@
+"""`regrasp eval choice`: the planner's choice replayed on a densely explored collect file, checked
+against the file's own labels, and the McNemar test against a direct binomial sum."""
+
+import json
+import math
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import regrasp
+from regrasp.choice import evaluate, mcnemar
+
+REPO = Path(__file__).resolve().parents[2]
+MODEL = REPO / "assets" / "models" / "default.pt"
+
+
+def _binary() -> str | None:
+    candidates = [os.environ.get("REGRASP_BIN"), shutil.which("regrasp")]
+    candidates += [REPO / ".venv/bin/regrasp", REPO / "target/release/regrasp"]
+    return next((str(c) for c in candidates if c and Path(c).is_file()), None)
+
+
+def test_mcnemar_is_the_exact_binomial_test_of_the_discordant_grasps():
+    first = np.array([1.0] * 10 + [0.0] * 24 + [1.0] * 5 + [0.0] * 7)
+    second = np.array([0.0] * 10 + [1.0] * 24 + [1.0] * 5 + [0.0] * 7)
+    test = mcnemar(first, second)
+    assert (test["only_first"], test["only_second"]) == (10, 24)
+    n = 34
+    tail = sum(math.comb(n, k) for k in range(11)) / 2**n
+    assert test["p_value"] == pytest.approx(2 * tail)
+    assert mcnemar(first, first) == {"only_first": 0, "only_second": 0, "p_value": 1.0}
+
+
+@pytest.fixture(scope="module")
+def dense_file(tmp_path_factory):
+    binary = _binary()
+    if binary is None:
+        pytest.skip("the regrasp binary is not built (make setup builds it)")
+    path = tmp_path_factory.mktemp("choice") / "dense.mcap"
+    subprocess.run(
+        [binary, "collect", "--objects", "metal_bar,blue_tube", "--grasps-per-object", "3",
+         "--seed", "3", "--random-regrasp-mm", "12", "--explore-every-motion", "--threads", "2",
+         "--out", str(path)],
+        check=True, capture_output=True,
+    )  # fmt: skip
+    return path
+
+
+def test_choice_replays_the_files_own_labels(dense_file, tmp_path):
+    report = evaluate([MODEL, MODEL], [dense_file], tmp_path / "out")
+    g = regrasp.read_grasps(dense_file)
+    labels = np.column_stack([g["label"], g["explored_label"]])
+    first, second = report["models"]
+    overall = first["rows"][-1]
+    assert overall["object"] == "all" and overall["planner_grasps"] == 6
+    # Keeping and hindsight are the file's labels; the choice is one of each grasp's outcomes.
+    assert overall["keep_success"] == pytest.approx(np.mean(g["label"] > 0.5))
+    assert overall["hindsight_success"] == pytest.approx(np.mean(labels.max(axis=1) > 0.5))
+    assert overall["keep_success"] <= overall["hindsight_success"]
+    assert overall["planner_success"] <= overall["hindsight_success"]
+    for row in first["rows"][:-1]:
+        mask = np.asarray(g["object"]) == row["object"]
+        assert row["planner_grasps"] == 3
+        assert row["keep_success"] == pytest.approx(np.mean(g["label"][mask] > 0.5))
+    # The same model twice: the same choices, nothing discordant.
+    assert second["rows"] == first["rows"]
+    assert sum(r["planner_grasps"] for r in first["by_end_visibility"]) == 6
+    assert second["vs_first_model"] == {"only_first": 0, "only_second": 0, "p_value": 1.0}
+    assert {p.name for p in (tmp_path / "out").iterdir()} == {
+        "choice.md", "choice.csv", "choice.json", "choice.png",
+    }  # fmt: skip
+    assert json.loads((tmp_path / "out" / "choice.json").read_text()) == report
+    csv_rows = (tmp_path / "out" / "choice.csv").read_text().strip().splitlines()
+    assert len(csv_rows) == 1 + 2 * 3  # header, (2 objects + all) per model
+    # Same file, same model: the same report.
+    again = evaluate([MODEL], [dense_file], tmp_path / "again")
+    assert again["models"][0]["rows"] == first["rows"]
+
+
+def test_choice_through_the_cli_on_one_object(dense_file, tmp_path):
+    proc = subprocess.run(
+        [_binary(), "eval", "choice", "--data", str(dense_file), "--objects", "metal_bar",
+         "--out", str(tmp_path / "cli")],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads((tmp_path / "cli" / "choice.json").read_text())
+    assert [r["object"] for r in report["models"][0]["rows"]] == ["metal_bar", "all"]
+    assert report["models"][0]["path"].endswith("default.pt")  # the shipped default
+    assert "| **all** | 3 |" in proc.stdout
+    unknown = subprocess.run(
+        [_binary(), "eval", "choice", "--data", str(dense_file), "--objects", "teapot",
+         "--out", str(tmp_path / "none")],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert unknown.returncode == 2 and "teapot" in unknown.stderr
+    assert "Traceback" not in unknown.stderr and not (tmp_path / "none").exists()
