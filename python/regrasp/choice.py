@@ -17,8 +17,8 @@ plain argmax.
 
 This measures a recipe or a planner option on the *training* objects' held-out grasps (collect
 them with a seed no training file used), so that it can be chosen without looking at the test
-objects' Table II. Writes ``choice.md``, ``choice.csv``, ``choice.json`` and ``choice.png`` into
-``--out``.
+objects' Table II. Writes ``choice.md``, ``choice.csv``, ``choice.json``, ``choice.png`` and the
+per-grasp ``grasps.csv`` into ``--out``.
 
 Example::
 
@@ -42,7 +42,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from regrasp._cli import ArgumentParser, RegraspInputError, positive_int, run_main
+from regrasp._cli import ArgumentParser, RegraspInputError, fraction, positive_int, run_main
 from regrasp.dataset import (
     GraspDataset,
     GraspRecords,
@@ -139,11 +139,16 @@ def load_model(path: Path) -> tuple[torch.jit.ScriptModule, dict[str, Any]]:
 
 
 def score_model(
-    path: Path, module: torch.jit.ScriptModule, metadata: dict[str, Any], records: GraspRecords
+    path: Path,
+    module: torch.jit.ScriptModule,
+    metadata: dict[str, Any],
+    records: GraspRecords,
+    min_gain: float = 0.0,
 ) -> tuple[CandidateChoices, dict[str, Any]]:
     """Builds the planner's candidate images of ``records`` with the model's own preprocessing
     and sensor geometry, scores them with ``module`` (loaded from ``path``) and replays the
-    choice. Returns the choices and the model's description (path, sha256)."""
+    choice (with the planner's ``--min-gain``). Returns the choices and the model's description
+    (path, sha256)."""
     preprocess = preprocess_of(metadata)
     sensor = metadata.get("sensor", DEFAULT_SENSOR)
     simulated = with_simulated_regrasps(
@@ -155,7 +160,7 @@ def score_model(
     pred, _ = predict(module, dataset)
     if not np.all(np.isfinite(pred)):
         raise RegraspInputError(f"{path}: the model returned non-finite qualities")
-    choices = candidate_choices(pred, dataset)
+    choices = candidate_choices(pred, dataset, min_gain=min_gain)
     if choices is None:
         raise _not_dense(records.sources)
     return choices, {"path": str(path), "sha256": files_sha256([path])}
@@ -166,12 +171,15 @@ def evaluate(
     paths: Sequence[str | Path],
     out_dir: str | Path,
     objects: Sequence[str] | None = None,
+    min_gain: float = 0.0,
 ) -> dict[str, Any]:
     """Replays the planner's choice for every model on the densely explored grasps of ``paths``
-    (only ``objects`` if given), writes the report files into ``out_dir`` and returns the
-    report."""
+    (only ``objects`` if given; ``min_gain`` as the planner's ``--min-gain``), writes the report
+    files into ``out_dir`` and returns the report."""
     if not models:
         raise RegraspInputError("no model given")
+    if not (np.isfinite(min_gain) and 0.0 <= min_gain < 1.0):
+        raise RegraspInputError(f"--min-gain must be in [0, 1), got {min_gain}")
     start = time.perf_counter()
     loaded = [(Path(model), *load_model(Path(model))) for model in models]
     records = read_records(paths)
@@ -186,12 +194,13 @@ def evaluate(
         records = records.select(np.isin(records.objects, list(objects)))
     results: list[tuple[CandidateChoices, dict[str, Any]]] = []
     for path, module, metadata in tqdm(loaded, desc="models", unit="model"):
-        results.append(score_model(path, module, metadata, records))
+        results.append(score_model(path, module, metadata, records, min_gain=min_gain))
     first = results[0][0]
     report: dict[str, Any] = {
         "data_files": [str(p) for p in paths],
         "data_sha256": files_sha256(paths),
         "objects": objects and list(objects),
+        "min_gain": min_gain,
         "models": [],
     }
     for k, (choices, info) in enumerate(results):
@@ -218,6 +227,7 @@ def evaluate(
     (out_dir / "choice.json").write_text(json.dumps(report, indent=2))
     (out_dir / "choice.md").write_text(render_markdown(report))
     write_csv(report, out_dir / "choice.csv")
+    write_grasps_csv(results, out_dir / "grasps.csv")
     plot_choice(report, out_dir / "choice.png")
     return report
 
@@ -233,7 +243,14 @@ def render_markdown(report: dict[str, Any]) -> str:
         f"Data: {', '.join(report['data_files'])} (sha256 {report['data_sha256'][:12]}…). "
         "Each grasp's candidates are its own imprints and the shift + mirror images of its "
         "explored motions; the chosen candidate's outcome is the label its motion got when "
-        "executed. Success = label > 0.5.\n",
+        "executed. Success = label > 0.5."
+        + (
+            f" Planner option --min-gain {report['min_gain']:g}: a grasp is kept unless the "
+            "best candidate's predicted quality beats keeping it by at least that much."
+            if report["min_gain"] > 0
+            else " The plain argmax (the planner's default)."
+        )
+        + "\n",
     ]
     for k, model in enumerate(report["models"]):
         out.append(f"\n## Model {k + 1}: `{model['path']}` (sha256 {model['sha256'][:12]}…)\n")
@@ -279,6 +296,28 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                     [model["path"], row["object"], int(row["planner_grasps"])]
                     + [f"{row[key]:.4f}" for key, _ in COLUMNS]
                 )
+
+
+def write_grasps_csv(
+    results: Sequence[tuple[CandidateChoices, dict[str, Any]]], path: Path
+) -> None:
+    """One row per (model, grasp): the label of each way of choosing, whether the planner moved
+    and whether an end of the object is in view, so that two runs (other options, other models)
+    can be paired grasp by grasp."""
+    with path.open("w", newline="") as handle:
+        out = csv.writer(handle)
+        out.writerow(
+            ["model", "object", "grasp_id", "end_visible", "keep", "tactile",
+             "tactile_require_contact", "hindsight", "moved"]
+        )  # fmt: skip
+        for choices, info in results:
+            for k in range(len(choices)):
+                out.writerow(
+                    [info["path"], choices.objects[k], int(choices.grasp_ids[k]),
+                     int(choices.end_visible[k]), f"{choices.keep[k]:.4f}",
+                     f"{choices.tactile[k]:.4f}", f"{choices.tactile_require_contact[k]:.4f}",
+                     f"{choices.hindsight[k]:.4f}", int(choices.moved[k])]
+                )  # fmt: skip
 
 
 def plot_choice(report: dict[str, Any], path: Path) -> Path:
@@ -331,6 +370,13 @@ def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
     p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--objects", nargs="+", default=None, help="only these objects' grasps")
+    p.add_argument(
+        "--min-gain",
+        type=fraction,
+        default=0.0,
+        help="as the planner's --min-gain: keep the grasp unless the best candidate's predicted "
+        "quality beats keeping it by at least this much (default 0, the plain argmax)",
+    )
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
     return p
 
@@ -340,7 +386,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = build_parser().parse_args(argv)
     torch.set_num_threads(args.threads)
     models = args.model or [default_model()]
-    report = evaluate(models, args.data, args.out, objects=args.objects)
+    report = evaluate(models, args.data, args.out, objects=args.objects, min_gain=args.min_gain)
     print(render_markdown(report))
     print(
         f"wrote {Path(args.out) / 'choice.md'}, choice.csv, choice.json, choice.png "

@@ -451,7 +451,9 @@ class CandidateChoices:
         }
 
 
-def candidate_choices(pred: np.ndarray, dataset: GraspDataset) -> CandidateChoices | None:
+def candidate_choices(
+    pred: np.ndarray, dataset: GraspDataset, min_gain: float = 0.0
+) -> CandidateChoices | None:
     """What the tactile planner would have chosen on the densely explored grasps of ``dataset``
     (``regrasp collect --explore-every-motion``), given the qualities ``pred`` predicted for
     every row (dataset order), and the measured outcome of that choice. For every real grasp with
@@ -460,11 +462,19 @@ def candidate_choices(pred: np.ndarray, dataset: GraspDataset) -> CandidateChoic
     motions (each outcome the label that motion got when executed); the argmax is "executed" by
     looking its outcome up, as the plain argmax (the planner's default) and with the contact
     check of ``--require-contact`` (a candidate whose simulated imprints lose contact on a pad
-    is never chosen). None without such grasps."""
+    is never chosen); with ``min_gain`` > 0 the grasp is kept unless the chosen candidate's
+    predicted quality beats keeping it by at least that much (the planner's ``--min-gain``).
+    None without such grasps."""
     records = dataset.records
     if records.simulated_motion_m is None:
         return None
     labels = dataset.labels
+
+    def choose(pool: np.ndarray) -> int:
+        """Row of the planner's choice among ``pool`` (the grasp itself first)."""
+        k = int(np.argmax(pred[pool]))
+        return int(pool[0] if pred[pool[k]] - pred[pool[0]] < min_gain else pool[k])
+
     rows: list[int] = []
     keep, plain, checked, best, moved = [], [], [], [], []
     for real, sim in records.candidate_groups():
@@ -473,14 +483,13 @@ def candidate_choices(pred: np.ndarray, dataset: GraspDataset) -> CandidateChoic
         if len(candidates) < 3:
             continue
         in_contact = np.asarray([True] + [_keeps_contact(records, r) for r in candidates[1:]])
-        allowed = candidates[in_contact]
-        pick = int(np.argmax(pred[candidates]))
+        pick = choose(candidates)
         rows.append(real)
         keep.append(labels[real])
-        plain.append(labels[candidates[pick]])
-        checked.append(labels[allowed[int(np.argmax(pred[allowed]))]])
+        plain.append(labels[pick])
+        checked.append(labels[choose(candidates[in_contact])])
         best.append(labels[candidates].max())
-        moved.append(pick != 0)
+        moved.append(pick != real)
     if not rows:
         return None
     return CandidateChoices(

@@ -71,14 +71,21 @@ def test_choice_replays_the_files_own_labels(dense_file, tmp_path):
     assert sum(r["planner_grasps"] for r in first["by_end_visibility"]) == 6
     assert second["vs_first_model"] == {"only_first": 0, "only_second": 0, "p_value": 1.0}
     assert {p.name for p in (tmp_path / "out").iterdir()} == {
-        "choice.md", "choice.csv", "choice.json", "choice.png",
+        "choice.md", "choice.csv", "choice.json", "choice.png", "grasps.csv",
     }  # fmt: skip
+    per_grasp = (tmp_path / "out" / "grasps.csv").read_text().strip().splitlines()
+    assert len(per_grasp) == 1 + 2 * 6  # header, 6 grasps per model
     assert json.loads((tmp_path / "out" / "choice.json").read_text()) == report
     csv_rows = (tmp_path / "out" / "choice.csv").read_text().strip().splitlines()
     assert len(csv_rows) == 1 + 2 * 3  # header, (2 objects + all) per model
     # Same file, same model: the same report.
     again = evaluate([MODEL], [dense_file], tmp_path / "again")
     assert again["models"][0]["rows"] == first["rows"]
+    # A gain no candidate can reach keeps every grasp: the choice is keeping it.
+    kept = evaluate([MODEL], [dense_file], tmp_path / "kept", min_gain=0.99)["models"][0]
+    assert kept["rows"][-1]["planner_moved"] == 0.0
+    assert kept["rows"][-1]["planner_success"] == overall["keep_success"]
+    assert kept["rows"][-1]["planner_success_require_contact"] == overall["keep_success"]
 
 
 def test_choice_through_the_cli_on_one_object(dense_file, tmp_path):

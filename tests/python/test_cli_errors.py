@@ -659,6 +659,16 @@ def test_eval_choice_data_without_dense_exploration(fx: Fixtures, tmp_path: Path
     choice_fails(fx, tmp_path, fx.model, fx.mcap, [fx.mcap.name], r"no densely explored grasps")
 
 
+def test_eval_choice_impossible_min_gain(fx: Fixtures, tmp_path: Path) -> None:
+    proc = regrasp(
+        ["eval", "choice", "--model", fx.model, "--data", fx.mcap, "--min-gain", "1.5",
+         "--out", tmp_path / "choice"],
+        fx.folder,
+    )  # fmt: skip
+    assert_error(proc, ["--min-gain"], r"\[0, 1\)")
+    assert not (tmp_path / "choice").exists()
+
+
 def test_eval_choice_missing_data(fx: Fixtures, tmp_path: Path) -> None:
     choice_fails(fx, tmp_path, fx.model, Path("absent.mcap"), ["absent.mcap"], MISSING)
 
