@@ -1,5 +1,6 @@
 //! Running the project's Python (the `.venv` beside the installed binary) as a subprocess, for the
-//! subcommands whose work lives in the `regrasp` Python package (train, eval quality, eval choice, cam).
+//! subcommands whose work lives in the `regrasp` Python package (train, eval quality, eval choice,
+//! cam).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -42,8 +43,9 @@ pub fn run_module(module: &str, args: &[String]) -> anyhow::Result<()> {
 }
 
 /// Arguments of a subcommand whose options are defined once, by the Python module's argparse
-/// parser (`regrasp train`, `regrasp eval quality`, `regrasp eval choice`, `regrasp cam`): everything after the
-/// subcommand, `--help` included, is handed to `python -m regrasp.<module>` unchanged.
+/// parser (`regrasp train`, `regrasp eval quality`, `regrasp eval choice`, `regrasp cam`):
+/// everything after the subcommand, `--help` included, is handed to `python -m regrasp.<module>`
+/// unchanged.
 #[derive(clap::Args, Debug)]
 #[command(disable_help_flag = true)]
 pub struct PassThroughArgs {
