@@ -658,6 +658,27 @@ impl RunConfig {
         })
     }
 
+    /// The tactile policy's options in words, for the Markdown report.
+    fn tactile_options(&self) -> String {
+        let mut words = vec![if self.require_contact {
+            "argmax over the candidates whose simulated imprints keep contact on both pads \
+             (`--require-contact`)"
+                .to_string()
+        } else {
+            "plain argmax over every candidate (the paper's)".to_string()
+        }];
+        if self.min_gain > 0.0 {
+            words.push(format!(
+                "moves only for a predicted gain of at least {} (`--min-gain`)",
+                self.min_gain
+            ));
+        }
+        if let Some(mm) = self.max_motion_mm {
+            words.push(format!("motions up to {mm} mm (`--max-motion-mm`)"));
+        }
+        words.join("; ")
+    }
+
     /// Whether two parts belong to the same run: everything equal but where the model was read.
     fn same_run(&self, other: &Self) -> bool {
         Self {
@@ -813,6 +834,12 @@ impl Report {
             "Per-object noise scales (amplitude = noise scale × object scale × half length): {}.\n\n",
             scales.join(", ")
         ));
+        if self.run.policies.contains(&Policy::Tactile) {
+            s.push_str(&format!(
+                "Tactile policy: {}.\n\n",
+                self.run.tactile_options()
+            ));
+        }
         s.push_str("| object | n |");
         for p in &self.run.policies {
             s.push_str(&format!(" {p} success | {p} mean label |"));

@@ -105,6 +105,38 @@ fn eval_writes_paired_tables() {
     assert!(again.status.success());
     let grasps_again = std::fs::read_to_string(out_dir.join("grasps.csv")).unwrap();
     assert_eq!(grasps, grasps_again);
+    // The tactile policy is the paper's plain argmax unless `--require-contact` is given; the
+    // report records which.
+    assert_eq!(report["run"]["require_contact"], false, "{report}");
+    let checked_dir = dir.path().join("checked");
+    let checked = Command::new(env!("CARGO_BIN_EXE_regrasp"))
+        .args(["eval", "regrasp", "--model"])
+        .arg(&model)
+        .args(["--objects", "metal_bar", "--grasps-per-object", "2"])
+        .args([
+            "--policies",
+            "none,tactile",
+            "--seed",
+            "3",
+            "--threads",
+            "2",
+        ])
+        .args(["--noise-scale", "0.5", "--require-contact", "--out"])
+        .arg(&checked_dir)
+        .output()
+        .unwrap();
+    assert!(
+        checked.status.success(),
+        "{}",
+        String::from_utf8_lossy(&checked.stderr)
+    );
+    let checked: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(checked_dir.join("table2.json")).unwrap())
+            .unwrap();
+    assert_eq!(checked["run"]["require_contact"], true, "{checked}");
+    assert!(std::fs::read_to_string(checked_dir.join("table2.md"))
+        .unwrap()
+        .contains("--require-contact"));
     // Bad input: one line, exit 2.
     let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
         .args(["eval", "regrasp", "--policies", "none,greedy", "--out"])
