@@ -31,6 +31,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import os
 import sys
 import time
@@ -42,7 +43,14 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from regrasp._cli import ArgumentParser, RegraspInputError, fraction, positive_int, run_main
+from regrasp._cli import (
+    ArgumentParser,
+    RegraspInputError,
+    fraction,
+    positive_float,
+    positive_int,
+    run_main,
+)
 from regrasp.dataset import (
     GraspDataset,
     GraspRecords,
@@ -144,11 +152,12 @@ def score_model(
     metadata: dict[str, Any],
     records: GraspRecords,
     min_gain: float = 0.0,
+    max_motion_m: float = math.inf,
 ) -> tuple[CandidateChoices, dict[str, Any]]:
     """Builds the planner's candidate images of ``records`` with the model's own preprocessing
     and sensor geometry, scores them with ``module`` (loaded from ``path``) and replays the
-    choice (with the planner's ``--min-gain``). Returns the choices and the model's description
-    (path, sha256)."""
+    choice (with the planner's ``--min-gain`` and ``--max-motion-mm``). Returns the choices and
+    the model's description (path, sha256)."""
     preprocess = preprocess_of(metadata)
     sensor = metadata.get("sensor", DEFAULT_SENSOR)
     simulated = with_simulated_regrasps(
@@ -160,7 +169,7 @@ def score_model(
     pred, _ = predict(module, dataset)
     if not np.all(np.isfinite(pred)):
         raise RegraspInputError(f"{path}: the model returned non-finite qualities")
-    choices = candidate_choices(pred, dataset, min_gain=min_gain)
+    choices = candidate_choices(pred, dataset, min_gain=min_gain, max_motion_m=max_motion_m)
     if choices is None:
         raise _not_dense(records.sources)
     return choices, {"path": str(path), "sha256": files_sha256([path])}
@@ -172,14 +181,19 @@ def evaluate(
     out_dir: str | Path,
     objects: Sequence[str] | None = None,
     min_gain: float = 0.0,
+    max_motion_mm: float | None = None,
 ) -> dict[str, Any]:
     """Replays the planner's choice for every model on the densely explored grasps of ``paths``
-    (only ``objects`` if given; ``min_gain`` as the planner's ``--min-gain``), writes the report
-    files into ``out_dir`` and returns the report."""
+    (only ``objects`` if given; ``min_gain`` and ``max_motion_mm`` as the planner's
+    ``--min-gain`` and ``--max-motion-mm``), writes the report files into ``out_dir`` and
+    returns the report."""
     if not models:
         raise RegraspInputError("no model given")
     if not (np.isfinite(min_gain) and 0.0 <= min_gain < 1.0):
         raise RegraspInputError(f"--min-gain must be in [0, 1), got {min_gain}")
+    if max_motion_mm is not None and not (np.isfinite(max_motion_mm) and max_motion_mm > 0):
+        raise RegraspInputError(f"--max-motion-mm must be a finite number > 0, got {max_motion_mm}")
+    max_motion_m = math.inf if max_motion_mm is None else max_motion_mm / 1000.0
     start = time.perf_counter()
     loaded = [(Path(model), *load_model(Path(model))) for model in models]
     records = read_records(paths)
@@ -194,13 +208,16 @@ def evaluate(
         records = records.select(np.isin(records.objects, list(objects)))
     results: list[tuple[CandidateChoices, dict[str, Any]]] = []
     for path, module, metadata in tqdm(loaded, desc="models", unit="model"):
-        results.append(score_model(path, module, metadata, records, min_gain=min_gain))
+        results.append(
+            score_model(path, module, metadata, records, min_gain, max_motion_m=max_motion_m)
+        )
     first = results[0][0]
     report: dict[str, Any] = {
         "data_files": [str(p) for p in paths],
         "data_sha256": files_sha256(paths),
         "objects": objects and list(objects),
         "min_gain": min_gain,
+        "max_motion_mm": max_motion_mm,
         "models": [],
     }
     for k, (choices, info) in enumerate(results):
@@ -249,6 +266,11 @@ def render_markdown(report: dict[str, Any]) -> str:
             "best candidate's predicted quality beats keeping it by at least that much."
             if report["min_gain"] > 0
             else " The plain argmax (the planner's default)."
+        )
+        + (
+            f" Candidates: motions up to {report['max_motion_mm']:g} mm (--max-motion-mm)."
+            if report.get("max_motion_mm") is not None
+            else ""
         )
         + "\n",
     ]
@@ -377,6 +399,12 @@ def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
         help="as the planner's --min-gain: keep the grasp unless the best candidate's predicted "
         "quality beats keeping it by at least this much (default 0, the plain argmax)",
     )
+    p.add_argument(
+        "--max-motion-mm",
+        type=positive_float,
+        default=None,
+        help="as the planner's --max-motion-mm: only motions up to this length are candidates",
+    )
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
     return p
 
@@ -386,7 +414,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = build_parser().parse_args(argv)
     torch.set_num_threads(args.threads)
     models = args.model or [default_model()]
-    report = evaluate(models, args.data, args.out, objects=args.objects, min_gain=args.min_gain)
+    report = evaluate(
+        models,
+        args.data,
+        args.out,
+        objects=args.objects,
+        min_gain=args.min_gain,
+        max_motion_mm=args.max_motion_mm,
+    )
     print(render_markdown(report))
     print(
         f"wrote {Path(args.out) / 'choice.md'}, choice.csv, choice.json, choice.png "

@@ -452,7 +452,10 @@ class CandidateChoices:
 
 
 def candidate_choices(
-    pred: np.ndarray, dataset: GraspDataset, min_gain: float = 0.0
+    pred: np.ndarray,
+    dataset: GraspDataset,
+    min_gain: float = 0.0,
+    max_motion_m: float = math.inf,
 ) -> CandidateChoices | None:
     """What the tactile planner would have chosen on the densely explored grasps of ``dataset``
     (``regrasp collect --explore-every-motion``), given the qualities ``pred`` predicted for
@@ -463,8 +466,9 @@ def candidate_choices(
     looking its outcome up, as the plain argmax (the planner's default) and with the contact
     check of ``--require-contact`` (a candidate whose simulated imprints lose contact on a pad
     is never chosen); with ``min_gain`` > 0 the grasp is kept unless the chosen candidate's
-    predicted quality beats keeping it by at least that much (the planner's ``--min-gain``).
-    None without such grasps."""
+    predicted quality beats keeping it by at least that much (the planner's ``--min-gain``), and
+    only motions up to ``max_motion_m`` are candidates (``--max-motion-mm``; the hindsight
+    bound is then over those too). None without such grasps."""
     records = dataset.records
     if records.simulated_motion_m is None:
         return None
@@ -478,8 +482,10 @@ def candidate_choices(
     rows: list[int] = []
     keep, plain, checked, best, moved = [], [], [], [], []
     for real, sim in records.candidate_groups():
-        zero = np.all(np.abs(records.simulated_motion_m[sim]) < 1e-9, axis=1)
-        candidates = np.concatenate([[real], sim[~zero]])
+        motion = records.simulated_motion_m[sim]
+        zero = np.all(np.abs(motion) < 1e-9, axis=1)
+        reachable = np.linalg.norm(motion, axis=1) <= max_motion_m + 1e-9
+        candidates = np.concatenate([[real], sim[~zero & reachable]])
         if len(candidates) < 3:
             continue
         in_contact = np.asarray([True] + [_keeps_contact(records, r) for r in candidates[1:]])

@@ -86,6 +86,13 @@ def test_choice_replays_the_files_own_labels(dense_file, tmp_path):
     assert kept["rows"][-1]["planner_moved"] == 0.0
     assert kept["rows"][-1]["planner_success"] == overall["keep_success"]
     assert kept["rows"][-1]["planner_success_require_contact"] == overall["keep_success"]
+    # Candidates up to 6 mm: the hindsight bound is over the grasp and its two 6-mm motions.
+    near = evaluate([MODEL], [dense_file], tmp_path / "near", max_motion_mm=6.0)
+    explored = np.abs(g["explored_motion_m"][:, :, 0]) <= 0.006 + 1e-9
+    bound = np.max(np.where(explored, g["explored_label"], -1.0), axis=1)
+    expected = np.mean(np.maximum(g["label"], bound) > 0.5)
+    assert near["models"][0]["rows"][-1]["hindsight_success"] == pytest.approx(expected)
+    assert near["max_motion_mm"] == 6.0
 
 
 def test_choice_through_the_cli_on_one_object(dense_file, tmp_path):
