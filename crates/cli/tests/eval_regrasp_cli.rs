@@ -53,7 +53,7 @@ fn eval_writes_paired_tables() {
         return;
     };
     let out_dir = dir.path().join("results");
-    let run = |seed: &str| {
+    let run = |seed: &str, out: &std::path::Path, extra: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_regrasp"))
             .args(["eval", "regrasp", "--model"])
             .arg(&model)
@@ -68,12 +68,13 @@ fn eval_writes_paired_tables() {
                 "--noise-scale",
                 "0.5",
             ])
+            .args(extra)
             .arg("--out")
-            .arg(&out_dir)
+            .arg(out)
             .output()
             .unwrap()
     };
-    let out = run("3");
+    let out = run("3", &out_dir, &[]);
     assert!(
         out.status.success(),
         "{}",
@@ -101,7 +102,7 @@ fn eval_writes_paired_tables() {
     let grasps = std::fs::read_to_string(out_dir.join("grasps.csv")).unwrap();
     assert_eq!(grasps.lines().count(), 1 + 2 * 3);
     // Same seed, same results.
-    let again = run("3");
+    let again = run("3", &out_dir, &[]);
     assert!(again.status.success());
     let grasps_again = std::fs::read_to_string(out_dir.join("grasps.csv")).unwrap();
     assert_eq!(grasps, grasps_again);
@@ -109,22 +110,7 @@ fn eval_writes_paired_tables() {
     // report records which.
     assert_eq!(report["run"]["require_contact"], false, "{report}");
     let checked_dir = dir.path().join("checked");
-    let checked = Command::new(env!("CARGO_BIN_EXE_regrasp"))
-        .args(["eval", "regrasp", "--model"])
-        .arg(&model)
-        .args(["--objects", "metal_bar", "--grasps-per-object", "2"])
-        .args([
-            "--policies",
-            "none,tactile",
-            "--seed",
-            "3",
-            "--threads",
-            "2",
-        ])
-        .args(["--noise-scale", "0.5", "--require-contact", "--out"])
-        .arg(&checked_dir)
-        .output()
-        .unwrap();
+    let checked = run("3", &checked_dir, &["--require-contact"]);
     assert!(
         checked.status.success(),
         "{}",
