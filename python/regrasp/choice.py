@@ -166,7 +166,7 @@ def score_model(
         mirror_width_px=preprocess.mirror_width_px,
     )
     dataset = GraspDataset(records=simulated).with_preprocess(preprocess)
-    pred, _ = predict(module, dataset)
+    pred, _ = predict(module, dataset, progress=f"scoring {path.name}")
     if not np.all(np.isfinite(pred)):
         raise RegraspInputError(f"{path}: the model returned non-finite qualities")
     choices = candidate_choices(pred, dataset, min_gain=min_gain, max_motion_m=max_motion_m)
@@ -207,7 +207,9 @@ def evaluate(
             )
         records = records.select(np.isin(records.objects, list(objects)))
     results: list[tuple[CandidateChoices, dict[str, Any]]] = []
-    for path, module, metadata in tqdm(loaded, desc="models", unit="model"):
+    for path, module, metadata in tqdm(
+        loaded, desc="models", unit="model", disable=len(loaded) < 2
+    ):
         results.append(
             score_model(path, module, metadata, records, min_gain, max_motion_m=max_motion_m)
         )

@@ -523,13 +523,20 @@ def planner_choice(pred: np.ndarray, dataset: GraspDataset) -> dict[str, float] 
 
 @torch.no_grad()
 def predict(
-    model: torch.nn.Module, dataset: GraspDataset, batch_size: int = 64
+    model: torch.nn.Module,
+    dataset: GraspDataset,
+    batch_size: int = 64,
+    progress: str | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Qualities predicted by ``model`` (eval mode) for every grasp of ``dataset``, and the
-    labels, as float32 arrays in dataset order."""
+    labels, as float32 arrays in dataset order. ``progress``: a tqdm bar with this label."""
+    from tqdm import tqdm
+
     model.eval()
     preds, labels = [], []
-    for left, right, label, _ in Batches(dataset, batch_size, shuffle=False, seed=0):
+    batches = Batches(dataset, batch_size, shuffle=False, seed=0)
+    bar = tqdm(batches, desc=progress, unit="batch", disable=progress is None, leave=False)
+    for left, right, label, _ in bar:
         preds.append(model(left, right).float().numpy())
         labels.append(label.numpy())
     return np.concatenate(preds), np.concatenate(labels)
