@@ -153,18 +153,23 @@ def score_model(
     records: GraspRecords,
     min_gain: float = 0.0,
     max_motion_m: float = math.inf,
+    simulated_cache: dict[tuple[Any, ...], GraspRecords] | None = None,
 ) -> tuple[CandidateChoices, dict[str, Any]]:
     """Builds the planner's candidate images of ``records`` with the model's own preprocessing
     and sensor geometry, scores them with ``module`` (loaded from ``path``) and replays the
     choice (with the planner's ``--min-gain`` and ``--max-motion-mm``). Returns the choices and
-    the model's description (path, sha256)."""
+    the model's description (path, sha256). ``simulated_cache`` keeps the candidate images per
+    (sensor area, mirror width) across calls, so that models sharing them build them once."""
     preprocess = preprocess_of(metadata)
     sensor = metadata.get("sensor", DEFAULT_SENSOR)
-    simulated = with_simulated_regrasps(
-        records,
-        active_area_m=sensor.get("active_area_m", DEFAULT_SENSOR["active_area_m"]),
-        mirror_width_px=preprocess.mirror_width_px,
-    )
+    area_m = tuple(sensor.get("active_area_m", DEFAULT_SENSOR["active_area_m"]))
+    key = (area_m, preprocess.mirror_width_px)
+    cache = {} if simulated_cache is None else simulated_cache
+    if key not in cache:
+        cache[key] = with_simulated_regrasps(
+            records, active_area_m=area_m, mirror_width_px=preprocess.mirror_width_px
+        )
+    simulated = cache[key]
     dataset = GraspDataset(records=simulated).with_preprocess(preprocess)
     pred, _ = predict(module, dataset, progress=f"scoring {path.name}")
     if not np.all(np.isfinite(pred)):
@@ -207,11 +212,12 @@ def evaluate(
             )
         records = records.select(np.isin(records.objects, list(objects)))
     results: list[tuple[CandidateChoices, dict[str, Any]]] = []
+    simulated: dict[tuple[Any, ...], GraspRecords] = {}
     for path, module, metadata in tqdm(
         loaded, desc="models", unit="model", disable=len(loaded) < 2
     ):
         results.append(
-            score_model(path, module, metadata, records, min_gain, max_motion_m=max_motion_m)
+            score_model(path, module, metadata, records, min_gain, max_motion_m, simulated)
         )
     first = results[0][0]
     report: dict[str, Any] = {
