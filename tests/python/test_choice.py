@@ -3,8 +3,6 @@ against the file's own labels, and the McNemar test against a direct binomial su
 
 import json
 import math
-import os
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -16,12 +14,6 @@ from regrasp.choice import evaluate, mcnemar
 
 REPO = Path(__file__).resolve().parents[2]
 MODEL = REPO / "assets" / "models" / "default.pt"
-
-
-def _binary() -> str | None:
-    candidates = [os.environ.get("REGRASP_BIN"), shutil.which("regrasp")]
-    candidates += [REPO / ".venv/bin/regrasp", REPO / "target/release/regrasp"]
-    return next((str(c) for c in candidates if c and Path(c).is_file()), None)
 
 
 def test_mcnemar_is_the_exact_binomial_test_of_the_discordant_grasps():
@@ -36,13 +28,10 @@ def test_mcnemar_is_the_exact_binomial_test_of_the_discordant_grasps():
 
 
 @pytest.fixture(scope="module")
-def dense_file(tmp_path_factory):
-    binary = _binary()
-    if binary is None:
-        pytest.skip("the regrasp binary is not built (make setup builds it)")
+def dense_file(tmp_path_factory, regrasp_binary):
     path = tmp_path_factory.mktemp("choice") / "dense.mcap"
     subprocess.run(
-        [binary, "collect", "--objects", "metal_bar,blue_tube", "--grasps-per-object", "3",
+        [regrasp_binary, "collect", "--objects", "metal_bar,blue_tube", "--grasps-per-object", "3",
          "--seed", "3", "--random-regrasp-mm", "12", "--explore-every-motion", "--threads", "2",
          "--out", str(path)],
         check=True, capture_output=True,
@@ -95,9 +84,9 @@ def test_choice_replays_the_files_own_labels(dense_file, tmp_path):
     assert near["max_motion_mm"] == 6.0
 
 
-def test_choice_through_the_cli_on_one_object(dense_file, tmp_path):
+def test_choice_through_the_cli_on_one_object(dense_file, tmp_path, regrasp_binary):
     proc = subprocess.run(
-        [_binary(), "eval", "choice", "--data", str(dense_file), "--objects", "metal_bar",
+        [regrasp_binary, "eval", "choice", "--data", str(dense_file), "--objects", "metal_bar",
          "--out", str(tmp_path / "cli")],
         capture_output=True, text=True, check=False,
     )  # fmt: skip
@@ -107,7 +96,7 @@ def test_choice_through_the_cli_on_one_object(dense_file, tmp_path):
     assert report["models"][0]["path"].endswith("default.pt")  # the shipped default
     assert "| **all** | 3 |" in proc.stdout
     unknown = subprocess.run(
-        [_binary(), "eval", "choice", "--data", str(dense_file), "--objects", "teapot",
+        [regrasp_binary, "eval", "choice", "--data", str(dense_file), "--objects", "teapot",
          "--out", str(tmp_path / "none")],
         capture_output=True, text=True, check=False,
     )  # fmt: skip

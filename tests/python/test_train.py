@@ -239,30 +239,13 @@ def test_real_mcap_reader_path(tmp_path, capsys):
         GraspDataset([path], objects=["cup"])
 
 
-def _regrasp_binary():
-    import os
-    import shutil
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[2]
-    candidates = [os.environ.get("REGRASP_BIN"), shutil.which("regrasp")]
-    candidates += [root / ".venv/bin/regrasp", root / "target/release/regrasp"]
-    candidates += [root / "target/debug/regrasp"]
-    for c in candidates:
-        if c and Path(c).is_file():
-            return str(c)
-    return None
-
-
-def test_collected_set_end_to_end_beats_majority(tmp_path):
+def test_collected_set_end_to_end_beats_majority(tmp_path, regrasp_binary):
     # 2 objects x 40 grasps from the simulated cell, `regrasp train` on them (which runs this
     # package), and the exported model's validation accuracy against the majority baseline.
     import subprocess
     import sys
 
-    binary = _regrasp_binary()
-    if binary is None:
-        pytest.skip("the regrasp binary is not built (make setup builds it)")
+    binary = regrasp_binary
     data = tmp_path / "collected.mcap"
     subprocess.run(
         [binary, "collect", "--objects", "dog_bone,elmers_glue", "--grasps-per-object", "40",
@@ -453,15 +436,13 @@ def test_regrasp_samples_need_data_with_regrasps(fake_files, tmp_path):
     assert run_main("regrasp train", main, argv) == 2
 
 
-def test_exploration_collect_trains_on_its_simulated_regrasps(tmp_path):
+def test_exploration_collect_trains_on_its_simulated_regrasps(tmp_path, regrasp_binary):
     # `regrasp collect --random-regrasp-mm` on the real cell, then `regrasp train
     # --regrasp-samples simulated`: each grasp gives its own sample and its regrasp's.
     import subprocess
     import sys
 
-    binary = _regrasp_binary()
-    if binary is None:
-        pytest.skip("the regrasp binary is not built (make setup builds it)")
+    binary = regrasp_binary
     data = tmp_path / "explore.mcap"
     subprocess.run(
         [binary, "collect", "--objects", "dog_bone", "--grasps-per-object", "12",
@@ -488,16 +469,14 @@ def test_exploration_collect_trains_on_its_simulated_regrasps(tmp_path):
     assert meta["training"]["config"]["regrasp_samples"] == "simulated"
 
 
-def test_dense_exploration_collect_labels_every_candidate(tmp_path):
+def test_dense_exploration_collect_labels_every_candidate(tmp_path, regrasp_binary):
     # `regrasp collect --explore-every-motion` on the real cell: each grasp carries the outcome
     # of every non-zero motion of its grid, and training gets one simulated grasp per motion.
     import subprocess
 
     from regrasp.dataset import GraspRecords, read_records, with_simulated_regrasps
 
-    binary = _regrasp_binary()
-    if binary is None:
-        pytest.skip("the regrasp binary is not built (make setup builds it)")
+    binary = regrasp_binary
     dense, plain = tmp_path / "dense.mcap", tmp_path / "plain.mcap"
     common = ["--objects", "metal_bar", "--grasps-per-object", "3", "--seed", "3",
               "--random-regrasp-mm", "12", "--threads", "2"]  # fmt: skip
