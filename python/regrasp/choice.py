@@ -47,6 +47,7 @@ from regrasp._cli import (
     ArgumentParser,
     RegraspInputError,
     fraction,
+    non_negative_float,
     positive_float,
     positive_int,
     run_main,
@@ -154,10 +155,12 @@ def score_model(
     min_gain: float = 0.0,
     max_motion_m: float = math.inf,
     simulated_cache: dict[tuple[Any, ...], GraspRecords] | None = None,
+    smoothing_m: float = 0.0,
 ) -> tuple[CandidateChoices, dict[str, Any]]:
     """Builds the planner's candidate images of ``records`` with the model's own preprocessing
     and sensor geometry, scores them with ``module`` (loaded from ``path``) and replays the
-    choice (with the planner's ``--min-gain`` and ``--max-motion-mm``). Returns the choices and
+    choice (with the planner's ``--min-gain``, ``--max-motion-mm`` and, as ``smoothing_m``,
+    ``--smooth-mm``). Returns the choices and
     the model's description (path, sha256). ``simulated_cache`` keeps the candidate images per
     (sensor area, mirror width) across calls, so that models sharing them build them once."""
     preprocess = preprocess_of(metadata)
@@ -174,7 +177,9 @@ def score_model(
     pred, _ = predict(module, dataset, progress=f"scoring {path.name}")
     if not np.all(np.isfinite(pred)):
         raise RegraspInputError(f"{path}: the model returned non-finite qualities")
-    choices = candidate_choices(pred, dataset, min_gain=min_gain, max_motion_m=max_motion_m)
+    choices = candidate_choices(
+        pred, dataset, min_gain=min_gain, max_motion_m=max_motion_m, smoothing_m=smoothing_m
+    )
     if choices is None:
         raise _not_dense(records.sources)
     return choices, {"path": str(path), "sha256": files_sha256([path])}
@@ -187,17 +192,20 @@ def evaluate(
     objects: Sequence[str] | None = None,
     min_gain: float = 0.0,
     max_motion_mm: float | None = None,
+    smooth_mm: float = 0.0,
 ) -> dict[str, Any]:
     """Replays the planner's choice for every model on the densely explored grasps of ``paths``
-    (only ``objects`` if given; ``min_gain`` and ``max_motion_mm`` as the planner's
-    ``--min-gain`` and ``--max-motion-mm``), writes the report files into ``out_dir`` and
-    returns the report."""
+    (only ``objects`` if given; ``min_gain``, ``max_motion_mm`` and ``smooth_mm`` as the
+    planner's ``--min-gain``, ``--max-motion-mm`` and ``--smooth-mm``), writes the report files
+    into ``out_dir`` and returns the report."""
     if not models:
         raise RegraspInputError("no model given")
     if not (np.isfinite(min_gain) and 0.0 <= min_gain < 1.0):
         raise RegraspInputError(f"--min-gain must be in [0, 1), got {min_gain}")
     if max_motion_mm is not None and not (np.isfinite(max_motion_mm) and max_motion_mm > 0):
         raise RegraspInputError(f"--max-motion-mm must be a finite number > 0, got {max_motion_mm}")
+    if not (np.isfinite(smooth_mm) and smooth_mm >= 0):
+        raise RegraspInputError(f"--smooth-mm must be a finite number >= 0, got {smooth_mm}")
     max_motion_m = math.inf if max_motion_mm is None else max_motion_mm / 1000.0
     start = time.perf_counter()
     loaded = [(Path(model), *load_model(Path(model))) for model in models]
@@ -217,7 +225,9 @@ def evaluate(
         loaded, desc="models", unit="model", disable=len(loaded) < 2
     ):
         results.append(
-            score_model(path, module, metadata, records, min_gain, max_motion_m, simulated)
+            score_model(
+                path, module, metadata, records, min_gain, max_motion_m, simulated, smooth_mm / 1e3
+            )
         )
     first = results[0][0]
     report: dict[str, Any] = {
@@ -226,6 +236,7 @@ def evaluate(
         "objects": objects and list(objects),
         "min_gain": min_gain,
         "max_motion_mm": max_motion_mm,
+        "smooth_mm": smooth_mm,
         "models": [],
     }
     for k, (choices, info) in enumerate(results):
@@ -274,6 +285,12 @@ def render_markdown(report: dict[str, Any]) -> str:
             "best candidate's predicted quality beats keeping it by at least that much."
             if report["min_gain"] > 0
             else " The plain argmax (the planner's default)."
+        )
+        + (
+            f" Candidates ranked by their predicted qualities smoothed over the motions with a "
+            f"Gaussian of σ = {report['smooth_mm']:g} mm (--smooth-mm)."
+            if report.get("smooth_mm", 0) > 0
+            else ""
         )
         + (
             f" Candidates: motions up to {report['max_motion_mm']:g} mm (--max-motion-mm)."
@@ -413,6 +430,13 @@ def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
         default=None,
         help="as the planner's --max-motion-mm: only motions up to this length are candidates",
     )
+    p.add_argument(
+        "--smooth-mm",
+        type=non_negative_float,
+        default=0.0,
+        help="as the planner's --smooth-mm: rank the candidates by their predicted qualities "
+        "smoothed over the motions with a Gaussian of this standard deviation (default 0: none)",
+    )
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
     return p
 
@@ -429,6 +453,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         objects=args.objects,
         min_gain=args.min_gain,
         max_motion_mm=args.max_motion_mm,
+        smooth_mm=args.smooth_mm,
     )
     print(render_markdown(report))
     print(

@@ -456,6 +456,7 @@ def candidate_choices(
     dataset: GraspDataset,
     min_gain: float = 0.0,
     max_motion_m: float = math.inf,
+    smoothing_m: float = 0.0,
 ) -> CandidateChoices | None:
     """What the tactile planner would have chosen on the densely explored grasps of ``dataset``
     (``regrasp collect --explore-every-motion``), given the qualities ``pred`` predicted for
@@ -468,16 +469,19 @@ def candidate_choices(
     is never chosen); with ``min_gain`` > 0 the grasp is kept unless the chosen candidate's
     predicted quality beats keeping it by at least that much (the planner's ``--min-gain``), and
     only motions up to ``max_motion_m`` are candidates (``--max-motion-mm``; the hindsight
-    bound is then over those too). None without such grasps."""
+    bound is then over those too); with ``smoothing_m`` > 0 the candidates are ranked by their
+    qualities smoothed over the motions (:func:`smooth_over_motions`, the planner's
+    ``--smooth-mm``). None without such grasps."""
     records = dataset.records
     if records.simulated_motion_m is None:
         return None
     labels = dataset.labels
 
-    def choose(pool: np.ndarray) -> int:
-        """Row of the planner's choice among ``pool`` (the grasp itself first)."""
-        k = int(np.argmax(pred[pool]))
-        return int(pool[0] if pred[pool[k]] - pred[pool[0]] < min_gain else pool[k])
+    def choose(pool: np.ndarray, score: np.ndarray) -> int:
+        """Row of the planner's choice among ``pool`` (the grasp itself first), whose
+        scores are ``score``."""
+        k = int(np.argmax(score))
+        return int(pool[0] if score[k] - score[0] < min_gain else pool[k])
 
     rows: list[int] = []
     keep, plain, checked, best, moved = [], [], [], [], []
@@ -489,11 +493,13 @@ def candidate_choices(
         if len(candidates) < 3:
             continue
         in_contact = np.asarray([True] + [_keeps_contact(records, r) for r in candidates[1:]])
-        pick = choose(candidates)
+        motions = np.concatenate([np.zeros((1, 2)), motion[~zero & reachable]])
+        score = smooth_over_motions(motions, pred[candidates], smoothing_m)
+        pick = choose(candidates, score)
         rows.append(real)
         keep.append(labels[real])
         plain.append(labels[pick])
-        checked.append(labels[choose(candidates[in_contact])])
+        checked.append(labels[choose(candidates[in_contact], score[in_contact])])
         best.append(labels[candidates].max())
         moved.append(pick != real)
     if not rows:
@@ -508,6 +514,26 @@ def candidate_choices(
         moved=np.asarray(moved, dtype=bool),
         end_visible=lateral_end_visible(records.select(np.asarray(rows))),
     )
+
+
+def smooth_over_motions(motions_m: np.ndarray, quality: np.ndarray, sigma_m: float) -> np.ndarray:
+    """Each candidate's quality replaced by the mean of all candidates' qualities weighted by a
+    Gaussian (standard deviation ``sigma_m``) of the distance between their motions
+    (``motions_m``: K×2, metres): the planner's ``--smooth-mm`` (Rust
+    ``regrasp_planner::smooth_over_motions``). ``quality`` itself (as float64) when ``sigma_m``
+    is 0.
+
+    >>> import numpy as np
+    >>> line = np.array([[-0.006, 0.0], [0.0, 0.0], [0.006, 0.0]])
+    >>> smooth_over_motions(line, np.array([0.0, 0.9, 0.0]), 0.005).round(3).tolist()
+    [0.284, 0.456, 0.284]
+    """
+    quality = np.asarray(quality, dtype=np.float64)
+    if sigma_m <= 0:
+        return quality
+    d2 = ((motions_m[:, None, :] - motions_m[None, :, :]) ** 2).sum(axis=-1)
+    weight = np.exp(-d2 / (2.0 * sigma_m**2))
+    return weight @ quality / weight.sum(axis=1)
 
 
 def planner_choice(pred: np.ndarray, dataset: GraspDataset) -> dict[str, float] | None:

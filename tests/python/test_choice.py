@@ -11,6 +11,7 @@ import pytest
 
 import regrasp
 from regrasp.choice import evaluate, mcnemar
+from regrasp.train import smooth_over_motions
 
 REPO = Path(__file__).resolve().parents[2]
 MODEL = REPO / "assets" / "models" / "default.pt"
@@ -82,6 +83,45 @@ def test_choice_replays_the_files_own_labels(dense_file, tmp_path):
     expected = np.mean(np.maximum(g["label"], bound) > 0.5)
     assert near["models"][0]["rows"][-1]["hindsight_success"] == pytest.approx(expected)
     assert near["max_motion_mm"] == 6.0
+    # Smoothing over the motions: recorded; keeping and hindsight do not depend on it.
+    smooth = evaluate([MODEL], [dense_file], tmp_path / "smooth", smooth_mm=5.0)
+    assert smooth["smooth_mm"] == 5.0
+    row = smooth["models"][0]["rows"][-1]
+    assert row["keep_success"] == overall["keep_success"]
+    assert row["hindsight_success"] == overall["hindsight_success"]
+    assert "--smooth-mm" in (tmp_path / "smooth" / "choice.md").read_text()
+
+
+def test_smoothing_is_a_normalised_gaussian_kernel_mean():
+    rng = np.random.default_rng(0)
+    grid = np.array([[dy, dz] for dz in (-0.006, 0.0, 0.006) for dy in (-0.006, 0.0, 0.006)])
+    quality = rng.uniform(size=len(grid))
+    out = smooth_over_motions(grid, quality, 0.004)
+    for k, m in enumerate(grid):
+        w = np.exp(-np.sum((grid - m) ** 2, axis=1) / (2 * 0.004**2))
+        assert out[k] == pytest.approx(np.sum(w * quality) / np.sum(w))
+    assert np.allclose(smooth_over_motions(grid, np.full(9, 0.3), 0.004), 0.3)
+    assert np.array_equal(smooth_over_motions(grid, quality, 0.0), quality)
+    # Smoothing can only pull the extremes in.
+    assert out.max() <= quality.max() and out.min() >= quality.min()
+
+
+def test_python_and_rust_smoothing_agree(dense_file, regrasp_binary):
+    """`regrasp plan --smooth-mm` (Rust) ranks by the same smoothed score that `eval choice`
+    (Python) replays."""
+    proc = subprocess.run(
+        [regrasp_binary, "plan", "--data", str(dense_file), "--grasp", "0", "--smooth-mm", "5",
+         "--json"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    plan = json.loads(proc.stdout)
+    assert plan["smoothing_m"] == pytest.approx(0.005)
+    ranked = plan["ranked"]
+    motions = np.array([r["motion_in_hand_m"] for r in ranked])
+    quality = np.array([r["quality"] for r in ranked])
+    expected = smooth_over_motions(motions, quality, 0.005)
+    assert np.allclose([r["score"] for r in ranked], expected, atol=1e-6)
+    assert plan["chosen_motion_in_hand_m"] == ranked[0]["motion_in_hand_m"]
 
 
 def test_choice_through_the_cli_on_one_object(dense_file, tmp_path, regrasp_binary):

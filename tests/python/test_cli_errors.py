@@ -669,6 +669,17 @@ def test_eval_choice_impossible_min_gain(fx: Fixtures, tmp_path: Path) -> None:
     assert not (tmp_path / "choice").exists()
 
 
+@pytest.mark.parametrize("value", ["-1", "nan"])
+def test_eval_choice_impossible_smoothing(fx: Fixtures, tmp_path: Path, value: str) -> None:
+    proc = regrasp(
+        ["eval", "choice", "--model", fx.model, "--data", fx.mcap, f"--smooth-mm={value}",
+         "--out", tmp_path / "choice"],
+        fx.folder,
+    )  # fmt: skip
+    assert_error(proc, ["--smooth-mm"], r">= 0|finite")
+    assert not (tmp_path / "choice").exists()
+
+
 def test_eval_choice_missing_data(fx: Fixtures, tmp_path: Path) -> None:
     choice_fails(fx, tmp_path, fx.model, Path("absent.mcap"), ["absent.mcap"], MISSING)
 
@@ -683,6 +694,14 @@ def plan_pngs(fx: Fixtures, model: Path, left: Path, right: Path, *extra: str | 
 def test_plan_random_bytes_model(fx: Fixtures) -> None:
     proc = regrasp(plan_pngs(fx, fx.random_model, fx.left_png, fx.right_png), fx.folder)
     assert_error(proc, [fx.random_model.name], NOT_TORCHSCRIPT)
+
+
+@pytest.mark.parametrize("value", ["-1", "nan", "inf"])
+def test_plan_impossible_smoothing(fx: Fixtures, value: str) -> None:
+    proc = regrasp(
+        plan_pngs(fx, fx.model, fx.left_png, fx.right_png, f"--smooth-mm={value}"), fx.folder
+    )
+    assert_error(proc, ["--smooth-mm"], r"finite non-negative length")
 
 
 def test_plan_missing_model(fx: Fixtures) -> None:

@@ -90,6 +90,11 @@ pub struct Args {
     /// the grasp by at least this much (0: the paper's plain argmax).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub min_gain: f32,
+    /// The tactile policy ranks the candidates by their predicted qualities smoothed over the
+    /// motions with a Gaussian of this standard deviation, millimetres (0: the paper's plain
+    /// argmax over the raw predictions).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub smooth_mm: f64,
     /// Drop candidate motions longer than this, millimetres (default: keep the whole set). The
     /// shift + mirror images of long motions are mostly mirror fill (see the NCC table).
     #[arg(long, allow_negative_numbers = true)]
@@ -251,6 +256,7 @@ fn run_grasp(
     layout: CandidateLayout,
     floor_clearance_m: f64,
     min_gain: f32,
+    smoothing_m: f64,
     max_motion_m: f64,
     contact_required: bool,
 ) -> Result<GraspTrial> {
@@ -270,6 +276,7 @@ fn run_grasp(
     });
     let planner = Planner::new(model, candidates)?
         .with_min_gain(min_gain)?
+        .with_smoothing(smoothing_m)?
         .with_contact_required(contact_required);
     let end_visible = lateral_end_visible(&grasp_view, END_MARGIN_PX).with_context(context)?;
     let offset_from_com_m = first.lateral_offset_from_com_m();
@@ -436,6 +443,12 @@ pub fn run(args: Args) -> Result<()> {
     if !(args.min_gain.is_finite() && (0.0..1.0).contains(&args.min_gain)) {
         bail!("--min-gain must be in [0, 1), got {}", args.min_gain);
     }
+    if !(args.smooth_mm.is_finite() && args.smooth_mm >= 0.0) {
+        bail!(
+            "--smooth-mm must be a non-negative number, got {}",
+            args.smooth_mm
+        );
+    }
     let indices = match args.shard {
         Some(shard) => shard.nonempty_indices(args.grasps_per_object)?,
         None => 0..args.grasps_per_object,
@@ -480,6 +493,7 @@ pub fn run(args: Args) -> Result<()> {
                     args.candidates,
                     args.floor_clearance_mm / 1000.0,
                     args.min_gain,
+                    args.smooth_mm / 1000.0,
                     args.max_motion_mm
                         .map_or(f64::INFINITY, |mm| mm / 1000.0 + 1e-9),
                     args.require_contact,
@@ -627,6 +641,10 @@ struct RunConfig {
     gripper_urdf: Option<String>,
     floor_clearance_mm: f64,
     min_gain: f32,
+    /// The tactile policy's smoothing over the motions, mm (0: none; absent in folders written
+    /// before the option existed).
+    #[serde(default)]
+    smooth_mm: f64,
     max_motion_mm: Option<f64>,
     require_contact: bool,
 }
@@ -653,6 +671,7 @@ impl RunConfig {
             gripper_urdf: args.gripper_urdf.as_ref().map(|p| p.display().to_string()),
             floor_clearance_mm: args.floor_clearance_mm,
             min_gain: args.min_gain,
+            smooth_mm: args.smooth_mm,
             max_motion_mm: args.max_motion_mm,
             require_contact: args.require_contact,
         })
@@ -671,6 +690,13 @@ impl RunConfig {
             words.push(format!(
                 "moves only for a predicted gain of at least {} (`--min-gain`)",
                 self.min_gain
+            ));
+        }
+        if self.smooth_mm > 0.0 {
+            words.push(format!(
+                "ranked by the predicted quality smoothed over the motions with a Gaussian of \
+                 σ = {} mm (`--smooth-mm`)",
+                self.smooth_mm
             ));
         }
         if let Some(mm) = self.max_motion_mm {

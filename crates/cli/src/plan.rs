@@ -49,6 +49,10 @@ pub struct Args {
     /// Tactile policy: move only when the best candidate beats keeping the grasp by this much.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub min_gain: f32,
+    /// Tactile policy: rank the candidates by their predicted qualities smoothed over the motions
+    /// with a Gaussian of this standard deviation (mm; 0: the paper's plain argmax).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub smooth_mm: f64,
     /// Tactile policy: never pick a motion whose simulated imprints lose contact on a pad (needs
     /// backgrounds to tell contact; default: the paper's plain argmax over every candidate).
     #[arg(long)]
@@ -251,6 +255,12 @@ fn mm(m: f64) -> f64 {
 
 /// Runs `regrasp plan`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if !(args.smooth_mm.is_finite() && args.smooth_mm >= 0.0) {
+        bail!(
+            "--smooth-mm must be a finite non-negative length, got {}",
+            args.smooth_mm
+        );
+    }
     let grasp = load_grasp(&args)?;
     let model = load_model(args.model.as_deref())?;
     if grasp.backgrounds.is_none()
@@ -275,6 +285,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let planner = Planner::new(&model, args.candidates.motions())?
         .with_min_gain(args.min_gain)?
+        .with_smoothing(args.smooth_mm / 1000.0)?
         .with_contact_required(args.require_contact);
     let imprints = grasp.view();
     let plan = planner.plan(args.policy, &imprints)?;
@@ -287,12 +298,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "model": model.path().display().to_string(),
             "candidates": args.candidates.name(),
             "policy": plan.policy,
+            "smoothing_m": planner.smoothing_m(),
             "chosen_motion_in_hand_m": [plan.chosen.dy_m, plan.chosen.dz_m],
             "chosen_quality": plan.chosen_quality(),
             "initial_quality": plan.initial_quality(),
             "ranked": plan.ranked.iter().map(|r| serde_json::json!({
                 "motion_in_hand_m": [r.motion.dy_m, r.motion.dz_m],
                 "quality": r.quality,
+                "score": r.score,
                 "in_contact": r.in_contact,
             })).collect::<Vec<_>>(),
             "timing_s": {
@@ -323,10 +336,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         planner.candidates().len(),
         args.candidates
     );
+    let smoothed = planner.smoothing_m() > 0.0;
+    if smoothed && !plan.ranked.is_empty() {
+        println!(
+            "ranked by the quality smoothed over the motions (σ = {:.1} mm)",
+            planner.smoothing_m() * 1000.0
+        );
+    }
     if !plan.ranked.is_empty() {
         println!(
-            "{:>4}  {:>8}  {:>8}  {:>8}",
-            "rank", "dy [mm]", "dz [mm]", "quality"
+            "{:>4}  {:>8}  {:>8}  {:>8}{}",
+            "rank",
+            "dy [mm]",
+            "dz [mm]",
+            "quality",
+            if smoothed { "  smoothed" } else { "" }
         );
         for (i, r) in plan.ranked.iter().enumerate() {
             let marker = if r.motion.is_zero() {
@@ -336,8 +360,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             } else {
                 ""
             };
+            let score = if smoothed {
+                format!("  {:>8.3}", r.score)
+            } else {
+                String::new()
+            };
             println!(
-                "{:>4}  {:>+8.1}  {:>+8.1}  {:>8.3}{marker}",
+                "{:>4}  {:>+8.1}  {:>+8.1}  {:>8.3}{score}{marker}",
                 i + 1,
                 mm(r.motion.dy_m),
                 mm(r.motion.dz_m),

@@ -123,6 +123,22 @@ fn eval_writes_paired_tables() {
     assert!(std::fs::read_to_string(checked_dir.join("table2.md"))
         .unwrap()
         .contains("--require-contact"));
+    // `--smooth-mm`: recorded in the run (0 by default) and stated in the Markdown.
+    assert_eq!(report["run"]["smooth_mm"], 0.0, "{report}");
+    let smooth_dir = dir.path().join("smooth");
+    let smoothed = run("3", &smooth_dir, &["--smooth-mm", "5"]);
+    assert!(
+        smoothed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&smoothed.stderr)
+    );
+    let smoothed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(smooth_dir.join("table2.json")).unwrap())
+            .unwrap();
+    assert_eq!(smoothed["run"]["smooth_mm"], 5.0, "{smoothed}");
+    assert!(std::fs::read_to_string(smooth_dir.join("table2.md"))
+        .unwrap()
+        .contains("--smooth-mm"));
     // Bad input: one line, exit 2.
     let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
         .args(["eval", "regrasp", "--policies", "none,greedy", "--out"])
@@ -230,7 +246,12 @@ fn oracles_move_toward_the_centre_of_mass() {
         assert_eq!(r["away"][0], 0, "{r}");
     }
     // Impossible parameters: one line, exit 2.
-    for bad in [["--min-gain", "1.5"], ["--max-motion-mm", "-1"]] {
+    for bad in [
+        ["--min-gain", "1.5"],
+        ["--max-motion-mm", "-1"],
+        ["--smooth-mm", "-1"],
+        ["--smooth-mm", "nan"],
+    ] {
         let out = Command::new(env!("CARGO_BIN_EXE_regrasp"))
             .args(["eval", "regrasp", "--model"])
             .arg(&model)

@@ -38,8 +38,8 @@ pub use error::PlannerError;
 pub use kernel::imprint_similarity;
 pub use model::{CandidateTensor, FnModel, ModelSpec, QualityModel, Scores};
 pub use policy::{
-    centroid_motion, lateral_end_visible, GraspImprints, Plan, PlanTiming, Planner, Policy,
-    RankedCandidate,
+    centroid_motion, lateral_end_visible, smooth_over_motions, GraspImprints, Plan, PlanTiming,
+    Planner, Policy, RankedCandidate,
 };
 pub use torch::{torch_version, TorchScriptModel};
 pub use venv::{default_model_candidates, default_model_path, find_venv};

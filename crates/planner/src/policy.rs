@@ -20,7 +20,9 @@ pub enum Policy {
     Centroid,
     /// The paper's policy: simulate every candidate's imprints, score them in one batch, take the
     /// argmax (ties → the smallest motion). With [`Planner::with_min_gain`] the hand moves only
-    /// when the best candidate's predicted quality beats keeping the grasp by that margin.
+    /// when the best candidate's predicted quality beats keeping the grasp by that margin; with
+    /// [`Planner::with_smoothing`] the argmax is taken over qualities smoothed across
+    /// neighbouring motions.
     Tactile,
     /// A privileged, simulation-only reference: move toward the object's true centre of mass
     /// (the candidate nearest to it). It needs the simulator's ground truth, so only
@@ -170,6 +172,10 @@ pub struct RankedCandidate {
     pub motion: HandMotion,
     /// The model's predicted grasp quality after the motion, in [0, 1].
     pub quality: f32,
+    /// The value the candidates are ranked by: `quality` itself, or with
+    /// [`Planner::with_smoothing`] the kernel-weighted mean of every candidate's `quality`
+    /// around this motion. Also in [0, 1].
+    pub score: f32,
     /// Whether both simulated imprints still show contact (always true without backgrounds, when
     /// contact cannot be told from the gel). With [`Planner::with_contact_required`] the tactile
     /// policy never picks a non-zero motion that loses contact on a pad.
@@ -271,6 +277,7 @@ pub struct Planner<'m> {
     model: &'m dyn QualityModel,
     candidates: Vec<HandMotion>,
     min_gain: f32,
+    smoothing_m: f64,
     contact_required: bool,
 }
 
@@ -299,6 +306,7 @@ impl<'m> Planner<'m> {
             model,
             candidates,
             min_gain: 0.0,
+            smoothing_m: 0.0,
             contact_required: false,
         })
     }
@@ -336,6 +344,45 @@ impl<'m> Planner<'m> {
     /// The tactile policy's minimum predicted gain before it moves.
     pub fn min_gain(&self) -> f32 {
         self.min_gain
+    }
+
+    /// The tactile policy ranks candidates by their predicted qualities smoothed over the
+    /// candidate motions: each candidate's score is the mean of every candidate's quality
+    /// weighted by a Gaussian of the distance between the two motions, with standard deviation
+    /// `sigma_m` (Nadaraya–Watson). The network's outcome along a line of motions should vary
+    /// smoothly, so the plain argmax over 11 noisy estimates of nearly identical images tends to
+    /// pick noise; smoothing averages it out. 0, the default, is the paper's plain argmax;
+    /// `--min-gain` then compares smoothed scores.
+    ///
+    /// ```
+    /// use regrasp_planner::{CandidateLayout, FnModel, ModelSpec, Planner};
+    /// use regrasp_tactile::{Preprocess, SensorGeometry};
+    /// let spec = ModelSpec::new(Preprocess::identity([4, 4], 1).unwrap(), SensorGeometry::default());
+    /// let model = FnModel::new(spec, |_: &[f32], _: &[f32]| 0.5);
+    /// let planner = Planner::new(&model, CandidateLayout::Lateral11.motions())
+    ///     .unwrap()
+    ///     .with_smoothing(0.005)
+    ///     .unwrap();
+    /// assert_eq!(planner.smoothing_m(), 0.005);
+    /// assert!(Planner::new(&model, CandidateLayout::Lateral11.motions())
+    ///     .unwrap()
+    ///     .with_smoothing(f64::NAN)
+    ///     .is_err());
+    /// ```
+    pub fn with_smoothing(mut self, sigma_m: f64) -> Result<Self, PlannerError> {
+        if !(sigma_m.is_finite() && sigma_m >= 0.0) {
+            return Err(PlannerError::InvalidParameter {
+                name: "smoothing_m",
+                reason: format!("must be a finite length ≥ 0 m, got {sigma_m}"),
+            });
+        }
+        self.smoothing_m = sigma_m;
+        Ok(self)
+    }
+
+    /// The tactile policy's smoothing bandwidth over the candidate motions (0: none).
+    pub fn smoothing_m(&self) -> f64 {
+        self.smoothing_m
     }
 
     /// The candidate motions.
@@ -384,7 +431,7 @@ impl<'m> Planner<'m> {
                 let best = ranked.iter().find(allowed).copied().unwrap_or(ranked[0]);
                 let keep = ranked.iter().find(|r| r.motion.is_zero()).copied();
                 let chosen = match keep {
-                    Some(keep) if best.quality - keep.quality < self.min_gain => keep.motion,
+                    Some(keep) if best.score - keep.score < self.min_gain => keep.motion,
                     _ => best.motion,
                 };
                 Ok(Plan {
@@ -452,7 +499,8 @@ impl<'m> Planner<'m> {
             None => vec![true; self.candidates.len()],
         };
         let kernel_s = kernel_s + start.elapsed().as_secs_f64();
-        let ranked = rank_candidates(&self.candidates, &scores.quality, &in_contact);
+        let smoothed = smooth_over_motions(&self.candidates, &scores.quality, self.smoothing_m);
+        let ranked = rank_candidates(&self.candidates, &scores.quality, &smoothed, &in_contact);
         Ok((
             ranked,
             PlanTiming {
@@ -588,26 +636,64 @@ impl ContactMasks {
     }
 }
 
-/// Sorts candidates by predicted quality, best first; ties → smaller |motion|, then input order.
+/// Each candidate's quality replaced by the Gaussian-kernel-weighted mean (standard deviation
+/// `sigma_m`, over the distance between motions) of all candidates' qualities; the qualities
+/// themselves when `sigma_m` is 0 (see [`Planner::with_smoothing`]).
+///
+/// ```
+/// use regrasp_planner::{smooth_over_motions, HandMotion};
+/// let line: Vec<HandMotion> = (-1..=1).map(|k| HandMotion::new(0.006 * k as f64, 0.0)).collect();
+/// // A lone spike is spread over its neighbours; a constant line stays constant.
+/// let spiky = smooth_over_motions(&line, &[0.0, 0.9, 0.0], 0.005);
+/// assert!(spiky[1] < 0.9 && spiky[0] > 0.0 && (spiky[0] - spiky[2]).abs() < 1e-6);
+/// let flat = smooth_over_motions(&line, &[0.4; 3], 0.005);
+/// assert!(flat.iter().all(|q| (q - 0.4).abs() < 1e-6));
+/// assert_eq!(smooth_over_motions(&line, &[0.1, 0.2, 0.3], 0.0), vec![0.1, 0.2, 0.3]);
+/// ```
+pub fn smooth_over_motions(candidates: &[HandMotion], quality: &[f32], sigma_m: f64) -> Vec<f32> {
+    if sigma_m <= 0.0 {
+        return quality.to_vec();
+    }
+    let two_var_m2 = 2.0 * sigma_m * sigma_m;
+    candidates
+        .iter()
+        .map(|a| {
+            let (mut sum, mut weight) = (0.0_f64, 0.0_f64);
+            for (b, &q) in candidates.iter().zip(quality) {
+                let (dy_m, dz_m) = (a.dy_m - b.dy_m, a.dz_m - b.dz_m);
+                let w = (-(dy_m * dy_m + dz_m * dz_m) / two_var_m2).exp();
+                sum += w * f64::from(q);
+                weight += w;
+            }
+            (sum / weight) as f32
+        })
+        .collect()
+}
+
+/// Sorts candidates by score, best first; ties → smaller |motion|, then input order.
 fn rank_candidates(
     candidates: &[HandMotion],
     quality: &[f32],
+    score: &[f32],
     in_contact: &[bool],
 ) -> Vec<RankedCandidate> {
     let mut ranked: Vec<(usize, RankedCandidate)> = candidates
         .iter()
-        .zip(quality)
+        .zip(quality.iter().zip(score))
         .zip(in_contact)
-        .map(|((&motion, &quality), &in_contact)| RankedCandidate {
-            motion,
-            quality,
-            in_contact,
-        })
+        .map(
+            |((&motion, (&quality, &score)), &in_contact)| RankedCandidate {
+                motion,
+                quality,
+                score,
+                in_contact,
+            },
+        )
         .enumerate()
         .collect();
     ranked.sort_by(|(ia, a), (ib, b)| {
-        b.quality
-            .total_cmp(&a.quality)
+        b.score
+            .total_cmp(&a.score)
             .then(a.motion.norm_m().total_cmp(&b.motion.norm_m()))
             .then(ia.cmp(ib))
     });

@@ -394,3 +394,49 @@ fn the_contact_check_agrees_with_the_simulated_imprints() {
     }
     assert!(kept > 0 && lost > 0, "kept {kept}, lost {lost}");
 }
+
+#[test]
+fn smoothing_prefers_a_broad_optimum_over_a_lone_spike() {
+    // The model reads left-pad column 64. A thin bright column at u = 88 (brought to the centre
+    // by +6 mm) is a lone spike; a dimmer band over u = 16..41 (brought there by −12 and −6 mm)
+    // is a broad optimum. The plain argmax takes the spike, the smoothed one the band.
+    let mut left = Image::zeros(H, W, 3);
+    for v in 0..H {
+        for u in 0..W {
+            let value = match u {
+                88 => 255,
+                16..=41 => 200,
+                _ => 20,
+            };
+            for c in 0..3 {
+                left.as_bytes_mut()[(v * W + u) * 3 + c] = value;
+            }
+        }
+    }
+    let right = stripe(0, 0);
+    let model = FnModel::new(spec(), |l: &[f32], _: &[f32]| l[64]);
+    let imprints = GraspImprints::new(&left, &right);
+    let plain = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
+    let plan = plain.plan(Policy::Tactile, &imprints).unwrap();
+    assert!((plan.chosen.dy_m - 0.006).abs() < 1e-9, "{:?}", plan.chosen);
+    assert!(plan.ranked.iter().all(|r| r.score == r.quality));
+
+    let smoothed = plain.with_smoothing(0.005).unwrap();
+    let plan = smoothed.plan(Policy::Tactile, &imprints).unwrap();
+    assert!(plan.chosen.dy_m < -0.005, "{:?}", plan.chosen);
+    // Ranked by the smoothed score, which is the kernel mean of the raw qualities.
+    assert!(plan.ranked.windows(2).all(|w| w[0].score >= w[1].score));
+    let motions = CandidateLayout::Lateral11.motions();
+    let raw: Vec<f32> = motions
+        .iter()
+        .map(|m| plan.ranked.iter().find(|r| r.motion == *m).unwrap().quality)
+        .collect();
+    let expected = regrasp_planner::smooth_over_motions(&motions, &raw, 0.005);
+    for (m, e) in motions.iter().zip(&expected) {
+        let r = plan.ranked.iter().find(|r| r.motion == *m).unwrap();
+        assert!((r.score - e).abs() < 1e-6);
+    }
+    // The chosen quality reported is the raw prediction, not the smoothed score.
+    assert!((plan.chosen_quality().unwrap() - 200.0 / 255.0).abs() < 1e-3);
+    assert!(smoothed.with_smoothing(-0.001).is_err());
+}
