@@ -1,6 +1,6 @@
 //! The planner's own cost, without a neural network: candidate motions → shift + mirror batch →
 //! preprocessing → contact check → scoring by a trivial Rust model, for the paper's 11 lateral
-//! candidates and the 121-candidate grid.
+//! candidates and the 121-candidate grid, each also with `--smooth-mm 5`.
 //!
 //! ```text
 //! cargo bench -p regrasp-planner --bench plan
@@ -47,6 +47,17 @@ fn bench_plan(c: &mut Criterion) {
         group.bench_function(format!("tactile_{layout}"), |b| {
             b.iter(|| {
                 planner
+                    .plan(Policy::Tactile, black_box(&imprints))
+                    .expect("plan")
+            })
+        });
+        // The same with the candidates ranked by qualities smoothed over the motions.
+        let smoothed = Planner::new(&model, layout.motions())
+            .and_then(|p| p.with_smoothing(0.005))
+            .expect("valid candidates");
+        group.bench_function(format!("tactile_{layout}_smooth5mm"), |b| {
+            b.iter(|| {
+                smoothed
                     .plan(Policy::Tactile, black_box(&imprints))
                     .expect("plan")
             })

@@ -498,9 +498,9 @@ impl<'m> Planner<'m> {
                 .collect(),
             None => vec![true; self.candidates.len()],
         };
-        let kernel_s = kernel_s + start.elapsed().as_secs_f64();
         let smoothed = smooth_over_motions(&self.candidates, &scores.quality, self.smoothing_m);
         let ranked = rank_candidates(&self.candidates, &scores.quality, &smoothed, &in_contact);
+        let kernel_s = kernel_s + start.elapsed().as_secs_f64();
         Ok((
             ranked,
             PlanTiming {
