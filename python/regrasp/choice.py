@@ -69,6 +69,7 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("planner_success_require_contact", "tactile, --require-contact"),
     ("hindsight_success", "hindsight"),
     ("planner_moved", "moved"),
+    ("metric_accuracy", "metric accuracy"),
 )
 
 
@@ -279,7 +280,9 @@ def render_markdown(report: dict[str, Any]) -> str:
         f"Data: {', '.join(report['data_files'])} (sha256 {report['data_sha256'][:12]}…). "
         "Each grasp's candidates are its own imprints and the shift + mirror images of its "
         "explored motions; the chosen candidate's outcome is the label its motion got when "
-        "executed. Success = label > 0.5."
+        "executed. Success = label > 0.5. Metric accuracy: the model's predicted quality of "
+        "each grasp as it is against its label, boundary 0.5 (Table I's measure, on these "
+        "grasps)."
         + (
             f" Planner option --min-gain {report['min_gain']:g}: a grasp is kept unless the "
             "best candidate's predicted quality beats keeping it by at least that much."
@@ -348,14 +351,14 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
 def write_grasps_csv(
     results: Sequence[tuple[CandidateChoices, dict[str, Any]]], path: Path
 ) -> None:
-    """One row per (model, grasp): the label of each way of choosing, whether the planner moved
-    and whether an end of the object is in view, so that two runs (other options, other models)
-    can be paired grasp by grasp."""
+    """One row per (model, grasp): the label of each way of choosing, whether the planner moved,
+    whether an end of the object is in view and the model's predicted quality of the grasp as it
+    is, so that two runs (other options, other models) can be paired grasp by grasp."""
     with path.open("w", newline="") as handle:
         out = csv.writer(handle)
         out.writerow(
             ["model", "object", "grasp_id", "end_visible", "keep", "tactile",
-             "tactile_require_contact", "hindsight", "moved"]
+             "tactile_require_contact", "hindsight", "moved", "keep_predicted"]
         )  # fmt: skip
         for choices, info in results:
             for k in range(len(choices)):
@@ -363,7 +366,8 @@ def write_grasps_csv(
                     [info["path"], choices.objects[k], int(choices.grasp_ids[k]),
                      int(choices.end_visible[k]), f"{choices.keep[k]:.4f}",
                      f"{choices.tactile[k]:.4f}", f"{choices.tactile_require_contact[k]:.4f}",
-                     f"{choices.hindsight[k]:.4f}", int(choices.moved[k])]
+                     f"{choices.hindsight[k]:.4f}", int(choices.moved[k]),
+                     f"{choices.keep_predicted[k]:.4f}"]
                 )  # fmt: skip
 
 

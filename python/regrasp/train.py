@@ -426,6 +426,8 @@ class CandidateChoices:
     #: Whether the grasp's imprints show a lateral end of the object
     #: (:func:`regrasp.dataset.lateral_end_visible`, as in Table II's direction table).
     end_visible: np.ndarray
+    #: The model's predicted quality of the grasp as it is (its own imprints, unshifted).
+    keep_predicted: np.ndarray
 
     def __len__(self) -> int:
         return len(self.keep)
@@ -435,11 +437,15 @@ class CandidateChoices:
         return CandidateChoices(**{f.name: getattr(self, f.name)[mask] for f in fields(self)})
 
     def summary(self) -> dict[str, float]:
-        """Success rates (label > 0.5) of each way of choosing, the fraction of grasps moved and
-        the number of grasps."""
+        """Success rates (label > 0.5) of each way of choosing, the fraction of grasps moved, the
+        number of grasps, and the metric's accuracy on the grasps as they are (Table I's measure,
+        decision boundary 0.5, on these initial grasps)."""
+
+        def rate_mask(values: np.ndarray) -> np.ndarray:
+            return values > DECISION_BOUNDARY
 
         def rate(values: np.ndarray) -> float:
-            return float(np.mean(values > DECISION_BOUNDARY))
+            return float(np.mean(rate_mask(values)))
 
         return {
             "planner_grasps": float(len(self)),
@@ -448,6 +454,9 @@ class CandidateChoices:
             "planner_success_require_contact": rate(self.tactile_require_contact),
             "hindsight_success": rate(self.hindsight),
             "planner_moved": float(np.mean(self.moved)),
+            "metric_accuracy": float(
+                np.mean((self.keep_predicted > DECISION_BOUNDARY) == rate_mask(self.keep))
+            ),
         }
 
 
@@ -484,7 +493,7 @@ def candidate_choices(
         return int(pool[0] if score[k] - score[0] < min_gain else pool[k])
 
     rows: list[int] = []
-    keep, plain, checked, best, moved = [], [], [], [], []
+    keep, plain, checked, best, moved, keep_predicted = [], [], [], [], [], []
     for real, sim in records.candidate_groups():
         motion = records.simulated_motion_m[sim]
         zero = np.all(np.abs(motion) < 1e-9, axis=1)
@@ -502,6 +511,7 @@ def candidate_choices(
         checked.append(labels[choose(candidates[in_contact], score[in_contact])])
         best.append(labels[candidates].max())
         moved.append(pick != real)
+        keep_predicted.append(pred[real])
     if not rows:
         return None
     return CandidateChoices(
@@ -513,6 +523,7 @@ def candidate_choices(
         hindsight=np.asarray(best, dtype=np.float32),
         moved=np.asarray(moved, dtype=bool),
         end_visible=lateral_end_visible(records.select(np.asarray(rows))),
+        keep_predicted=np.asarray(keep_predicted, dtype=np.float32),
     )
 
 

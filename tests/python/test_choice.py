@@ -1,6 +1,7 @@
 """`regrasp eval choice`: the planner's choice replayed on a densely explored collect file, checked
 against the file's own labels, and the McNemar test against a direct binomial sum."""
 
+import csv
 import json
 import math
 import subprocess
@@ -10,8 +11,9 @@ import numpy as np
 import pytest
 
 import regrasp
-from regrasp.choice import evaluate, mcnemar
-from regrasp.train import smooth_over_motions
+from regrasp.choice import evaluate, load_model, mcnemar
+from regrasp.export import preprocess_of
+from regrasp.train import predict, smooth_over_motions
 
 REPO = Path(__file__).resolve().parents[2]
 MODEL = REPO / "assets" / "models" / "default.pt"
@@ -65,6 +67,20 @@ def test_choice_replays_the_files_own_labels(dense_file, tmp_path):
     }  # fmt: skip
     per_grasp = (tmp_path / "out" / "grasps.csv").read_text().strip().splitlines()
     assert len(per_grasp) == 1 + 2 * 6  # header, 6 grasps per model
+    # The metric's accuracy on the grasps as they are: its predictions of them against labels.
+    with (tmp_path / "out" / "grasps.csv").open() as handle:
+        first_rows = [r for r in csv.DictReader(handle)][:6]
+    hits = [(float(r["keep_predicted"]) > 0.5) == (float(r["keep"]) > 0.5) for r in first_rows]
+    assert overall["metric_accuracy"] == pytest.approx(np.mean(hits))
+    # keep_predicted is the model's own score of the recorded imprints.
+    module, metadata = load_model(MODEL)
+    plain = regrasp.GraspDataset([dense_file]).with_preprocess(preprocess_of(metadata))
+    scored, _ = predict(module, plain)
+    ids = zip(plain.records.objects.tolist(), plain.records.grasp_ids.tolist(), strict=True)
+    by_id = dict(zip(ids, scored.tolist(), strict=True))
+    for r in first_rows:
+        expected = by_id[(r["object"], int(r["grasp_id"]))]
+        assert float(r["keep_predicted"]) == pytest.approx(expected, abs=1e-4)
     assert json.loads((tmp_path / "out" / "choice.json").read_text()) == report
     csv_rows = (tmp_path / "out" / "choice.csv").read_text().strip().splitlines()
     assert len(csv_rows) == 1 + 2 * 3  # header, (2 objects + all) per model
