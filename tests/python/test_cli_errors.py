@@ -281,6 +281,7 @@ def fx(tmp_path_factory: pytest.TempPathFactory) -> Fixtures:
         ["eval", "quality"],
         ["eval", "regrasp"],
         ["eval", "choice"],
+        ["eval", "model"],
         ["cam"],
         ["demo"],
     ],
@@ -682,6 +683,43 @@ def test_eval_choice_impossible_smoothing(fx: Fixtures, tmp_path: Path, value: s
 
 def test_eval_choice_missing_data(fx: Fixtures, tmp_path: Path) -> None:
     choice_fails(fx, tmp_path, fx.model, Path("absent.mcap"), ["absent.mcap"], MISSING)
+
+
+# --- eval model ----------------------------------------------------------------------------
+
+
+def score_fails(
+    fx: Fixtures, tmp_path: Path, model: Path, data: Path, names: Sequence[str | Path], problem: str
+) -> None:
+    """An ``eval model`` that must fail on ``names`` and write nothing into its ``--out``."""
+    proc = regrasp(
+        ["eval", "model", "--model", model, "--data", data, "--out", tmp_path / "score"],
+        fx.folder,
+    )
+    assert_error(proc, names, problem)
+    assert not (tmp_path / "score").exists()
+
+
+def test_eval_model_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
+    score_fails(fx, tmp_path, fx.random_model, fx.mcap, [fx.random_model.name], NOT_TORCHSCRIPT)
+
+
+def test_eval_model_missing_model(fx: Fixtures, tmp_path: Path) -> None:
+    score_fails(fx, tmp_path, Path("absent.pt"), fx.mcap, ["absent.pt"], MISSING)
+
+
+def test_eval_model_wrong_output_shape(fx: Fixtures, tmp_path: Path) -> None:
+    score_fails(
+        fx, tmp_path, fx.wrong_shape_model, fx.mcap, [fx.wrong_shape_model.name], r"shape|output"
+    )
+
+
+def test_eval_model_missing_data(fx: Fixtures, tmp_path: Path) -> None:
+    score_fails(fx, tmp_path, fx.model, Path("absent.mcap"), ["absent.mcap"], MISSING)
+
+
+def test_eval_model_non_mcap_data(fx: Fixtures, tmp_path: Path) -> None:
+    score_fails(fx, tmp_path, fx.model, fx.random_model, [fx.random_model.name], r"MCAP|mcap")
 
 
 # --- plan ----------------------------------------------------------------------------------

@@ -10,6 +10,7 @@ mod cam;
 mod collect;
 mod demo;
 mod eval_choice;
+mod eval_model;
 mod eval_quality;
 mod eval_regrasp;
 mod objects;
@@ -38,8 +39,8 @@ enum Command {
     Train(train::Args),
     /// Rank candidate regrasp motions for one grasp.
     Plan(plan::Args),
-    /// Evaluations: `quality` (Table I), `regrasp` (Table II) and `choice` (Table II's offline
-    /// proxy on densely explored grasps).
+    /// Evaluations: `quality` (Table I), `regrasp` (Table II), `choice` (Table II's offline
+    /// proxy on densely explored grasps) and `model` (trained models scored on collected grasps).
     #[command(subcommand)]
     Eval(EvalCommand),
     /// Class-activation maps of the model over one grasp's imprints.
@@ -56,6 +57,8 @@ enum EvalCommand {
     Regrasp(Box<eval_regrasp::Args>),
     /// The planner's choice replayed on densely explored grasps (an offline Table II proxy).
     Choice(eval_choice::Args),
+    /// Trained grasp-quality models scored on the initial grasps of collect files.
+    Model(eval_model::Args),
 }
 
 fn main() {
@@ -73,6 +76,7 @@ fn main() {
         Command::Eval(EvalCommand::Quality(args)) => eval_quality::run(args),
         Command::Eval(EvalCommand::Regrasp(args)) => eval_regrasp::run(*args),
         Command::Eval(EvalCommand::Choice(args)) => eval_choice::run(args),
+        Command::Eval(EvalCommand::Model(args)) => eval_model::run(args),
         Command::Cam(args) => cam::run(args),
         Command::Demo(args) => demo::run(args),
     };

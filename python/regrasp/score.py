@@ -1,0 +1,299 @@
+"""Scores trained models on collected grasps: ``python -m regrasp.score`` (``regrasp eval model``
+calls it).
+
+Table I (``regrasp eval quality``) trains its own models; this scores models that already exist
+(the shipped default, anything ``regrasp train`` wrote) on the initial grasps of any collect
+files: new grasps of the training objects (a held-out known-object test), grasps of objects no
+model saw (the test objects, a user's URDF), or real sensor recordings written in the same
+format. Per ``--model``, per object and over all grasps: the grasps' success rate (label > 0.5),
+the accuracy of the model's predicted quality at the decision boundary 0.5 with its 95 % Wilson
+interval, the majority baseline of those grasps (the better constant guess, which knows their
+success rate) and the mean predicted quality; then the same split by whether the imprints show a
+lateral end of the object. Models after the first are compared with it grasp by grasp (exact
+McNemar test on the grasps exactly one of the two classifies correctly).
+
+Writes ``score.md``, ``score.csv``, ``score.json``, ``score.png`` and the per-grasp
+``grasps.csv`` into ``--out``.
+
+Example::
+
+    python -m regrasp.score --model assets/models/default.pt --data data/test_objects.mcap \\
+        --out results/score
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from regrasp._cli import ArgumentParser, RegraspInputError, positive_int, run_main
+from regrasp.choice import default_model, load_model, mcnemar
+from regrasp.dataset import GraspDataset, files_sha256, lateral_end_visible, read_records
+from regrasp.export import preprocess_of
+from regrasp.train import DECISION_BOUNDARY, predict
+
+
+def wilson_interval(hits: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """The Wilson score interval of a proportion ``hits / n`` (95 % by default).
+
+    >>> [round(v, 3) for v in wilson_interval(509, 600)]
+    [0.817, 0.875]
+    """
+    if n == 0:
+        return (0.0, 1.0)
+    p = hits / n
+    denom = 1.0 + z * z / n
+    centre = p + z * z / (2 * n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return ((centre - half) / denom, (centre + half) / denom)
+
+
+def summarise(label: np.ndarray, predicted: np.ndarray) -> dict[str, Any]:
+    """Accuracy (boundary 0.5) of ``predicted`` against ``label`` with its Wilson interval, the
+    success rate, the majority baseline and the mean predicted quality of these grasps."""
+    success = label > DECISION_BOUNDARY
+    correct = (predicted > DECISION_BOUNDARY) == success
+    n = len(label)
+    rate = float(np.mean(success)) if n else 0.0
+    return {
+        "grasps": n,
+        "success_rate": rate,
+        "accuracy": float(np.mean(correct)) if n else 0.0,
+        "accuracy_wilson95": list(wilson_interval(int(np.sum(correct)), n)),
+        "majority_baseline": max(rate, 1.0 - rate),
+        "mean_predicted": float(np.mean(predicted)) if n else 0.0,
+    }
+
+
+def _rows(
+    objects: np.ndarray, label: np.ndarray, predicted: np.ndarray, end_visible: np.ndarray
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Per-object rows (sorted by name, then ``all``) and the rows by end visibility."""
+    rows = [
+        {"object": name, **summarise(label[objects == name], predicted[objects == name])}
+        for name in sorted(set(objects.tolist()))
+    ]
+    rows.append({"object": "all", **summarise(label, predicted)})
+    by_end = [
+        {"end_visible": v, **summarise(label[end_visible == v], predicted[end_visible == v])}
+        for v in (True, False)
+        if np.any(end_visible == v)
+    ]
+    return rows, by_end
+
+
+def evaluate(
+    models: Sequence[str | Path],
+    paths: Sequence[str | Path],
+    out_dir: str | Path,
+    objects: Sequence[str] | None = None,
+) -> dict[str, Any]:
+    """Scores every model on the initial grasps of ``paths`` (only ``objects`` if given), writes
+    the report files into ``out_dir`` and returns the report. Every model is checked before any
+    data is read; bad input is a :class:`RegraspInputError` and nothing is written."""
+    if not models:
+        raise RegraspInputError("no model given")
+    start = time.perf_counter()
+    loaded = [(Path(model), *load_model(Path(model))) for model in models]
+    records = read_records(paths)
+    if objects:
+        unknown = sorted(set(objects) - set(records.objects.tolist()))
+        if unknown:
+            raise RegraspInputError(
+                f"{', '.join(map(str, paths))}: no grasps of object(s) {', '.join(unknown)}"
+            )
+        records = records.select(np.isin(records.objects, list(objects)))
+    if len(records) == 0:
+        raise RegraspInputError(f"{', '.join(map(str, paths))}: no grasps")
+    end_visible = lateral_end_visible(records)
+    label = records.label.astype(np.float64)
+    report: dict[str, Any] = {
+        "data_files": [str(p) for p in paths],
+        "data_sha256": files_sha256(paths),
+        "objects": objects and list(objects),
+        "models": [],
+    }
+    predictions: list[np.ndarray] = []
+    bar = tqdm(loaded, desc="models", unit="model", disable=len(loaded) < 2)
+    for path, module, metadata in bar:
+        dataset = GraspDataset(records=records).with_preprocess(preprocess_of(metadata))
+        predicted, _ = predict(module, dataset, progress=f"scoring {path.name}")
+        if not np.all(np.isfinite(predicted)):
+            raise RegraspInputError(f"{path}: the model returned non-finite qualities")
+        predicted = predicted.astype(np.float64)
+        rows, by_end = _rows(records.objects, label, predicted, end_visible)
+        entry: dict[str, Any] = {
+            "path": str(path),
+            "sha256": files_sha256([path]),
+            "rows": rows,
+            "by_end_visibility": by_end,
+        }
+        if predictions:
+            correct = (predicted > DECISION_BOUNDARY) == (label > DECISION_BOUNDARY)
+            first = (predictions[0] > DECISION_BOUNDARY) == (label > DECISION_BOUNDARY)
+            entry["vs_first_model"] = mcnemar(correct.astype(float), first.astype(float))
+        predictions.append(predicted)
+        report["models"].append(entry)
+    report["seconds"] = time.perf_counter() - start
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "score.json").write_text(json.dumps(report, indent=2))
+    (out_dir / "score.md").write_text(render_markdown(report))
+    write_csv(report, out_dir / "score.csv")
+    with (out_dir / "grasps.csv").open("w", newline="") as handle:
+        out = csv.writer(handle)
+        out.writerow(["model", "object", "grasp_id", "end_visible", "label", "predicted"])
+        for entry, predicted in zip(report["models"], predictions, strict=True):
+            for k in range(len(records)):
+                out.writerow(
+                    [entry["path"], records.objects[k], int(records.grasp_ids[k]),
+                     int(end_visible[k]), f"{label[k]:.4f}", f"{predicted[k]:.4f}"]
+                )  # fmt: skip
+    plot_score(report, out_dir / "score.png")
+    return report
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:.1f} %"
+
+
+def _cells(row: dict[str, Any]) -> str:
+    lo, hi = row["accuracy_wilson95"]
+    return (
+        f"{row['grasps']} | {_pct(row['success_rate'])} | **{_pct(row['accuracy'])}** "
+        f"[{100 * lo:.1f}, {100 * hi:.1f}] | {_pct(row['majority_baseline'])} | "
+        f"{row['mean_predicted']:.2f} |"
+    )
+
+
+HEADER = "grasps | success | accuracy [95 %] | majority baseline | mean predicted |"
+
+
+def render_markdown(report: dict[str, Any]) -> str:
+    """The report as Markdown: one table per model, the split by end visibility, then the
+    comparisons with the first model."""
+    out = [
+        "# Grasp-quality models scored on collected grasps\n",
+        f"Data: {', '.join(report['data_files'])} (sha256 {report['data_sha256'][:12]}…). "
+        "Accuracy: the predicted quality of each initial grasp against its label at the decision "
+        "boundary 0.5 (Table I's measure), with 95 % Wilson intervals; the majority baseline is "
+        "the better constant guess for these grasps.\n",
+    ]
+    for k, model in enumerate(report["models"]):
+        out.append(f"\n## Model {k + 1}: `{model['path']}` (sha256 {model['sha256'][:12]}…)\n")
+        out.append(f"| object | {HEADER}")
+        out.append("|---|---|---|---|---|---|")
+        for row in model["rows"]:
+            name = f"**{row['object']}**" if row["object"] == "all" else row["object"]
+            out.append(f"| {name} | {_cells(row)}")
+        out.append("\nBy what the imprints show (an end in view = a pad's contact stops short of a "
+                   "lateral border):\n")  # fmt: skip
+        out.append(f"| end in view | {HEADER}")
+        out.append("|---|---|---|---|---|---|")
+        for row in model["by_end_visibility"]:
+            out.append(f"| {'yes' if row['end_visible'] else 'no'} | {_cells(row)}")
+    if len(report["models"]) > 1:
+        out.append("\n## Against model 1 (exact McNemar on the correctly classified grasps)\n")
+        out.append("| model | only this one right | only model 1 right | p |")
+        out.append("|---|---|---|---|")
+        for k, model in enumerate(report["models"][1:], start=2):
+            t = model["vs_first_model"]
+            out.append(f"| {k} | {t['only_first']} | {t['only_second']} | {t['p_value']:.3g} |")
+    return "\n".join(out) + "\n"
+
+
+def write_csv(report: dict[str, Any], path: Path) -> None:
+    """One row per (model, object), ``all`` last for each model."""
+    with path.open("w", newline="") as handle:
+        out = csv.writer(handle)
+        out.writerow(
+            ["model", "object", "grasps", "success_rate", "accuracy", "accuracy_lo95",
+             "accuracy_hi95", "majority_baseline", "mean_predicted"]
+        )  # fmt: skip
+        for model in report["models"]:
+            for row in model["rows"]:
+                lo, hi = row["accuracy_wilson95"]
+                out.writerow(
+                    [model["path"], row["object"], row["grasps"], f"{row['success_rate']:.4f}",
+                     f"{row['accuracy']:.4f}", f"{lo:.4f}", f"{hi:.4f}",
+                     f"{row['majority_baseline']:.4f}", f"{row['mean_predicted']:.4f}"]
+                )  # fmt: skip
+
+
+def plot_score(report: dict[str, Any], path: Path) -> Path:
+    """Bars per object: each model's accuracy, with the majority baseline as a grey bar."""
+    from regrasp.plots import _pyplot
+
+    plt = _pyplot()
+    models = report["models"]
+    names = [row["object"] for row in models[0]["rows"]]
+    series = [("majority baseline", [r["majority_baseline"] for r in models[0]["rows"]], "#c8c8c8")]
+    palette = ["#3b75af", "#e07b39", "#519e3e", "#8d69b8", "#c03d3e"]
+    for k, model in enumerate(models):
+        label = f"model {k + 1}: {Path(model['path']).name}"
+        series.append((label, [r["accuracy"] for r in model["rows"]], palette[k % len(palette)]))
+    x = np.arange(len(names))
+    width = 0.8 / len(series)
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(names) + 2), 4.2))
+    for k, (label, values, colour) in enumerate(series):
+        offset = (k - (len(series) - 1) / 2) * width
+        ax.bar(x + offset, 100 * np.asarray(values), width, label=label, color=colour)
+    ax.set_xticks(x, names, rotation=45, ha="right")
+    ax.set_ylabel("accuracy (%)")
+    ax.set_ylim(0, 112)
+    ax.set_yticks(range(0, 101, 20))
+    ax.set_title("Grasp-quality accuracy on collected grasps")
+    ax.legend(loc="upper left", ncols=min(len(series), 3), fontsize=8, frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def build_parser(prog: str = "regrasp eval model") -> argparse.ArgumentParser:
+    """The command-line interface of ``python -m regrasp.score``."""
+    p = ArgumentParser(
+        prog=prog,
+        description="Score trained grasp-quality models on the initial grasps of collect files.",
+    )
+    p.add_argument(
+        "--model",
+        nargs="+",
+        default=None,
+        metavar="MODEL.pt",
+        help="TorchScript model(s); the later ones are compared with the first "
+        "(default: the shipped assets/models/default.pt)",
+    )
+    p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--objects", nargs="+", default=None, help="only these objects' grasps")
+    p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point of ``python -m regrasp.score``."""
+    args = build_parser().parse_args(argv)
+    torch.set_num_threads(args.threads)
+    report = evaluate(args.model or [default_model()], args.data, args.out, objects=args.objects)
+    print(render_markdown(report))
+    print(
+        f"wrote {Path(args.out) / 'score.md'}, score.csv, score.json, score.png, grasps.csv "
+        f"({report['seconds']:.0f} s)",
+        file=sys.stderr,
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(run_main("regrasp eval model", main, None))
