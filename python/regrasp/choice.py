@@ -60,6 +60,7 @@ from regrasp.dataset import (
     with_simulated_regrasps,
 )
 from regrasp.export import DEFAULT_SENSOR, load_torchscript, preprocess_of
+from regrasp.plots import grouped_bars, model_colour
 from regrasp.train import DECISION_BOUNDARY, CandidateChoices, candidate_choices, predict
 
 #: Columns of the per-object table: key in :meth:`CandidateChoices.summary`, header.
@@ -373,34 +374,20 @@ def write_grasps_csv(
 
 def plot_choice(report: dict[str, Any], path: Path) -> Path:
     """Bars per object: keep, each model's tactile choice, hindsight."""
-    from regrasp.plots import _pyplot
-
-    plt = _pyplot()
     models = report["models"]
-    names = [row["object"] for row in models[0]["rows"]]
     series = [("keep", [r["keep_success"] for r in models[0]["rows"]], "#c8c8c8")]
-    palette = ["#3b75af", "#e07b39", "#519e3e", "#8d69b8", "#c03d3e"]
     for k, model in enumerate(models):
         label = f"tactile, model {k + 1}" if len(models) > 1 else "tactile"
-        rates = [r["planner_success"] for r in model["rows"]]
-        series.append((label, rates, palette[k % len(palette)]))
+        series.append((label, [r["planner_success"] for r in model["rows"]], model_colour(k)))
     series.append(("hindsight", [r["hindsight_success"] for r in models[0]["rows"]], "#555555"))
-    x = np.arange(len(names))
-    width = 0.8 / len(series)
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(names) + 2), 4.2))
-    for k, (label, rates, colour) in enumerate(series):
-        offset = (k - (len(series) - 1) / 2) * width
-        ax.bar(x + offset, 100 * np.asarray(rates), width, label=label, color=colour)
-    ax.set_xticks(x, names, rotation=45, ha="right")
-    ax.set_ylabel("success (%)")
-    ax.set_ylim(0, 112)
-    ax.set_yticks(range(0, 101, 20))
-    ax.set_title("Planner's choice on densely explored grasps (offline)")
-    ax.legend(loc="upper left", ncols=len(series), fontsize=8, frameon=False)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return grouped_bars(
+        path,
+        [row["object"] for row in models[0]["rows"]],
+        series,
+        ylabel="success (%)",
+        title="Planner's choice on densely explored grasps (offline)",
+        legend_columns=len(series),
+    )
 
 
 def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:

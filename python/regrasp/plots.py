@@ -1,7 +1,9 @@
-"""Figures: the Table I bar chart beside the paper's numbers, and CAM overlays."""
+"""Figures: the Table I bar chart beside the paper's numbers, grouped bars per object for the
+model reports, and CAM overlays."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +17,44 @@ def _pyplot() -> Any:
     import matplotlib.pyplot as plt
 
     return plt
+
+
+#: Colours of successive models in the grouped bar charts.
+MODEL_PALETTE = ("#3b75af", "#e07b39", "#519e3e", "#8d69b8", "#c03d3e")
+
+
+def model_colour(k: int) -> str:
+    """Colour of the ``k``-th model (0-based) in a grouped bar chart."""
+    return MODEL_PALETTE[k % len(MODEL_PALETTE)]
+
+
+def grouped_bars(
+    path: str | Path,
+    names: Sequence[str],
+    series: Sequence[tuple[str, Sequence[float], str]],
+    ylabel: str,
+    title: str,
+    legend_columns: int,
+) -> Path:
+    """Writes a grouped bar chart to ``path``: one group per name, one bar per
+    ``(label, fractions, colour)`` series (fractions in [0, 1], drawn as %)."""
+    plt = _pyplot()
+    x = np.arange(len(names))
+    width = 0.8 / len(series)
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(names) + 2), 4.2))
+    for k, (label, values, colour) in enumerate(series):
+        offset = (k - (len(series) - 1) / 2) * width
+        ax.bar(x + offset, 100 * np.asarray(values), width, label=label, color=colour)
+    ax.set_xticks(x, list(names), rotation=45, ha="right")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(0, 112)
+    ax.set_yticks(range(0, 101, 20))
+    ax.set_title(title)
+    ax.legend(loc="upper left", ncols=legend_columns, fontsize=8, frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
 
 
 def plot_table1(report: dict[str, Any], path: str | Path) -> Path:

@@ -41,6 +41,7 @@ from regrasp._cli import ArgumentParser, RegraspInputError, positive_int, run_ma
 from regrasp.choice import default_model, load_model, mcnemar
 from regrasp.dataset import GraspDataset, files_sha256, lateral_end_visible, read_records
 from regrasp.export import preprocess_of
+from regrasp.plots import grouped_bars, model_colour
 from regrasp.train import DECISION_BOUNDARY, predict
 
 
@@ -233,32 +234,19 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
 
 def plot_score(report: dict[str, Any], path: Path) -> Path:
     """Bars per object: each model's accuracy, with the majority baseline as a grey bar."""
-    from regrasp.plots import _pyplot
-
-    plt = _pyplot()
     models = report["models"]
-    names = [row["object"] for row in models[0]["rows"]]
     series = [("majority baseline", [r["majority_baseline"] for r in models[0]["rows"]], "#c8c8c8")]
-    palette = ["#3b75af", "#e07b39", "#519e3e", "#8d69b8", "#c03d3e"]
     for k, model in enumerate(models):
         label = f"model {k + 1}: {Path(model['path']).name}"
-        series.append((label, [r["accuracy"] for r in model["rows"]], palette[k % len(palette)]))
-    x = np.arange(len(names))
-    width = 0.8 / len(series)
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(names) + 2), 4.2))
-    for k, (label, values, colour) in enumerate(series):
-        offset = (k - (len(series) - 1) / 2) * width
-        ax.bar(x + offset, 100 * np.asarray(values), width, label=label, color=colour)
-    ax.set_xticks(x, names, rotation=45, ha="right")
-    ax.set_ylabel("accuracy (%)")
-    ax.set_ylim(0, 112)
-    ax.set_yticks(range(0, 101, 20))
-    ax.set_title("Grasp-quality accuracy on collected grasps")
-    ax.legend(loc="upper left", ncols=min(len(series), 3), fontsize=8, frameon=False)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+        series.append((label, [r["accuracy"] for r in model["rows"]], model_colour(k)))
+    return grouped_bars(
+        path,
+        [row["object"] for row in models[0]["rows"]],
+        series,
+        ylabel="accuracy (%)",
+        title="Grasp-quality accuracy on collected grasps",
+        legend_columns=min(len(series), 3),
+    )
 
 
 def build_parser(prog: str = "regrasp eval model") -> argparse.ArgumentParser:

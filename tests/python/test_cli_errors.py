@@ -630,16 +630,29 @@ def test_cam_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
 # --- eval choice ---------------------------------------------------------------------------
 
 
+def eval_fails(
+    which: str,
+    fx: Fixtures,
+    tmp_path: Path,
+    model: Path,
+    data: Path,
+    names: Sequence[str | Path],
+    problem: str,
+) -> None:
+    """An ``eval <which>`` of ``model`` on ``data`` that must fail on ``names`` and write nothing
+    into its ``--out``."""
+    proc = regrasp(
+        ["eval", which, "--model", model, "--data", data, "--out", tmp_path / which], fx.folder
+    )
+    assert_error(proc, names, problem)
+    assert not (tmp_path / which).exists()
+
+
 def choice_fails(
     fx: Fixtures, tmp_path: Path, model: Path, data: Path, names: Sequence[str | Path], problem: str
 ) -> None:
-    """An ``eval choice`` that must fail on ``names`` and write nothing into its ``--out``."""
-    proc = regrasp(
-        ["eval", "choice", "--model", model, "--data", data, "--out", tmp_path / "choice"],
-        fx.folder,
-    )
-    assert_error(proc, names, problem)
-    assert not (tmp_path / "choice").exists()
+    """An ``eval choice`` that must fail on ``names`` and write nothing."""
+    eval_fails("choice", fx, tmp_path, model, data, names, problem)
 
 
 def test_eval_choice_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
@@ -691,13 +704,8 @@ def test_eval_choice_missing_data(fx: Fixtures, tmp_path: Path) -> None:
 def score_fails(
     fx: Fixtures, tmp_path: Path, model: Path, data: Path, names: Sequence[str | Path], problem: str
 ) -> None:
-    """An ``eval model`` that must fail on ``names`` and write nothing into its ``--out``."""
-    proc = regrasp(
-        ["eval", "model", "--model", model, "--data", data, "--out", tmp_path / "score"],
-        fx.folder,
-    )
-    assert_error(proc, names, problem)
-    assert not (tmp_path / "score").exists()
+    """An ``eval model`` that must fail on ``names`` and write nothing."""
+    eval_fails("model", fx, tmp_path, model, data, names, problem)
 
 
 def test_eval_model_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:

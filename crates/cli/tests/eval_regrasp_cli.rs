@@ -106,39 +106,32 @@ fn eval_writes_paired_tables() {
     assert!(again.status.success());
     let grasps_again = std::fs::read_to_string(out_dir.join("grasps.csv")).unwrap();
     assert_eq!(grasps, grasps_again);
-    // The tactile policy is the paper's plain argmax unless `--require-contact` is given; the
-    // report records which.
+    // A tactile option is recorded in the run and stated in the Markdown: returns the run's
+    // table2.json and table2.md.
+    let with_option = |name: &str, extra: &[&str]| {
+        let option_dir = dir.path().join(name);
+        let out = run("3", &option_dir, extra);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(option_dir.join("table2.json")).unwrap())
+                .unwrap();
+        let md = std::fs::read_to_string(option_dir.join("table2.md")).unwrap();
+        (json, md)
+    };
+    // The tactile policy is the paper's plain argmax unless `--require-contact` is given.
     assert_eq!(report["run"]["require_contact"], false, "{report}");
-    let checked_dir = dir.path().join("checked");
-    let checked = run("3", &checked_dir, &["--require-contact"]);
-    assert!(
-        checked.status.success(),
-        "{}",
-        String::from_utf8_lossy(&checked.stderr)
-    );
-    let checked: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(checked_dir.join("table2.json")).unwrap())
-            .unwrap();
+    let (checked, md) = with_option("checked", &["--require-contact"]);
     assert_eq!(checked["run"]["require_contact"], true, "{checked}");
-    assert!(std::fs::read_to_string(checked_dir.join("table2.md"))
-        .unwrap()
-        .contains("--require-contact"));
-    // `--smooth-mm`: recorded in the run (0 by default) and stated in the Markdown.
+    assert!(md.contains("--require-contact"));
+    // `--smooth-mm`: 0 by default.
     assert_eq!(report["run"]["smooth_mm"], 0.0, "{report}");
-    let smooth_dir = dir.path().join("smooth");
-    let smoothed = run("3", &smooth_dir, &["--smooth-mm", "5"]);
-    assert!(
-        smoothed.status.success(),
-        "{}",
-        String::from_utf8_lossy(&smoothed.stderr)
-    );
-    let smoothed: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(smooth_dir.join("table2.json")).unwrap())
-            .unwrap();
+    let (smoothed, md) = with_option("smooth", &["--smooth-mm", "5"]);
     assert_eq!(smoothed["run"]["smooth_mm"], 5.0, "{smoothed}");
-    assert!(std::fs::read_to_string(smooth_dir.join("table2.md"))
-        .unwrap()
-        .contains("--smooth-mm"));
+    assert!(md.contains("--smooth-mm"));
     // Bad input: one line, exit 2.
     let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
         .args(["eval", "regrasp", "--policies", "none,greedy", "--out"])
