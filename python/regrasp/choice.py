@@ -390,13 +390,9 @@ def plot_choice(report: dict[str, Any], path: Path) -> Path:
     )
 
 
-def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
-    """The command-line interface of ``python -m regrasp.choice``."""
-    p = ArgumentParser(
-        prog=prog,
-        description="Offline Table II proxy: the planner's choice replayed on densely explored "
-        "grasps (collect --explore-every-motion).",
-    )
+def add_model_arguments(p: argparse.ArgumentParser) -> None:
+    """The options every command that scores existing models on collect files shares:
+    ``--model`` (one or more; default the shipped model), ``--data``, ``--out``, ``--objects``."""
     p.add_argument(
         "--model",
         nargs="+",
@@ -408,6 +404,16 @@ def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
     p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--objects", nargs="+", default=None, help="only these objects' grasps")
+
+
+def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
+    """The command-line interface of ``python -m regrasp.choice``."""
+    p = ArgumentParser(
+        prog=prog,
+        description="Offline Table II proxy: the planner's choice replayed on densely explored "
+        "grasps (collect --explore-every-motion).",
+    )
+    add_model_arguments(p)
     p.add_argument(
         "--min-gain",
         type=fraction,

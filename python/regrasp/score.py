@@ -38,7 +38,7 @@ import torch
 from tqdm import tqdm
 
 from regrasp._cli import ArgumentParser, RegraspInputError, positive_int, run_main
-from regrasp.choice import default_model, load_model, mcnemar
+from regrasp.choice import add_model_arguments, default_model, load_model, mcnemar
 from regrasp.dataset import GraspDataset, files_sha256, lateral_end_visible, read_records
 from regrasp.export import preprocess_of
 from regrasp.plots import grouped_bars, model_colour
@@ -255,17 +255,7 @@ def build_parser(prog: str = "regrasp eval model") -> argparse.ArgumentParser:
         prog=prog,
         description="Score trained grasp-quality models on the initial grasps of collect files.",
     )
-    p.add_argument(
-        "--model",
-        nargs="+",
-        default=None,
-        metavar="MODEL.pt",
-        help="TorchScript model(s); the later ones are compared with the first "
-        "(default: the shipped assets/models/default.pt)",
-    )
-    p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
-    p.add_argument("--out", required=True, metavar="DIR")
-    p.add_argument("--objects", nargs="+", default=None, help="only these objects' grasps")
+    add_model_arguments(p)
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
     return p
 

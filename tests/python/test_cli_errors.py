@@ -627,7 +627,7 @@ def test_cam_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
     assert not (tmp_path / "c.png").exists()
 
 
-# --- eval choice ---------------------------------------------------------------------------
+# --- eval choice, eval model ---------------------------------------------------------------
 
 
 def eval_fails(
@@ -648,29 +648,42 @@ def eval_fails(
     assert not (tmp_path / which).exists()
 
 
-def choice_fails(
-    fx: Fixtures, tmp_path: Path, model: Path, data: Path, names: Sequence[str | Path], problem: str
-) -> None:
-    """An ``eval choice`` that must fail on ``names`` and write nothing."""
-    eval_fails("choice", fx, tmp_path, model, data, names, problem)
+SCORING_COMMANDS = ["choice", "model"]
 
 
-def test_eval_choice_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
-    choice_fails(fx, tmp_path, fx.random_model, fx.mcap, [fx.random_model.name], NOT_TORCHSCRIPT)
-
-
-def test_eval_choice_missing_model(fx: Fixtures, tmp_path: Path) -> None:
-    choice_fails(fx, tmp_path, Path("absent.pt"), fx.mcap, ["absent.pt"], MISSING)
-
-
-def test_eval_choice_wrong_output_shape(fx: Fixtures, tmp_path: Path) -> None:
-    choice_fails(
-        fx, tmp_path, fx.wrong_shape_model, fx.mcap, [fx.wrong_shape_model.name], r"shape|output"
+@pytest.mark.parametrize("which", SCORING_COMMANDS)
+def test_eval_scoring_random_bytes_model(which: str, fx: Fixtures, tmp_path: Path) -> None:
+    eval_fails(
+        which, fx, tmp_path, fx.random_model, fx.mcap, [fx.random_model.name], NOT_TORCHSCRIPT
     )
 
 
+@pytest.mark.parametrize("which", SCORING_COMMANDS)
+def test_eval_scoring_missing_model(which: str, fx: Fixtures, tmp_path: Path) -> None:
+    eval_fails(which, fx, tmp_path, Path("absent.pt"), fx.mcap, ["absent.pt"], MISSING)
+
+
+@pytest.mark.parametrize("which", SCORING_COMMANDS)
+def test_eval_scoring_wrong_output_shape(which: str, fx: Fixtures, tmp_path: Path) -> None:
+    model = fx.wrong_shape_model
+    eval_fails(which, fx, tmp_path, model, fx.mcap, [model.name], r"shape|output")
+
+
+@pytest.mark.parametrize("which", SCORING_COMMANDS)
+def test_eval_scoring_missing_data(which: str, fx: Fixtures, tmp_path: Path) -> None:
+    eval_fails(which, fx, tmp_path, fx.model, Path("absent.mcap"), ["absent.mcap"], MISSING)
+
+
+@pytest.mark.parametrize("which", SCORING_COMMANDS)
+def test_eval_scoring_non_mcap_data(which: str, fx: Fixtures, tmp_path: Path) -> None:
+    data = fx.random_model
+    eval_fails(which, fx, tmp_path, fx.model, data, [data.name], r"MCAP|mcap")
+
+
 def test_eval_choice_data_without_dense_exploration(fx: Fixtures, tmp_path: Path) -> None:
-    choice_fails(fx, tmp_path, fx.model, fx.mcap, [fx.mcap.name], r"no densely explored grasps")
+    eval_fails(
+        "choice", fx, tmp_path, fx.model, fx.mcap, [fx.mcap.name], r"no densely explored grasps"
+    )
 
 
 def test_eval_choice_impossible_min_gain(fx: Fixtures, tmp_path: Path) -> None:
@@ -692,42 +705,6 @@ def test_eval_choice_impossible_smoothing(fx: Fixtures, tmp_path: Path, value: s
     )  # fmt: skip
     assert_error(proc, ["--smooth-mm"], r">= 0|finite")
     assert not (tmp_path / "choice").exists()
-
-
-def test_eval_choice_missing_data(fx: Fixtures, tmp_path: Path) -> None:
-    choice_fails(fx, tmp_path, fx.model, Path("absent.mcap"), ["absent.mcap"], MISSING)
-
-
-# --- eval model ----------------------------------------------------------------------------
-
-
-def score_fails(
-    fx: Fixtures, tmp_path: Path, model: Path, data: Path, names: Sequence[str | Path], problem: str
-) -> None:
-    """An ``eval model`` that must fail on ``names`` and write nothing."""
-    eval_fails("model", fx, tmp_path, model, data, names, problem)
-
-
-def test_eval_model_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
-    score_fails(fx, tmp_path, fx.random_model, fx.mcap, [fx.random_model.name], NOT_TORCHSCRIPT)
-
-
-def test_eval_model_missing_model(fx: Fixtures, tmp_path: Path) -> None:
-    score_fails(fx, tmp_path, Path("absent.pt"), fx.mcap, ["absent.pt"], MISSING)
-
-
-def test_eval_model_wrong_output_shape(fx: Fixtures, tmp_path: Path) -> None:
-    score_fails(
-        fx, tmp_path, fx.wrong_shape_model, fx.mcap, [fx.wrong_shape_model.name], r"shape|output"
-    )
-
-
-def test_eval_model_missing_data(fx: Fixtures, tmp_path: Path) -> None:
-    score_fails(fx, tmp_path, fx.model, Path("absent.mcap"), ["absent.mcap"], MISSING)
-
-
-def test_eval_model_non_mcap_data(fx: Fixtures, tmp_path: Path) -> None:
-    score_fails(fx, tmp_path, fx.model, fx.random_model, [fx.random_model.name], r"MCAP|mcap")
 
 
 # --- plan ----------------------------------------------------------------------------------
