@@ -537,7 +537,11 @@ def read_records(paths: Sequence[str | Path]) -> GraspRecords:
         try:
             data = _native.read_grasps(str(path))
         except Exception as err:  # the binding raises ValueError/OSError with its own message
-            raise RegraspInputError(f"{path}: {' '.join(str(err).split())}") from None
+            message = " ".join(str(err).split())
+            # The binding's message usually names the file already; name it once.
+            prefix = f"{path}: "
+            message = message.removeprefix(prefix)
+            raise RegraspInputError(f"{prefix}{message}") from None
         parts.append(records_from_dict(dict(data), str(path)))
     return GraspRecords.concatenate(parts)
 

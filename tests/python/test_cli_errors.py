@@ -680,6 +680,21 @@ def test_eval_scoring_non_mcap_data(which: str, fx: Fixtures, tmp_path: Path) ->
     eval_fails(which, fx, tmp_path, fx.model, data, [data.name], r"MCAP|mcap")
 
 
+@pytest.mark.parametrize("which", SCORING_COMMANDS)
+def test_eval_scoring_file_without_a_complete_grasp(
+    which: str, fx: Fixtures, tmp_path: Path
+) -> None:
+    """Regression: the reader's message named the file and the wrapper named it again."""
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(fx.mcap.read_bytes()[:1000])
+    proc = regrasp(
+        ["eval", which, "--model", fx.model, "--data", cut, "--out", tmp_path / which], fx.folder
+    )
+    assert_error(proc, [cut.name], TRUNCATED)
+    assert proc.stderr.count(cut.name) == 1, proc.stderr
+    assert not (tmp_path / which).exists()
+
+
 def test_eval_choice_data_without_dense_exploration(fx: Fixtures, tmp_path: Path) -> None:
     eval_fails(
         "choice", fx, tmp_path, fx.model, fx.mcap, [fx.mcap.name], r"no densely explored grasps"
