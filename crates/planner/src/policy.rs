@@ -638,7 +638,8 @@ impl ContactMasks {
 
 /// Each candidate's quality replaced by the Gaussian-kernel-weighted mean (standard deviation
 /// `sigma_m`, over the distance between motions) of all candidates' qualities; the qualities
-/// themselves when `sigma_m` is 0 (see [`Planner::with_smoothing`]).
+/// themselves when `sigma_m` is 0 (see [`Planner::with_smoothing`]). `quality` holds one value
+/// per candidate, in candidate order.
 ///
 /// ```
 /// use regrasp_planner::{smooth_over_motions, HandMotion};
@@ -651,6 +652,7 @@ impl ContactMasks {
 /// assert_eq!(smooth_over_motions(&line, &[0.1, 0.2, 0.3], 0.0), vec![0.1, 0.2, 0.3]);
 /// ```
 pub fn smooth_over_motions(candidates: &[HandMotion], quality: &[f32], sigma_m: f64) -> Vec<f32> {
+    debug_assert_eq!(candidates.len(), quality.len(), "one quality per candidate");
     if sigma_m <= 0.0 {
         return quality.to_vec();
     }
