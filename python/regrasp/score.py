@@ -178,6 +178,7 @@ def _cells(row: dict[str, Any]) -> str:
     )
 
 
+#: Header cells of the per-object and end-visibility tables after the first column.
 HEADER = "grasps | success | accuracy [95 %] | majority baseline | mean predicted |"
 
 
