@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import NoReturn
 
 
@@ -21,6 +22,16 @@ class ArgumentParser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         print(f"{self.prog}: error: {' '.join(message.split())} (see --help)", file=sys.stderr)
         raise SystemExit(2)
+
+
+def print_report(markdown: str, out_dir: str | Path, files: Sequence[str], seconds: float) -> None:
+    """Prints a command's Markdown report on stdout and, on stderr, which ``files`` it wrote into
+    ``out_dir`` and how long it took."""
+    print(markdown)
+    print(
+        f"wrote {Path(out_dir) / files[0]}, {', '.join(files[1:])} ({seconds:.0f} s)",
+        file=sys.stderr,
+    )
 
 
 def run_main(

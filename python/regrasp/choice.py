@@ -50,6 +50,7 @@ from regrasp._cli import (
     non_negative_float,
     positive_float,
     positive_int,
+    print_report,
     run_main,
 )
 from regrasp.dataset import (
@@ -123,6 +124,21 @@ def _not_dense(paths: Sequence[str | Path]) -> RegraspInputError:
         f"{', '.join(map(str, paths))}: no densely explored grasps (collect them with "
         "`regrasp collect --random-regrasp-mm 30 --explore-every-motion`)"
     )
+
+
+def only_objects(
+    records: GraspRecords, paths: Sequence[str | Path], objects: Sequence[str] | None
+) -> GraspRecords:
+    """The grasps of ``records`` (read from ``paths``) of ``objects``, or all when it is empty;
+    an object without grasps there is a :class:`RegraspInputError` naming the files."""
+    if not objects:
+        return records
+    unknown = sorted(set(objects) - set(records.objects.tolist()))
+    if unknown:
+        raise RegraspInputError(
+            f"{', '.join(map(str, paths))}: no grasps of object(s) {', '.join(unknown)}"
+        )
+    return records.select(np.isin(records.objects, list(objects)))
 
 
 def load_model(path: Path) -> tuple[torch.jit.ScriptModule, dict[str, Any]]:
@@ -214,13 +230,7 @@ def evaluate(
     records = read_records(paths)
     if records.explored_label is None:
         raise _not_dense(paths)
-    if objects:
-        unknown = sorted(set(objects) - set(records.objects.tolist()))
-        if unknown:
-            raise RegraspInputError(
-                f"{', '.join(map(str, paths))}: no grasps of object(s) {', '.join(unknown)}"
-            )
-        records = records.select(np.isin(records.objects, list(objects)))
+    records = only_objects(records, paths, objects)
     results: list[tuple[CandidateChoices, dict[str, Any]]] = []
     simulated: dict[tuple[Any, ...], GraspRecords] = {}
     for path, module, metadata in tqdm(
@@ -452,12 +462,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         max_motion_mm=args.max_motion_mm,
         smooth_mm=args.smooth_mm,
     )
-    print(render_markdown(report))
-    print(
-        f"wrote {Path(args.out) / 'choice.md'}, choice.csv, choice.json, choice.png "
-        f"({report['seconds']:.0f} s)",
-        file=sys.stderr,
-    )
+    files = ["choice.md", "choice.csv", "choice.json", "choice.png", "grasps.csv"]
+    print_report(render_markdown(report), args.out, files, report["seconds"])
 
 
 if __name__ == "__main__":

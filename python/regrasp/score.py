@@ -37,8 +37,14 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from regrasp._cli import ArgumentParser, RegraspInputError, positive_int, run_main
-from regrasp.choice import add_model_arguments, default_model, load_model, mcnemar
+from regrasp._cli import ArgumentParser, RegraspInputError, positive_int, print_report, run_main
+from regrasp.choice import (
+    add_model_arguments,
+    default_model,
+    load_model,
+    mcnemar,
+    only_objects,
+)
 from regrasp.dataset import GraspDataset, files_sha256, lateral_end_visible, read_records
 from regrasp.export import preprocess_of
 from regrasp.plots import grouped_bars, model_colour
@@ -107,14 +113,7 @@ def evaluate(
         raise RegraspInputError("no model given")
     start = time.perf_counter()
     loaded = [(Path(model), *load_model(Path(model))) for model in models]
-    records = read_records(paths)
-    if objects:
-        unknown = sorted(set(objects) - set(records.objects.tolist()))
-        if unknown:
-            raise RegraspInputError(
-                f"{', '.join(map(str, paths))}: no grasps of object(s) {', '.join(unknown)}"
-            )
-        records = records.select(np.isin(records.objects, list(objects)))
+    records = only_objects(read_records(paths), paths, objects)
     if len(records) == 0:
         raise RegraspInputError(f"{', '.join(map(str, paths))}: no grasps")
     end_visible = lateral_end_visible(records)
@@ -266,12 +265,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = build_parser().parse_args(argv)
     torch.set_num_threads(args.threads)
     report = evaluate(args.model or [default_model()], args.data, args.out, objects=args.objects)
-    print(render_markdown(report))
-    print(
-        f"wrote {Path(args.out) / 'score.md'}, score.csv, score.json, score.png, grasps.csv "
-        f"({report['seconds']:.0f} s)",
-        file=sys.stderr,
-    )
+    files = ["score.md", "score.csv", "score.json", "score.png", "grasps.csv"]
+    print_report(render_markdown(report), args.out, files, report["seconds"])
 
 
 if __name__ == "__main__":
