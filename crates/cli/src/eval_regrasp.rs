@@ -443,12 +443,7 @@ pub fn run(args: Args) -> Result<()> {
     if !(args.min_gain.is_finite() && (0.0..1.0).contains(&args.min_gain)) {
         bail!("--min-gain must be in [0, 1), got {}", args.min_gain);
     }
-    if !(args.smooth_mm.is_finite() && args.smooth_mm >= 0.0) {
-        bail!(
-            "--smooth-mm must be a non-negative number, got {}",
-            args.smooth_mm
-        );
-    }
+    let smoothing_m = crate::plan::smoothing_m_from_mm(args.smooth_mm)?;
     let indices = match args.shard {
         Some(shard) => shard.nonempty_indices(args.grasps_per_object)?,
         None => 0..args.grasps_per_object,
@@ -493,7 +488,7 @@ pub fn run(args: Args) -> Result<()> {
                     args.candidates,
                     args.floor_clearance_mm / 1000.0,
                     args.min_gain,
-                    args.smooth_mm / 1000.0,
+                    smoothing_m,
                     args.max_motion_mm
                         .map_or(f64::INFINITY, |mm| mm / 1000.0 + 1e-9),
                     args.require_contact,

@@ -253,14 +253,17 @@ fn mm(m: f64) -> f64 {
     }
 }
 
+/// `--smooth-mm` (of `plan` and `eval regrasp`) in metres, or an error naming the flag.
+pub fn smoothing_m_from_mm(smooth_mm: f64) -> anyhow::Result<f64> {
+    if !(smooth_mm.is_finite() && smooth_mm >= 0.0) {
+        bail!("--smooth-mm must be a finite non-negative length, got {smooth_mm}");
+    }
+    Ok(smooth_mm / 1000.0)
+}
+
 /// Runs `regrasp plan`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if !(args.smooth_mm.is_finite() && args.smooth_mm >= 0.0) {
-        bail!(
-            "--smooth-mm must be a finite non-negative length, got {}",
-            args.smooth_mm
-        );
-    }
+    let smoothing_m = smoothing_m_from_mm(args.smooth_mm)?;
     let grasp = load_grasp(&args)?;
     let model = load_model(args.model.as_deref())?;
     if grasp.backgrounds.is_none()
@@ -285,7 +288,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let planner = Planner::new(&model, args.candidates.motions())?
         .with_min_gain(args.min_gain)?
-        .with_smoothing(args.smooth_mm / 1000.0)?
+        .with_smoothing(smoothing_m)?
         .with_contact_required(args.require_contact);
     let imprints = grasp.view();
     let plan = planner.plan(args.policy, &imprints)?;

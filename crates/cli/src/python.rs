@@ -1,6 +1,6 @@
 //! Running the project's Python (the `.venv` beside the installed binary) as a subprocess, for the
 //! subcommands whose work lives in the `regrasp` Python package (train, eval quality, eval choice,
-//! cam).
+//! eval model, cam).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -43,7 +43,8 @@ pub fn run_module(module: &str, args: &[String]) -> anyhow::Result<()> {
 }
 
 /// Arguments of a subcommand whose options are defined once, by the Python module's argparse
-/// parser (`regrasp train`, `regrasp eval quality`, `regrasp eval choice`, `regrasp cam`):
+/// parser (`regrasp train`, `regrasp eval quality`, `regrasp eval choice`, `regrasp eval model`,
+/// `regrasp cam`):
 /// everything after the subcommand, `--help` included, is handed to `python -m regrasp.<module>`
 /// unchanged.
 #[derive(clap::Args, Debug)]
