@@ -238,7 +238,14 @@ def evaluate(
     ):
         results.append(
             score_model(
-                path, module, metadata, records, min_gain, max_motion_m, simulated, smooth_mm / 1e3
+                path,
+                module,
+                metadata,
+                records,
+                min_gain=min_gain,
+                max_motion_m=max_motion_m,
+                simulated_cache=simulated,
+                smoothing_m=smooth_mm / 1e3,
             )
         )
     first = results[0][0]

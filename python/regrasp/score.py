@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import sys
 import time
 from collections.abc import Sequence
@@ -51,19 +50,19 @@ from regrasp.plots import grouped_bars, model_colour
 from regrasp.train import DECISION_BOUNDARY, predict
 
 
-def wilson_interval(hits: int, n: int, z: float = 1.959964) -> tuple[float, float]:
-    """The Wilson score interval of a proportion ``hits / n`` (95 % by default).
+def wilson_interval(hits: int, n: int) -> tuple[float, float]:
+    """The 95 % Wilson score interval of a proportion ``hits / n`` (scipy's
+    ``binomtest(...).proportion_ci(method="wilson")``; ``(0, 1)`` without grasps).
 
     >>> [round(v, 3) for v in wilson_interval(509, 600)]
     [0.817, 0.875]
     """
+    from scipy.stats import binomtest
+
     if n == 0:
         return (0.0, 1.0)
-    p = hits / n
-    denom = 1.0 + z * z / n
-    centre = p + z * z / (2 * n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return ((centre - half) / denom, (centre + half) / denom)
+    ci = binomtest(hits, n).proportion_ci(confidence_level=0.95, method="wilson")
+    return (float(ci.low), float(ci.high))
 
 
 def summarise(label: np.ndarray, predicted: np.ndarray) -> dict[str, Any]:
@@ -118,6 +117,7 @@ def evaluate(
         raise RegraspInputError(f"{', '.join(map(str, paths))}: no grasps")
     end_visible = lateral_end_visible(records)
     label = records.label.astype(np.float64)
+    holds = label > DECISION_BOUNDARY
     report: dict[str, Any] = {
         "data_files": [str(p) for p in paths],
         "data_sha256": files_sha256(paths),
@@ -125,6 +125,7 @@ def evaluate(
         "models": [],
     }
     predictions: list[np.ndarray] = []
+    correct: list[np.ndarray] = []  # per model, 1 where it classifies the grasp right
     bar = tqdm(loaded, desc="models", unit="model", disable=len(loaded) < 2)
     for path, module, metadata in bar:
         dataset = GraspDataset(records=records).with_preprocess(preprocess_of(metadata))
@@ -139,10 +140,9 @@ def evaluate(
             "rows": rows,
             "by_end_visibility": by_end,
         }
+        correct.append(((predicted > DECISION_BOUNDARY) == holds).astype(float))
         if predictions:
-            correct = (predicted > DECISION_BOUNDARY) == (label > DECISION_BOUNDARY)
-            first = (predictions[0] > DECISION_BOUNDARY) == (label > DECISION_BOUNDARY)
-            entry["vs_first_model"] = mcnemar(correct.astype(float), first.astype(float))
+            entry["vs_first_model"] = mcnemar(correct[-1], correct[0])
         predictions.append(predicted)
         report["models"].append(entry)
     report["seconds"] = time.perf_counter() - start

@@ -441,11 +441,11 @@ class CandidateChoices:
         number of grasps, and the metric's accuracy on the grasps as they are (Table I's measure,
         decision boundary 0.5, on these initial grasps)."""
 
-        def rate_mask(values: np.ndarray) -> np.ndarray:
+        def holds(values: np.ndarray) -> np.ndarray:
             return values > DECISION_BOUNDARY
 
         def rate(values: np.ndarray) -> float:
-            return float(np.mean(rate_mask(values)))
+            return float(np.mean(holds(values)))
 
         return {
             "planner_grasps": float(len(self)),
@@ -454,9 +454,7 @@ class CandidateChoices:
             "planner_success_require_contact": rate(self.tactile_require_contact),
             "hindsight_success": rate(self.hindsight),
             "planner_moved": float(np.mean(self.moved)),
-            "metric_accuracy": float(
-                np.mean((self.keep_predicted > DECISION_BOUNDARY) == rate_mask(self.keep))
-            ),
+            "metric_accuracy": float(np.mean(holds(self.keep_predicted) == holds(self.keep))),
         }
 
 
