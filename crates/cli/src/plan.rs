@@ -124,12 +124,12 @@ fn load_grasp(args: &Args) -> anyhow::Result<LoadedGrasp> {
     if let (Some(data), Some(which)) = (&args.data, &args.grasp) {
         // Stream the file and stop at the grasp: logs hold thousands of grasps.
         let position: Option<usize> = which.parse().ok();
-        let file = regrasp_sim::log::GraspFile::open(data)
-            .with_context(|| format!("{}", data.display()))?;
+        // The reader's errors name the file already.
+        let file = regrasp_sim::log::GraspFile::open(data)?;
         let mut seen = 0usize;
         let mut found = None;
         for item in file {
-            let record = item.with_context(|| format!("reading {}", data.display()))?;
+            let record = item?;
             let hit = match position {
                 Some(k) => seen == k,
                 None => record.info.grasp_id == *which,

@@ -39,7 +39,8 @@ fn find_grasp(args: &Args) -> Result<GraspRecord> {
     let file = GraspFile::open(&args.file)?;
     let mut seen = 0usize;
     for item in file {
-        let record = item.with_context(|| format!("reading {}", args.file.display()))?;
+        // The reader's errors name the file already.
+        let record = item?;
         let hit = match position {
             Some(k) => seen == k,
             None => record.info.grasp_id == args.grasp,

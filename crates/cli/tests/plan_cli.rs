@@ -297,6 +297,51 @@ fn plan_reads_a_grasp_from_an_mcap_log() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("out of range"));
 }
 
+/// Regression: a damaged, empty or missing log was named twice in the error line of `plan` and
+/// `show` ("reading run.mcap: run.mcap: damaged or truncated ...").
+#[test]
+fn a_damaged_log_is_named_once() {
+    let Some(fx) = fixture() else { return };
+    let path = fx.dir.join("whole.mcap");
+    let mut writer = regrasp_sim::log::LogWriter::create(&path).unwrap();
+    writer
+        .write_grasp(&regrasp_sim::log::synthetic_record("box", 0, 7))
+        .unwrap();
+    writer.finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = fx.dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let empty = fx.dir.join("empty.mcap");
+    std::fs::write(&empty, b"\n").unwrap();
+    let absent = fx.dir.join("absent.mcap");
+    let png = fx.dir.join("show.png");
+    for (file, name, problem) in [
+        (&cut, "cut.mcap", "damaged or truncated"),
+        (&empty, "empty.mcap", "not an MCAP file"),
+        (&absent, "absent.mcap", "No such file"),
+    ] {
+        let plan = [
+            "plan",
+            "--model",
+            s(&fx.model),
+            "--data",
+            s(file),
+            "--grasp",
+            "0",
+        ];
+        let show = ["show", s(file), "--grasp", "0", "--out", s(&png)];
+        for args in [&plan[..], &show[..]] {
+            let out = regrasp(args);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+            assert!(err.contains(problem), "{args:?}: {err}");
+            assert_eq!(err.matches(name).count(), 1, "{args:?}: {err}");
+        }
+    }
+    assert!(!png.exists());
+}
+
 #[test]
 fn a_venv_without_torch_is_a_one_line_error() {
     let Some(fx) = fixture() else { return };
