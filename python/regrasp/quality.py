@@ -54,6 +54,7 @@ from regrasp.dataset import (
     split_mask,
 )
 from regrasp.model import BACKBONES
+from regrasp.score import wilson_interval
 from regrasp.train import (
     DECISION_BOUNDARY,
     TrainConfig,
@@ -86,6 +87,16 @@ PAPER_KNOWN_TRAIN_ACCURACY = 0.90
 PAPER_KNOWN_TEST_ACCURACY = 0.85
 #: The paper's mean accuracy over unknown objects.
 PAPER_UNKNOWN_MEAN_ACCURACY = 0.75
+
+
+def accuracy_ci95(value: float, grasps: int) -> list[float]:
+    """The 95 % Wilson interval of an accuracy ``value`` measured on ``grasps`` grasps: one
+    190-grasp split is good to about ± 6 points, which the table should say.
+
+    >>> [round(v, 3) for v in accuracy_ci95(0.85, 200)]
+    [0.794, 0.893]
+    """
+    return list(wilson_interval(round(value * grasps), grasps))
 
 
 def _success_rate(label: np.ndarray) -> float:
@@ -222,6 +233,7 @@ def known_objects(
         "test_grasps": len(test_set),
         "train_accuracy": accuracy(train_pred, train_label),
         "test_accuracy": accuracy(test_pred, test_label),
+        "test_accuracy_ci95": accuracy_ci95(accuracy(test_pred, test_label), len(test_set)),
         "train_majority_accuracy": majority_accuracy(train_label, train_label),
         "test_majority_accuracy": majority_accuracy(train_label, test_label),
         "test_success_rate": _success_rate(test_label),
@@ -268,6 +280,7 @@ def _unknown_row(
         "grasps": len(test_set),
         "success_rate": _success_rate(label),
         "accuracy": accuracy(pred, label),
+        "accuracy_ci95": accuracy_ci95(accuracy(pred, label), len(test_set)),
         "majority_accuracy": majority_accuracy(train_set.labels, label),
         "end_rule_accuracy": end_rule_accuracy(train_set.records, test_set.records),
         "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
@@ -393,6 +406,13 @@ def _pct(value: float | None) -> str:
     return f"{100 * value:.0f} %"
 
 
+def _with_ci(value: float, ci: Sequence[float] | None) -> str:
+    """``85 % [79, 89]``, or the bare percentage where no interval was recorded."""
+    if not ci:
+        return _pct(value)
+    return f"{_pct(value)} [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]"
+
+
 def render_markdown(report: dict[str, Any]) -> str:
     """Table I as Markdown."""
     lines = ["# Table I: grasp-quality accuracy", ""]
@@ -423,11 +443,12 @@ def render_markdown(report: dict[str, Any]) -> str:
         lines += [
             "## Known objects",
             "",
-            "| split | grasps | accuracy | majority baseline | paper |",
+            "| split | grasps | accuracy [95 %] | majority baseline | paper |",
             "|---|---:|---:|---:|---:|",
             f"| train | {known['train_grasps']} | {_pct(known['train_accuracy'])} | "
             f"{_pct(known['train_majority_accuracy'])} | {_pct(known['paper_train_accuracy'])} |",
-            f"| test | {known['test_grasps']} | {_pct(known['test_accuracy'])} | "
+            f"| test | {known['test_grasps']} | "
+            f"{_with_ci(known['test_accuracy'], known.get('test_accuracy_ci95'))} | "
             f"{_pct(known['test_majority_accuracy'])} | {_pct(known['paper_test_accuracy'])} |",
             "",
         ]
@@ -462,14 +483,16 @@ def render_markdown(report: dict[str, Any]) -> str:
         lines += [
             heading,
             "",
-            "| object | grasps | success rate | accuracy | majority baseline | end-visible rule "
+            "| object | grasps | success rate | accuracy [95 %] | majority baseline "
+            "| end-visible rule "
             "| paper |",
             "|---|---:|---:|---:|---:|---:|---:|",
         ]
         for row in unknown["rows"]:
             lines.append(
                 f"| {row['object']} | {row['grasps']} | {_pct(row['success_rate'])} | "
-                f"{_pct(row['accuracy'])} | {_pct(row['majority_accuracy'])} | "
+                f"{_with_ci(row['accuracy'], row.get('accuracy_ci95'))} | "
+                f"{_pct(row['majority_accuracy'])} | "
                 f"{_pct(row.get('end_rule_accuracy'))} | {_pct(row['paper_accuracy'])} |"
             )
         lines.append(
@@ -496,8 +519,13 @@ def render_markdown(report: dict[str, Any]) -> str:
 
 
 def write_csv(report: dict[str, Any], path: Path) -> None:
-    """One row per Table I row: kind, name, grasps, accuracy, majority, paper, and the
-    end-visible rule's accuracy (leave-one-out rows only)."""
+    """One row per Table I row: kind, name, grasps, accuracy, majority, paper, the
+    end-visible rule's accuracy (leave-one-out rows only) and the accuracy's 95 % Wilson
+    interval (the known test split and the leave-one-out rows)."""
+
+    def ci(value: Sequence[float] | None) -> list[str]:
+        return [f"{v:.4f}" for v in value] if value else ["", ""]
+
     with open(path, "w", newline="") as handle:
         out = csv.writer(handle)
         out.writerow(
@@ -509,6 +537,8 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                 "majority_accuracy",
                 "paper_accuracy",
                 "end_rule_accuracy",
+                "accuracy_ci_low",
+                "accuracy_ci_high",
             ]
         )
         known = report.get("known")
@@ -523,6 +553,7 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         f"{known[f'{split}_majority_accuracy']:.4f}",
                         known[f"paper_{split}_accuracy"],
                         "",
+                        *ci(known.get("test_accuracy_ci95") if split == "test" else None),
                     ]
                 )
             for key, name in (
@@ -531,7 +562,17 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
             ):
                 if known.get(key) is not None:
                     out.writerow(
-                        ["known", name, known["test_grasps"], f"{known[key]:.4f}", "", "", ""]
+                        [
+                            "known",
+                            name,
+                            known["test_grasps"],
+                            f"{known[key]:.4f}",
+                            "",
+                            "",
+                            "",
+                            "",
+                            "",
+                        ]
                     )
         unknown = report.get("unknown")
         if unknown:
@@ -545,6 +586,7 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                         f"{row['majority_accuracy']:.4f}",
                         "" if row["paper_accuracy"] is None else row["paper_accuracy"],
                         f"{row['end_rule_accuracy']:.4f}",
+                        *ci(row.get("accuracy_ci95")),
                     ]
                 )
             out.writerow(
@@ -556,6 +598,8 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
                     f"{unknown['mean_majority_accuracy']:.4f}",
                     PAPER_UNKNOWN_MEAN_ACCURACY,
                     f"{unknown['mean_end_rule_accuracy']:.4f}",
+                    "",
+                    "",
                 ]
             )
 

@@ -10,6 +10,7 @@ from regrasp import _native
 from regrasp._cli import run_main
 from regrasp.dataset import synthetic_grasps
 from regrasp.quality import PAPER_UNKNOWN_ACCURACY, main
+from regrasp.score import wilson_interval
 
 
 @pytest.fixture
@@ -61,6 +62,17 @@ def test_table1_writes_all_reports(fake_file, tmp_path, capsys):
     assert "majority baseline" in md and "| bar_b | 10 |" in md and "privileged" in md
     assert (out / "table1.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "Table I" in capsys.readouterr().out
+    # Every scored accuracy carries its 95 % Wilson interval, in all three reports.
+    by_name = {r["name"]: r for r in table}
+    scored = [("test", known["test_accuracy"], known["test_grasps"], known["test_accuracy_ci95"])]
+    scored += [(r["object"], r["accuracy"], r["grasps"], r["accuracy_ci95"]) for r in rows]
+    for name, value, grasps, ci in scored:
+        assert ci == pytest.approx(list(wilson_interval(round(value * grasps), grasps)))
+        assert ci[0] <= value <= ci[1] and ci[1] - ci[0] > 0.1, (name, ci)  # few grasps: wide
+        assert float(by_name[name]["accuracy_ci_low"]) == pytest.approx(ci[0], abs=1e-4)
+        assert float(by_name[name]["accuracy_ci_high"]) == pytest.approx(ci[1], abs=1e-4)
+        assert f"{100 * value:.0f} % [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]" in md
+    assert by_name["train"]["accuracy_ci_low"] == by_name["mean"]["accuracy_ci_low"] == ""
 
 
 def test_paper_objects_are_used_in_table_order(fake_file, tmp_path):
