@@ -91,7 +91,7 @@ PAPER_UNKNOWN_MEAN_ACCURACY = 0.75
 
 def accuracy_ci95(value: float, grasps: int) -> list[float]:
     """The 95 % Wilson interval of an accuracy ``value`` measured on ``grasps`` grasps: one
-    190-grasp split is good to about ± 6 points, which the table should say.
+    190-grasp split is good to about ± 5 points, which the table should say.
 
     >>> [round(v, 3) for v in accuracy_ci95(0.85, 200)]
     [0.794, 0.893]
@@ -562,17 +562,7 @@ def write_csv(report: dict[str, Any], path: Path) -> None:
             ):
                 if known.get(key) is not None:
                     out.writerow(
-                        [
-                            "known",
-                            name,
-                            known["test_grasps"],
-                            f"{known[key]:.4f}",
-                            "",
-                            "",
-                            "",
-                            "",
-                            "",
-                        ]
+                        ["known", name, known["test_grasps"], f"{known[key]:.4f}", *[""] * 5]
                     )
         unknown = report.get("unknown")
         if unknown:
