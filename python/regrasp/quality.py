@@ -226,14 +226,15 @@ def known_objects(
     result = fit(fit_set, None, config)
     train_pred, train_label = predict(result.model, train_set.with_preprocess(result.preprocess))
     test_pred, test_label = predict(result.model, test_set.with_preprocess(result.preprocess))
+    test_accuracy = accuracy(test_pred, test_label)
     return {
         "train_grasps": len(train_set),
         # What the model was fitted on (more than train_grasps with --regrasp-samples).
         "fit_grasps": len(fit_set),
         "test_grasps": len(test_set),
         "train_accuracy": accuracy(train_pred, train_label),
-        "test_accuracy": accuracy(test_pred, test_label),
-        "test_accuracy_ci95": accuracy_ci95(accuracy(test_pred, test_label), len(test_set)),
+        "test_accuracy": test_accuracy,
+        "test_accuracy_ci95": accuracy_ci95(test_accuracy, len(test_set)),
         "train_majority_accuracy": majority_accuracy(train_label, train_label),
         "test_majority_accuracy": majority_accuracy(train_label, test_label),
         "test_success_rate": _success_rate(test_label),
@@ -275,12 +276,13 @@ def _unknown_row(
     """One Table I (b) row: ``result`` (trained on ``train_set``) scored on ``test_set``, the
     grasps of ``obj``; the caller adds ``seconds`` and ``cpu_seconds``."""
     pred, label = predict(result.model, test_set.with_preprocess(result.preprocess))
+    scored = accuracy(pred, label)
     return {
         "object": obj,
         "grasps": len(test_set),
         "success_rate": _success_rate(label),
-        "accuracy": accuracy(pred, label),
-        "accuracy_ci95": accuracy_ci95(accuracy(pred, label), len(test_set)),
+        "accuracy": scored,
+        "accuracy_ci95": accuracy_ci95(scored, len(test_set)),
         "majority_accuracy": majority_accuracy(train_set.labels, label),
         "end_rule_accuracy": end_rule_accuracy(train_set.records, test_set.records),
         "paper_accuracy": PAPER_UNKNOWN_ACCURACY.get(obj),
