@@ -63,6 +63,7 @@ def build_metadata(
         "methods": [
             "forward(left, right)",
             "logits(left, right)",
+            "embedding(left, right)",
             "features(x)",
             "cam(left, right)",
         ],

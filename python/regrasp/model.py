@@ -191,13 +191,18 @@ class GraspQualityNet(nn.Module):
         return self.backbone(x)
 
     @torch.jit.export
-    def logits(self, left: Tensor, right: Tensor) -> Tensor:
-        """The pre-sigmoid grasp score, N values."""
+    def embedding(self, left: Tensor, right: Tensor) -> Tensor:
+        """The joined features N×2K the dense layer reads: both imprints through the shared
+        backbone, globally average-pooled, left then right."""
         n = left.shape[0]
         both = self.backbone(torch.cat([left, right], dim=0))
         pooled = both.mean(dim=(2, 3))
-        joined = torch.cat([pooled[:n], pooled[n:]], dim=1)
-        return self.head(joined).squeeze(1)
+        return torch.cat([pooled[:n], pooled[n:]], dim=1)
+
+    @torch.jit.export
+    def logits(self, left: Tensor, right: Tensor) -> Tensor:
+        """The pre-sigmoid grasp score, N values."""
+        return self.head(self.embedding(left, right)).squeeze(1)
 
     def forward(self, left: Tensor, right: Tensor) -> Tensor:
         """Grasp quality in [0, 1] for N grasps: ``left``, ``right`` are N×3×H×W float tensors."""

@@ -63,6 +63,7 @@ from regrasp.train import (
     add_recipe_arguments,
     fit,
     majority_accuracy,
+    objects_seen,
     predict,
     training_view,
 )
@@ -637,6 +638,14 @@ def evaluate(
                 f"--extra-train-data {', '.join(map(str, extra_train))}: holds scored object(s) "
                 f"{', '.join(overlap)}; extra training data must not contain them"
             )
+    if config.init_from is not None:
+        scored = set(loo) | (set(dataset.objects.tolist()) if known else set())
+        overlap = sorted(scored & set(objects_seen(config.init_from)))
+        if overlap:
+            raise RegraspInputError(
+                f"--init-from {config.init_from}: the model was trained on scored object(s) "
+                f"{', '.join(overlap)}; start from a model that has not seen them"
+            )
     report: dict[str, Any] = {
         "data_files": [str(p) for p in paths],
         "data_sha256": files_sha256(paths),
@@ -703,6 +712,13 @@ def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
     p.add_argument("--backbone", choices=BACKBONES, default="small")
     p.add_argument("--input-size", type=positive_int, nargs=2, metavar=("H", "W"), default=None)
     p.add_argument("--pretrained", metavar="PATH", default=None)
+    p.add_argument(
+        "--init-from",
+        metavar="MODEL.pt",
+        default=None,
+        help="every model starts from this exported model's weights (e.g. one trained on "
+        "generated objects); it must not have seen a scored object",
+    )
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--batch-size", type=positive_int, default=32)
     p.add_argument("--lr", type=float, default=1e-3)
@@ -752,6 +768,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         seed=args.seed,
         input_size_px=tuple(args.input_size) if args.input_size else None,
         pretrained=args.pretrained,
+        init_from=args.init_from,
         threads=args.threads,
         progress=False,
         augment=args.augment,
@@ -759,6 +776,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         balance=args.balance,
         regrasp_samples=args.regrasp_samples,
         pair_weight=args.pair_weight,
+        offset_weight=args.offset_weight,
     )
     report = evaluate(
         args.data,

@@ -61,6 +61,10 @@ DECISION_BOUNDARY = 0.5
 #: What :class:`TrainConfig` does with the executed regrasps of exploration data.
 REGRASP_SAMPLES: tuple[str, ...] = ("none", "simulated")
 
+#: Unit of the auxiliary offset target (:attr:`TrainConfig.offset_weight`): 5 cm, about the
+#: largest lateral noise offset of the paper's objects, so the target is of order one.
+OFFSET_SCALE_M = 0.05
+
 #: The loss weightings :class:`TrainConfig` accepts.
 BALANCES: tuple[str, ...] = ("none", "objects")
 
@@ -150,6 +154,10 @@ class TrainConfig:
     #: Model input size (rows, columns); None: the sensor's image size.
     input_size_px: tuple[int, int] | None = None
     pretrained: str | None = None
+    #: An exported grasp-quality model (``regrasp train --out``) whose weights, all of them,
+    #: start this run instead of a random initialisation: fine-tuning, e.g. of a model trained on
+    #: generated objects (``collect --procedural``) on the paper's objects. Same backbone needed.
+    init_from: str | None = None
     subtract_background: bool = True
     #: torch intra-op threads (None: leave torch's default). One by default: the small CNN's
     #: convolutions gain little from a second thread and lose badly when the cores are shared.
@@ -186,6 +194,14 @@ class TrainConfig:
     #: objects' success rates. With a dense exploration a group is the whole candidate line. An
     #: addition to the paper's recipe.
     pair_weight: float = 0.0
+    #: Weight of the auxiliary lateral-offset loss (0: off). A second dense layer on the same
+    #: joined features regresses each real grasp's ``|noise offset|`` (the lateral distance from
+    #: the proposal the collector drew, :attr:`regrasp.dataset.GraspRecords.offset_m`, in units of
+    #: :data:`OFFSET_SCALE_M`) with a smooth-L1 loss, so that the backbone learns where along the
+    #: object the pads closed from the sim's privileged knowledge of it. Training-only: the extra
+    #: layer is dropped, the exported model is the usual one. An addition to the paper's recipe;
+    #: measured in BENCHMARKS.md (it does not raise the accuracy).
+    offset_weight: float = 0.0
 
     def check(self) -> None:
         """Raises :class:`RegraspInputError` on an impossible parameter."""
@@ -217,6 +233,14 @@ class TrainConfig:
             raise RegraspInputError(
                 "--pair-weight needs --regrasp-samples simulated (its pairs are the simulated "
                 "regrasps of exploration data)"
+            )
+        if not math.isfinite(self.offset_weight) or self.offset_weight < 0:
+            raise RegraspInputError(
+                f"offset weight must be finite and >= 0, got {self.offset_weight}"
+            )
+        if self.init_from is not None and self.pretrained is not None:
+            raise RegraspInputError(
+                "--init-from and --pretrained both set the initial weights: give one"
             )
         if self.patience is not None and self.val_fraction == 0.0:
             raise RegraspInputError("early stopping (--patience) needs a validation split")
@@ -261,11 +285,11 @@ def majority_accuracy(train_label: np.ndarray, test_label: np.ndarray) -> float:
 
 
 class Batches:
-    """Mini-batches ``(left, right, label, weight)`` of a :class:`GraspDataset`, each
+    """Mini-batches ``(left, right, label, weight, target)`` of a :class:`GraspDataset`, each
     preprocessed in one pass (no per-item collation); ``weight`` holds the batch's per-grasp loss
-    weights, or is None when the loader was given none. With ``shuffle`` the order is a fresh
-    permutation per pass, drawn from a generator seeded once with ``seed``, so the whole run is
-    reproducible."""
+    weights and ``target`` its auxiliary targets, each None when the loader was given none. With
+    ``shuffle`` the order is a fresh permutation per pass, drawn from a generator seeded once with
+    ``seed``, so the whole run is reproducible."""
 
     def __init__(
         self,
@@ -274,10 +298,13 @@ class Batches:
         shuffle: bool,
         seed: int,
         weights: np.ndarray | None = None,
+        targets: np.ndarray | None = None,
     ) -> None:
         self.dataset = dataset
         #: Per-grasp loss weights (dataset order), or None.
         self.weights = None if weights is None else torch.from_numpy(weights.astype(np.float32))
+        #: Per-grasp auxiliary regression targets (dataset order, NaN: none), or None.
+        self.targets = None if targets is None else torch.from_numpy(targets.astype(np.float32))
         self.batch_size = batch_size
         self.shuffle = shuffle
         self.generator = torch.Generator()
@@ -288,7 +315,9 @@ class Batches:
 
     def __iter__(
         self,
-    ) -> Iterator[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None]]:
+    ) -> Iterator[
+        tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None, torch.Tensor | None]
+    ]:
         n = len(self.dataset)
         if self.shuffle:
             order = torch.randperm(n, generator=self.generator).numpy()
@@ -304,7 +333,8 @@ class Batches:
                 right = torch.stack([b for _, b in pairs])
             rows = torch.from_numpy(index)
             weight = None if self.weights is None else self.weights[rows]
-            yield left, right, labels[rows], weight
+            target = None if self.targets is None else self.targets[rows]
+            yield left, right, labels[rows], weight, target
 
 
 class GroupBatches:
@@ -571,7 +601,7 @@ def predict(
     preds, labels = [], []
     batches = Batches(dataset, batch_size, shuffle=False, seed=0)
     bar = tqdm(batches, desc=progress, unit="batch", disable=progress is None, leave=False)
-    for left, right, label, _ in bar:
+    for left, right, label, _, _ in bar:
         preds.append(model(left, right).float().numpy())
         labels.append(label.numpy())
     return np.concatenate(preds), np.concatenate(labels)
@@ -607,6 +637,38 @@ def recalibrate_batchnorm(
 def _bce(pred: np.ndarray, label: np.ndarray) -> float:
     p = np.clip(pred.astype(np.float64), 1e-7, 1 - 1e-7)
     return float(-np.mean(label * np.log(p) + (1 - label) * np.log(1 - p)))
+
+
+def load_initial_weights(model: GraspQualityNet, path: str | Path) -> None:
+    """Copies every weight of the exported model at ``path`` (:attr:`TrainConfig.init_from`) into
+    ``model``. Raises :class:`RegraspInputError` naming the file when it is not an exported
+    model, was trained with another backbone, or its weights do not fit."""
+    from regrasp.export import load_torchscript
+
+    module, metadata = load_torchscript(path)
+    if metadata.get("backbone") != model.backbone_name:
+        raise RegraspInputError(
+            f"{path}: initial model has backbone {metadata.get('backbone')!r}, "
+            f"this run trains {model.backbone_name!r}"
+        )
+    try:
+        model.load_state_dict(module.state_dict(), strict=True)
+    except RuntimeError as err:
+        raise RegraspInputError(
+            f"{path}: weights do not fit the network: {' '.join(str(err).split())}"
+        ) from None
+
+
+def objects_seen(path: str | Path) -> list[str]:
+    """Every object whose grasps shaped the exported model at ``path``: its own training
+    objects and, through ``--init-from``, those of the model it started from (recorded as
+    ``training.objects_seen``; older models record only ``training.objects``)."""
+    from regrasp.export import load_torchscript
+
+    _, metadata = load_torchscript(path)
+    training = metadata.get("training", {})
+    seen = training.get("objects_seen", training.get("objects", []))
+    return sorted({str(name) for name in seen})
 
 
 def fit(
@@ -646,13 +708,32 @@ def fit(
 
     torch.manual_seed(config.seed)
     model = GraspQualityNet(config.backbone, pretrained=config.pretrained)
+    if config.init_from is not None:
+        load_initial_weights(model, config.init_from)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     weights = (
         object_balance_weights(train_set.objects, train_set.labels)
         if config.balance == "objects"
         else None
     )
-    loader = Batches(train_set, config.batch_size, shuffle=True, seed=config.seed, weights=weights)
+    offset_head: torch.nn.Linear | None = None
+    targets = None
+    if config.offset_weight > 0:
+        targets = offset_targets(train_set.records)
+        if not np.isfinite(targets).any():
+            raise RegraspInputError(
+                "--offset-weight: the training data records no noise offset for its grasps"
+            )
+        offset_head = torch.nn.Linear(2 * model.feature_channels, 1)
+        optimizer = torch.optim.Adam([*model.parameters(), *offset_head.parameters()], lr=config.lr)
+    loader = Batches(
+        train_set,
+        config.batch_size,
+        shuffle=True,
+        seed=config.seed,
+        weights=weights,
+        targets=targets,
+    )
     augment_generator = torch.Generator()
     augment_generator.manual_seed(config.seed + 1)
     scheduler = (
@@ -687,11 +768,17 @@ def fit(
             batches = tqdm(
                 loader, desc=f"epoch {epoch}/{config.epochs}", leave=False, file=sys.stderr
             )
-        for left, right, label, weight in batches:
+        for left, right, label, weight, target in batches:
             left, right = augment_batch(left, right, config.augment, augment_generator)
             optimizer.zero_grad()
-            logits = model.logits(left, right)
+            joined = model.embedding(left, right)
+            logits = model.head(joined).squeeze(1)
             loss = F.binary_cross_entropy_with_logits(logits, label, weight=weight)
+            if offset_head is not None and target is not None:
+                known = torch.isfinite(target)
+                if bool(known.any()):
+                    guess = offset_head(joined[known]).squeeze(1)
+                    loss = loss + config.offset_weight * F.smooth_l1_loss(guess, target[known])
             if pair_stream is not None:
                 loss = loss + config.pair_weight * ranking_loss(
                     model, next(pair_stream), config.augment, augment_generator
@@ -750,6 +837,21 @@ def fit(
         model.load_state_dict(best_state)
     model.eval()
     return result
+
+
+def offset_targets(records: GraspRecords) -> np.ndarray:
+    """The auxiliary target of :attr:`TrainConfig.offset_weight` for every row of ``records``:
+    ``|offset_m| / OFFSET_SCALE_M`` for a real grasp whose noise offset is recorded, NaN for a
+    simulated regrasp (its hand is elsewhere) or where no offset is recorded. The magnitude,
+    not the sign: the pad-swap augmentation turns the hand about its vertical axis, which
+    reverses the lateral direction."""
+    n = len(records)
+    if records.offset_m is None:
+        return np.full(n, np.nan, np.float32)
+    out = np.abs(np.asarray(records.offset_m, np.float64)) / OFFSET_SCALE_M
+    if records.simulated_motion_m is not None:
+        out[np.isfinite(np.asarray(records.simulated_motion_m)).any(axis=-1)] = np.nan
+    return out.astype(np.float32)
 
 
 def training_view(dataset: GraspDataset, config: TrainConfig) -> GraspDataset:
@@ -832,10 +934,19 @@ def train_files(
             metrics["val_planner_choice"] = choice
     sensor = dict(DEFAULT_SENSOR)
     sensor["resolution_px"] = resolution_px
+    seen = set(trained_objects)
+    if config.init_from is not None:
+        seen |= set(objects_seen(config.init_from))
     training = {
         "data_files": [str(p) for p in paths],
         "data_sha256": files_sha256(paths),
         "objects": trained_objects,
+        "objects_seen": sorted(seen),
+        "init_from": (
+            None
+            if config.init_from is None
+            else {"path": str(config.init_from), "sha256": files_sha256([config.init_from])}
+        ),
         "seed": config.seed,
         "epochs": config.epochs,
         "config": asdict(config),
@@ -876,6 +987,13 @@ def add_recipe_arguments(p: argparse.ArgumentParser) -> None:
         "(data from `regrasp collect --random-regrasp-mm`)",
     )
     p.add_argument(
+        "--offset-weight",
+        type=non_negative_float,
+        default=TrainConfig.offset_weight,
+        help="weight of a training-only auxiliary loss regressing each grasp's |noise offset| "
+        "from the joined features (default %(default)s: off)",
+    )
+    p.add_argument(
         "--pair-weight",
         type=non_negative_float,
         default=TrainConfig.pair_weight,
@@ -893,6 +1011,12 @@ def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
     p.add_argument("--backbone", choices=BACKBONES, default=TrainConfig.backbone)
     p.add_argument("--input-size", type=positive_int, nargs=2, metavar=("H", "W"), default=None)
     p.add_argument("--pretrained", metavar="PATH", default=None, help="local torchvision weights")
+    p.add_argument(
+        "--init-from",
+        metavar="MODEL.pt",
+        default=None,
+        help="start from this exported model's weights (fine-tuning; same backbone)",
+    )
     p.add_argument("--seed", type=non_negative_int, default=TrainConfig.seed)
     p.add_argument("--batch-size", type=positive_int, default=TrainConfig.batch_size)
     p.add_argument("--lr", type=positive_float, default=TrainConfig.lr)
@@ -921,6 +1045,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         seed=args.seed,
         input_size_px=tuple(args.input_size) if args.input_size else None,
         pretrained=args.pretrained,
+        init_from=args.init_from,
         subtract_background=not args.no_background,
         threads=args.threads,
         progress=not args.quiet,
@@ -929,6 +1054,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         balance=args.balance,
         regrasp_samples=args.regrasp_samples,
         pair_weight=args.pair_weight,
+        offset_weight=args.offset_weight,
     )
     metadata = train_files(args.data, args.out, config, objects=args.objects)
     m = metadata["training"]["metrics"]

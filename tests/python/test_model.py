@@ -137,6 +137,10 @@ def test_export_round_trip(tmp_path):
     left, right = _batch(5, seed=9)
     with torch.no_grad():
         torch.testing.assert_close(scripted(left, right), net(left, right))
+        joined = scripted.embedding(left, right)
+        assert joined.shape == (5, 2 * net.feature_channels)
+        torch.testing.assert_close(joined, net.embedding(left, right))
+        torch.testing.assert_close(net.head(joined).squeeze(1), scripted.logits(left, right))
         sl, sr = scripted.cam(left, right)
         el, er = net.cam(left, right)
         torch.testing.assert_close(sl, el)

@@ -278,3 +278,41 @@ def test_extra_only_scores_every_object_with_one_model(fake_file, tmp_path, caps
     argv = ["--data", str(data), "--out", str(tmp_path / "u"), "--extra-only"]
     assert run_main("regrasp eval quality", main, argv) == 2
     assert "--extra-only needs --extra-train-data" in capsys.readouterr().err
+
+
+def test_init_from_fine_tunes_and_refuses_a_model_that_saw_a_scored_object(
+    fake_file, tmp_path, capsys
+):
+    from regrasp.export import load_torchscript
+    from regrasp.train import main as train_main
+
+    small = ["--epochs", "1", "--input-size", "48", "64", "--quiet"]
+    other = fake_file("other", objects=("box_x", "box_y"), grasps_per_object=8, seed=4)
+    pre = tmp_path / "pre.pt"
+    assert (
+        run_main("regrasp train", train_main, ["--data", str(other), "--out", str(pre), *small])
+        == 0
+    )
+    data = fake_file("g", objects=("bar_a", "bar_b", "bar_c"), grasps_per_object=8, seed=2)
+    # A model fine-tuned from it records both models' objects.
+    tuned = tmp_path / "tuned.pt"
+    argv = ["--data", str(data), "--out", str(tuned), "--init-from", str(pre), *small]
+    assert run_main("regrasp train", train_main, argv) == 0
+    training = load_torchscript(tuned)[1]["training"]
+    assert training["objects"] == ["bar_a", "bar_b", "bar_c"]
+    assert training["objects_seen"] == ["bar_a", "bar_b", "bar_c", "box_x", "box_y"]
+    assert training["init_from"]["path"] == str(pre)
+    # Table I may start every model from the one that never saw a scored object ...
+    out = tmp_path / "table1"
+    argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "48", "64",
+            "--init-from", str(pre)]  # fmt: skip
+    assert run_main("regrasp eval quality", main, argv) == 0
+    assert json.loads((out / "table1.json").read_text())["config"]["init_from"] == str(pre)
+    capsys.readouterr()
+    # ... and refuses the fine-tuned one, which did: one line, exit 2, nothing written.
+    bad = tmp_path / "bad"
+    argv = ["--data", str(data), "--out", str(bad), "--epochs", "1", "--init-from", str(tuned)]
+    assert run_main("regrasp eval quality", main, argv) == 2
+    err = capsys.readouterr().err
+    assert str(tuned) in err and "bar_a, bar_b, bar_c" in err and err.count("\n") == 1
+    assert not bad.exists()

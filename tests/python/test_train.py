@@ -1,6 +1,7 @@
 """Training: preprocessing wiring, seeded splits, determinism, a tiny end-to-end run that must beat
 the majority-class baseline, the `python -m regrasp.train` entry point and its errors."""
 
+import dataclasses
 import hashlib
 import json
 
@@ -738,3 +739,82 @@ def test_ranking_loss_trains_and_needs_pairs():
     no_pairs = GraspDataset(records=records_from_dict(synthetic_grasps(grasps_per_object=4), "x"))
     with pytest.raises(RegraspInputError, match="no \\(grasp, simulated regrasp\\) pair"):
         fit(no_pairs, None, config)
+
+
+def test_offset_targets_are_real_grasps_magnitudes_and_nan_elsewhere():
+    from regrasp.dataset import with_simulated_regrasps
+    from regrasp.train import OFFSET_SCALE_M, offset_targets
+
+    data = _with_regrasps(synthetic_grasps(grasps_per_object=6, seed=2))
+    records = records_from_dict(data, "synthetic")
+    target = offset_targets(records)
+    np.testing.assert_allclose(target, np.abs(data["noise_offset_m"]) / OFFSET_SCALE_M, rtol=1e-6)
+    both = with_simulated_regrasps(records)
+    target = offset_targets(both)
+    real = np.isnan(both.simulated_motion_m).all(axis=1)
+    assert (~real).any() and np.isnan(target[~real]).all()
+    expected = np.abs(both.offset_m[real]) / OFFSET_SCALE_M
+    np.testing.assert_allclose(target[real], expected, rtol=1e-6)
+    no_offset = dataclasses.replace(records, offset_m=None)
+    assert np.isnan(offset_targets(no_offset)).all()
+
+
+def test_offset_loss_trains_changes_the_weights_and_keeps_the_exported_shape():
+    train, _ = _sets(12, 2)
+    config = TrainConfig(
+        epochs=2, batch_size=8, seed=0, progress=False, input_size_px=(48, 64), val_fraction=0.0
+    )
+    plain = fit(train, None, config)
+    aux = fit(train, None, TrainConfig(**{**config.__dict__, "offset_weight": 1.0}))
+    # Same seed, same batches: only the auxiliary term differs, and it reaches the backbone.
+    assert aux.history[-1]["train_loss"] != plain.history[-1]["train_loss"]
+    a, b = (r.model.state_dict()["head.weight"] for r in (plain, aux))
+    assert not torch.equal(a, b)
+    # The exported model is the plain architecture: no offset layer in its parameters.
+    assert set(aux.model.state_dict()) == set(plain.model.state_dict())
+    with pytest.raises(RegraspInputError, match="offset weight"):
+        TrainConfig(offset_weight=float("nan")).check()
+    no_offset = GraspDataset(records=dataclasses.replace(train.records, offset_m=None))
+    with pytest.raises(RegraspInputError, match="no noise offset"):
+        fit(no_offset, None, TrainConfig(**{**config.__dict__, "offset_weight": 1.0}))
+
+
+def test_init_from_starts_from_an_exported_model_and_names_a_bad_one(tmp_path):
+    from regrasp.export import build_metadata, export_torchscript
+    from regrasp.model import GraspQualityNet
+
+    train, _ = _sets(8, 2)
+    config = TrainConfig(
+        epochs=1, batch_size=8, seed=0, progress=False, input_size_px=(48, 64), val_fraction=0.0
+    )
+    first = fit(train, None, config)
+    path = export_torchscript(
+        first.model, tmp_path / "first.pt", build_metadata(first.model, first.preprocess, {})
+    )
+    # A vanishing learning rate: the fine-tuned weights are the exported ones.
+    tuned = fit(
+        train, None, TrainConfig(**{**config.__dict__, "lr": 1e-12, "init_from": str(path)})
+    )
+    for name, value in first.model.state_dict().items():
+        if "running" not in name and "num_batches" not in name:
+            torch.testing.assert_close(tuned.model.state_dict()[name], value, rtol=0, atol=1e-8)
+    fresh = fit(train, None, TrainConfig(**{**config.__dict__, "lr": 1e-12}))
+    assert not torch.equal(
+        fresh.model.state_dict()["head.weight"], first.model.state_dict()["head.weight"]
+    )
+    other = GraspQualityNet("small_coord")
+    other_path = export_torchscript(
+        other, tmp_path / "coord.pt", build_metadata(other, first.preprocess, {})
+    )
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a model")
+    for bad, message in (
+        (other_path, "backbone 'small_coord'"),
+        (junk, "not a TorchScript model"),
+        (tmp_path / "absent.pt", "not found"),
+    ):
+        with pytest.raises(RegraspInputError, match=message) as err:
+            fit(train, None, TrainConfig(**{**config.__dict__, "init_from": str(bad)}))
+        assert str(bad) in str(err.value)
+    with pytest.raises(RegraspInputError, match="give one"):
+        TrainConfig(init_from=str(path), pretrained="w.pth").check()
