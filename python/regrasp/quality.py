@@ -630,8 +630,8 @@ def evaluate(
         dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
     loo = loo_objects(dataset, objects) if unknown else []
     extra = GraspDataset(list(extra_train)) if extra_train else None
+    scored = set(loo) | (set(dataset.objects.tolist()) if known else set())
     if extra is not None:
-        scored = set(loo) | (set(dataset.objects.tolist()) if known else set())
         overlap = sorted(scored & set(extra.objects.tolist()))
         if overlap:
             raise RegraspInputError(
@@ -639,7 +639,6 @@ def evaluate(
                 f"{', '.join(overlap)}; extra training data must not contain them"
             )
     if config.init_from is not None:
-        scored = set(loo) | (set(dataset.objects.tolist()) if known else set())
         overlap = sorted(scored & set(objects_seen(config.init_from)))
         if overlap:
             raise RegraspInputError(
