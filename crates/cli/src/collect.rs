@@ -82,6 +82,9 @@ pub struct Args {
     /// Lateral noise options.
     #[command(flatten)]
     pub noise: NoiseArgs,
+    /// Contact physics options (the documented calibration by default).
+    #[command(flatten)]
+    pub physics: PhysicsArgs,
     /// Collect only part K of N (0-based) of the run: grasp indices ⌊K·G/N⌋ to ⌊(K+1)·G/N⌋ − 1
     /// of every object (G = `--grasps-per-object`). The N files hold exactly the grasps of the
     /// whole run, each as the whole run would collect it (train on all of them).
@@ -107,6 +110,62 @@ pub struct NoiseArgs {
     /// generated and user objects); repeatable, e.g. `--object-noise-scale metal_bar=0.5`.
     #[arg(long, value_name = "NAME=F", allow_negative_numbers = true)]
     pub object_noise_scale: Vec<String>,
+}
+
+/// The cell's contact-physics options shared by `collect` and `eval regrasp`: a researcher's
+/// handles on the calibration that decides where along an object grasps fail (BENCHMARKS.md,
+/// "Where the failures are"). Unset, each keeps the documented cell value. Like the noise
+/// options, they are not recorded in the collect file: keep them with the command.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct PhysicsArgs {
+    /// Friction coefficient of the gel, combined multiplicatively with each object's (default:
+    /// the gripper's sensor config, 0.5 for the built-in one).
+    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
+    pub gel_friction: Option<f64>,
+    /// Solver iterations per physics step (default 4). Friction constraints converge more
+    /// slowly than contacts: raise it with the gel friction.
+    #[arg(long, value_name = "N")]
+    pub solver_iterations: Option<usize>,
+    /// `coulomb`: a friction cone per contact point (the default); `twist`: rapier's
+    /// simplified model, one friction constraint per contact manifold with a twist term.
+    #[arg(long, value_enum)]
+    pub friction_model: Option<FrictionModelArg>,
+}
+
+/// `--friction-model` values.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrictionModelArg {
+    /// Coulomb friction per contact point.
+    Coulomb,
+    /// rapier's simplified friction with a twist term.
+    Twist,
+}
+
+impl PhysicsArgs {
+    /// Applies the options that are set to `cfg`.
+    ///
+    /// # Errors
+    /// A gel friction that is not a finite number ≥ 0, or zero solver iterations.
+    pub fn apply(&self, cfg: &mut CellConfig) -> Result<()> {
+        if let Some(mu) = self.gel_friction {
+            if !(mu.is_finite() && mu >= 0.0) {
+                bail!("--gel-friction must be a finite number >= 0, got {mu}");
+            }
+            std::sync::Arc::make_mut(&mut cfg.gripper)
+                .sensor
+                .gel_friction = mu;
+        }
+        if let Some(n) = self.solver_iterations {
+            if n == 0 {
+                bail!("--solver-iterations must be at least 1, got 0");
+            }
+            cfg.solver_iterations = n;
+        }
+        if let Some(model) = self.friction_model {
+            cfg.coulomb_friction = model == FrictionModelArg::Coulomb;
+        }
+        Ok(())
+    }
 }
 
 impl NoiseArgs {
@@ -291,6 +350,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut objects = resolve_objects(args.objects.as_deref(), procedural, &args.object_urdf)?;
     let mut cfg = cell_config(args.gripper_urdf.as_deref())?;
     args.noise.apply(&mut objects, &mut cfg)?;
+    args.physics.apply(&mut cfg)?;
     if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         if !parent.is_dir() {
             bail!(

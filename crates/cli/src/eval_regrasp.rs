@@ -106,6 +106,9 @@ pub struct Args {
     /// Lateral noise options.
     #[command(flatten)]
     pub noise: crate::collect::NoiseArgs,
+    /// Contact physics options (the documented calibration by default).
+    #[command(flatten)]
+    pub physics: crate::collect::PhysicsArgs,
     /// Evaluate only part K of N (0-based): grasp indices ⌊K·G/N⌋ to ⌊(K+1)·G/N⌋ − 1 of every
     /// object (G = `--grasps-per-object`). Each grasp is a function of (seed, object, index)
     /// alone, so the parts can run on different machines; `--merge` joins their folders.
@@ -451,6 +454,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut objects = crate::collect::resolve_objects(Some(&args.objects), None, &[])?;
     let mut cfg = crate::collect::cell_config(args.gripper_urdf.as_deref())?;
     args.noise.apply(&mut objects, &mut cfg)?;
+    args.physics.apply(&mut cfg)?;
     let model = crate::plan::load_model(args.model.as_deref())?;
     let run_config = RunConfig::new(&args, &policies, &objects, model.path())?;
     std::fs::create_dir_all(&args.out)
@@ -642,6 +646,14 @@ struct RunConfig {
     smooth_mm: f64,
     max_motion_mm: Option<f64>,
     require_contact: bool,
+    /// `--gel-friction`, `--solver-iterations`, `--friction-model` where given (absent: the
+    /// cell's defaults, and in folders written before the options existed).
+    #[serde(default)]
+    gel_friction: Option<f64>,
+    #[serde(default)]
+    solver_iterations: Option<usize>,
+    #[serde(default)]
+    friction_model: Option<String>,
 }
 
 impl RunConfig {
@@ -669,6 +681,12 @@ impl RunConfig {
             smooth_mm: args.smooth_mm,
             max_motion_mm: args.max_motion_mm,
             require_contact: args.require_contact,
+            gel_friction: args.physics.gel_friction,
+            solver_iterations: args.physics.solver_iterations,
+            friction_model: args
+                .physics
+                .friction_model
+                .map(|m| format!("{m:?}").to_lowercase()),
         })
     }
 

@@ -284,6 +284,61 @@ fn noise_scale_zero_grasps_at_the_proposal() {
 }
 
 #[test]
+fn physics_options_default_to_the_cell_and_change_the_outcomes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str], out: &str| {
+        let base = [
+            "collect",
+            "--objects",
+            "metal_bar",
+            "--grasps-per-object",
+            "2",
+            "--seed",
+            "3",
+            "--threads",
+            "1",
+            "--out",
+            out,
+        ];
+        regrasp(&[&base[..], extra].concat(), d)
+    };
+    assert!(run(&[], "default.mcap").status.success());
+    // The documented values given explicitly: the same file, byte for byte.
+    let explicit = [
+        "--gel-friction",
+        "0.5",
+        "--solver-iterations",
+        "4",
+        "--friction-model",
+        "coulomb",
+    ];
+    assert!(run(&explicit, "explicit.mcap").status.success());
+    let default = std::fs::read(d.join("default.mcap")).unwrap();
+    assert_eq!(default, std::fs::read(d.join("explicit.mcap")).unwrap());
+    // Another calibration: another physics (the load-cell traces at least differ).
+    let other = [
+        "--gel-friction",
+        "2",
+        "--solver-iterations",
+        "8",
+        "--friction-model",
+        "twist",
+    ];
+    assert!(run(&other, "other.mcap").status.success());
+    assert_ne!(default, std::fs::read(d.join("other.mcap")).unwrap());
+    for (option, value) in [
+        ("--gel-friction", "-1"),
+        ("--gel-friction", "nan"),
+        ("--gel-friction", "inf"),
+        ("--solver-iterations", "0"),
+    ] {
+        assert_one_line_error(&run(&[option, value], "bad.mcap"), option);
+    }
+    assert!(!d.join("bad.mcap").exists());
+}
+
+#[test]
 fn bad_shards_are_one_line_errors() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

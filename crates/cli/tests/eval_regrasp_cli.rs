@@ -151,6 +151,19 @@ fn eval_writes_paired_tables() {
         stderr.contains("--noise-scale") && stderr.trim_end().lines().count() == 1,
         "{stderr}"
     );
+    for (option, value) in [("--gel-friction", "nan"), ("--solver-iterations", "0")] {
+        let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
+            .args(["eval", "regrasp", option, value, "--out"])
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert_eq!(bad.status.code(), Some(2));
+        let stderr = String::from_utf8_lossy(&bad.stderr);
+        assert!(
+            stderr.contains(option) && stderr.trim_end().lines().count() == 1,
+            "{stderr}"
+        );
+    }
 }
 
 #[test]
