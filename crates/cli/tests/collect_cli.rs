@@ -40,6 +40,20 @@ fn assert_one_line_error(out: &Output, needle: &str) {
     assert!(stderr.contains(needle), "{stderr}");
 }
 
+/// `regrasp collect` of two metal_bar grasps of seed 3 into `out`, with `extra` options.
+fn collect_metal_bar(cwd: &Path, extra: &[&str], out: &str) -> Output {
+    let base = [
+        "collect",
+        "--objects",
+        "metal_bar",
+        "--grasps-per-object",
+        "2",
+        "--seed",
+        "3",
+    ];
+    regrasp(&[&base[..], extra, &["--out", out][..]].concat(), cwd)
+}
+
 #[test]
 fn collect_is_deterministic_and_resumes_after_a_kill() {
     let dir = tempfile::tempdir().unwrap();
@@ -217,17 +231,7 @@ fn noise_scale_zero_grasps_at_the_proposal() {
     let d = dir.path();
     // Two metal_bar grasps of seed 3 with one noise option (`--noise-scale` or
     // `--object-noise-scale`) set to `value`.
-    let run = |option: &str, value: &str, out: &str| {
-        let base = [
-            "collect",
-            "--objects",
-            "metal_bar",
-            "--grasps-per-object",
-            "2",
-        ];
-        let rest = ["--seed", "3", option, value, "--out", out];
-        regrasp(&[&base[..], &rest[..]].concat(), d)
-    };
+    let run = |option: &str, value: &str, out: &str| collect_metal_bar(d, &[option, value], out);
     let offset_line = |file: &str, grasp: &str| {
         let out = regrasp(&["show", file, "--grasp", grasp, "--out", "k.png"], d);
         assert!(out.status.success(), "{out:?}");
@@ -246,21 +250,7 @@ fn noise_scale_zero_grasps_at_the_proposal() {
     }
     // Resuming a file of another noise setting is refused and leaves the file as it was.
     let zero = std::fs::read(d.join("zero.mcap")).unwrap();
-    let out = regrasp(
-        &[
-            "collect",
-            "--objects",
-            "metal_bar",
-            "--grasps-per-object",
-            "2",
-            "--seed",
-            "3",
-            "--out",
-            "zero.mcap",
-            "--resume",
-        ],
-        d,
-    );
+    let out = collect_metal_bar(d, &["--resume"], "zero.mcap");
     assert_one_line_error(&out, "different --noise-scale");
     assert_eq!(std::fs::read(d.join("zero.mcap")).unwrap(), zero);
     // One object's tailored scale replaced: the same zero offsets.
@@ -287,22 +277,7 @@ fn noise_scale_zero_grasps_at_the_proposal() {
 fn physics_options_default_to_the_cell_and_change_the_outcomes() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let run = |extra: &[&str], out: &str| {
-        let base = [
-            "collect",
-            "--objects",
-            "metal_bar",
-            "--grasps-per-object",
-            "2",
-            "--seed",
-            "3",
-            "--threads",
-            "1",
-            "--out",
-            out,
-        ];
-        regrasp(&[&base[..], extra].concat(), d)
-    };
+    let run = |extra: &[&str], out: &str| collect_metal_bar(d, extra, out);
     assert!(run(&[], "default.mcap").status.success());
     // The documented values given explicitly: the same file, byte for byte.
     let explicit = [

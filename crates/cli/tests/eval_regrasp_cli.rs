@@ -140,18 +140,11 @@ fn eval_writes_paired_tables() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("greedy"));
-    let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
-        .args(["eval", "regrasp", "--noise-scale", "-2", "--out"])
-        .arg(&out_dir)
-        .output()
-        .unwrap();
-    assert_eq!(bad.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&bad.stderr);
-    assert!(
-        stderr.contains("--noise-scale") && stderr.trim_end().lines().count() == 1,
-        "{stderr}"
-    );
-    for (option, value) in [("--gel-friction", "nan"), ("--solver-iterations", "0")] {
+    for (option, value) in [
+        ("--noise-scale", "-2"),
+        ("--gel-friction", "nan"),
+        ("--solver-iterations", "0"),
+    ] {
         let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
             .args(["eval", "regrasp", option, value, "--out"])
             .arg(&out_dir)
