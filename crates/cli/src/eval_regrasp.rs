@@ -690,6 +690,22 @@ impl RunConfig {
         })
     }
 
+    /// The contact-physics options given (`--gel-friction`, `--solver-iterations`,
+    /// `--friction-model`) in words, for the Markdown report; None when all are the cell's.
+    fn physics_options(&self) -> Option<String> {
+        let mut words = Vec::new();
+        if let Some(mu) = self.gel_friction {
+            words.push(format!("gel friction {mu}"));
+        }
+        if let Some(n) = self.solver_iterations {
+            words.push(format!("{n} solver iterations"));
+        }
+        if let Some(model) = &self.friction_model {
+            words.push(format!("{model} friction"));
+        }
+        (!words.is_empty()).then(|| words.join(", "))
+    }
+
     /// The tactile policy's options in words, for the Markdown report.
     fn tactile_options(&self) -> String {
         let mut words = vec![if self.require_contact {
@@ -873,6 +889,9 @@ impl Report {
             "Per-object noise scales (amplitude = noise scale × object scale × half length): {}.\n\n",
             scales.join(", ")
         ));
+        if let Some(physics) = self.run.physics_options() {
+            s.push_str(&format!("Cell physics: {physics}.\n\n"));
+        }
         if self.run.policies.contains(&Policy::Tactile) {
             s.push_str(&format!(
                 "Tactile policy: {}.\n\n",

@@ -132,6 +132,24 @@ fn eval_writes_paired_tables() {
     let (smoothed, md) = with_option("smooth", &["--smooth-mm", "5"]);
     assert_eq!(smoothed["run"]["smooth_mm"], 5.0, "{smoothed}");
     assert!(md.contains("--smooth-mm"));
+    // The contact-physics options: absent by default, recorded and stated when given.
+    assert!(report["run"]["gel_friction"].is_null(), "{report}");
+    let physics = [
+        "--gel-friction",
+        "1.5",
+        "--solver-iterations",
+        "8",
+        "--friction-model",
+        "twist",
+    ];
+    let (physical, md) = with_option("physics", &physics);
+    assert_eq!(physical["run"]["gel_friction"], 1.5, "{physical}");
+    assert_eq!(physical["run"]["solver_iterations"], 8, "{physical}");
+    assert_eq!(physical["run"]["friction_model"], "twist", "{physical}");
+    assert!(
+        md.contains("Cell physics: gel friction 1.5, 8 solver iterations, twist friction."),
+        "{md}"
+    );
     // Bad input: one line, exit 2.
     let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
         .args(["eval", "regrasp", "--policies", "none,greedy", "--out"])
