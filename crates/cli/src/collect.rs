@@ -116,7 +116,8 @@ pub struct NoiseArgs {
 /// handles on the calibration that decides where along an object grasps fail (BENCHMARKS.md,
 /// "Where the failures are"). Unset, each keeps the documented cell value. Like the noise
 /// options, they are not recorded in the collect file: keep them with the command.
-#[derive(clap::Args, Debug, Clone, Default)]
+#[derive(clap::Args, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct PhysicsArgs {
     /// Friction coefficient of the gel, combined multiplicatively with each object's (default:
     /// the gripper's sensor config, 0.5 for the built-in one).
@@ -133,7 +134,10 @@ pub struct PhysicsArgs {
 }
 
 /// `--friction-model` values.
-#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(
+    clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum FrictionModelArg {
     /// Coulomb friction per contact point.
     Coulomb,
@@ -142,6 +146,24 @@ pub enum FrictionModelArg {
 }
 
 impl PhysicsArgs {
+    /// The options that are set, in words (e.g. "gel friction 2, 16 solver iterations, twist
+    /// friction"); None when all keep the cell's values.
+    pub fn describe(&self) -> Option<String> {
+        let mut words = Vec::new();
+        if let Some(mu) = self.gel_friction {
+            words.push(format!("gel friction {mu}"));
+        }
+        if let Some(n) = self.solver_iterations {
+            words.push(format!("{n} solver iterations"));
+        }
+        match self.friction_model {
+            Some(FrictionModelArg::Coulomb) => words.push("coulomb friction".to_string()),
+            Some(FrictionModelArg::Twist) => words.push("twist friction".to_string()),
+            None => {}
+        }
+        (!words.is_empty()).then(|| words.join(", "))
+    }
+
     /// Applies the options that are set to `cfg`.
     ///
     /// # Errors

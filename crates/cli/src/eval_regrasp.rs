@@ -648,12 +648,8 @@ struct RunConfig {
     require_contact: bool,
     /// `--gel-friction`, `--solver-iterations`, `--friction-model` where given (absent: the
     /// cell's defaults, and in folders written before the options existed).
-    #[serde(default)]
-    gel_friction: Option<f64>,
-    #[serde(default)]
-    solver_iterations: Option<usize>,
-    #[serde(default)]
-    friction_model: Option<String>,
+    #[serde(flatten)]
+    physics: crate::collect::PhysicsArgs,
 }
 
 impl RunConfig {
@@ -681,29 +677,8 @@ impl RunConfig {
             smooth_mm: args.smooth_mm,
             max_motion_mm: args.max_motion_mm,
             require_contact: args.require_contact,
-            gel_friction: args.physics.gel_friction,
-            solver_iterations: args.physics.solver_iterations,
-            friction_model: args
-                .physics
-                .friction_model
-                .map(|m| format!("{m:?}").to_lowercase()),
+            physics: args.physics.clone(),
         })
-    }
-
-    /// The contact-physics options given (`--gel-friction`, `--solver-iterations`,
-    /// `--friction-model`) in words, for the Markdown report; None when all are the cell's.
-    fn physics_options(&self) -> Option<String> {
-        let mut words = Vec::new();
-        if let Some(mu) = self.gel_friction {
-            words.push(format!("gel friction {mu}"));
-        }
-        if let Some(n) = self.solver_iterations {
-            words.push(format!("{n} solver iterations"));
-        }
-        if let Some(model) = &self.friction_model {
-            words.push(format!("{model} friction"));
-        }
-        (!words.is_empty()).then(|| words.join(", "))
     }
 
     /// The tactile policy's options in words, for the Markdown report.
@@ -889,7 +864,7 @@ impl Report {
             "Per-object noise scales (amplitude = noise scale × object scale × half length): {}.\n\n",
             scales.join(", ")
         ));
-        if let Some(physics) = self.run.physics_options() {
+        if let Some(physics) = self.run.physics.describe() {
             s.push_str(&format!("Cell physics: {physics}.\n\n"));
         }
         if self.run.policies.contains(&Policy::Tactile) {
