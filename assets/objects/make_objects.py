@@ -14,8 +14,8 @@ import json
 import math
 
 # Lateral noise scale per object (library.json "noise_scale", 1 when absent): the paper tailors
-# the noise magnitude to each object. The amplitude is noise_scale x the cell's fraction (1.0) x
-# the object's half length along y_hand. Light, short objects (brush 58 g, soap bottle 113 g,
+# the noise magnitude to each object. The amplitude is noise_scale x the cell's fraction (1.5 since
+# 2026-12-17; 1.0 when these values were chosen) x the object's half length along y_hand. Light, short objects (brush 58 g, soap bottle 113 g,
 # staples box 158 g) hold even with the fingers at their ends, so their noise reaches past the
 # ends (partial and empty grasps at the borders); the heavy, long tennis container fails at
 # most offsets, so its noise stays nearer the middle. Chosen on 60-grasp samples so that each

@@ -95,13 +95,14 @@ pub struct Args {
 /// The lateral noise options shared by `collect` and `eval regrasp`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct NoiseArgs {
-    /// Multiplies every object's lateral noise amplitude (the grasp is offset along the hand's
-    /// lateral axis by up to `scale × noise_scale × half length`; 1 is the library's tailoring,
-    /// 0 puts every grasp at the proposal). `collect --resume` checks it on the file's first
-    /// grasp.
+    /// The lateral noise amplitude in half lengths: the grasp is offset along the hand's
+    /// lateral axis by up to `scale × noise_scale × half length`, `noise_scale` being the
+    /// library's per-object tailoring (1.5 is the cell's default, grasps up to half a length
+    /// beyond the ends; 0 puts every grasp at the proposal). `collect --resume` checks it on the
+    /// file's first grasp.
     #[arg(
         long,
-        default_value_t = 1.0,
+        default_value_t = 1.5,
         allow_negative_numbers = true,
         value_name = "F"
     )]
@@ -115,20 +116,23 @@ pub struct NoiseArgs {
 /// The cell's contact-physics options shared by `collect` and `eval regrasp`: a researcher's
 /// handles on the calibration that decides where along an object grasps fail (BENCHMARKS.md,
 /// "Where the failures are"). Unset, each keeps the documented cell value. Like the noise
-/// options, they are not recorded in the collect file: keep them with the command.
+/// options, they are not recorded in the collect file: keep them with the command. The
+/// earlier calibration (the default until 2026-12-17) is `--gel-friction 0.5
+/// --solver-iterations 4 --friction-model coulomb --noise-scale 1.0`.
 #[derive(clap::Args, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct PhysicsArgs {
     /// Friction coefficient of the gel, combined multiplicatively with each object's (default:
-    /// the gripper's sensor config, 0.5 for the built-in one).
+    /// the gripper's sensor config, 2.0 for the built-in one).
     #[arg(long, value_name = "MU", allow_negative_numbers = true)]
     pub gel_friction: Option<f64>,
-    /// Solver iterations per physics step (default 4). Friction constraints converge more
+    /// Solver iterations per physics step (default 16). Friction constraints converge more
     /// slowly than contacts: raise it with the gel friction.
     #[arg(long, value_name = "N")]
     pub solver_iterations: Option<usize>,
-    /// `coulomb`: a friction cone per contact point (the default); `twist`: rapier's
-    /// simplified model, one friction constraint per contact manifold with a twist term.
+    /// `twist` (the default): rapier's simplified model, one friction constraint per contact
+    /// manifold with a twist term; `coulomb`: a friction cone per contact point (it lets grasps
+    /// slip at the shake's first reversal at high gel friction).
     #[arg(long, value_enum)]
     pub friction_model: Option<FrictionModelArg>,
 }
@@ -162,6 +166,30 @@ impl PhysicsArgs {
             None => {}
         }
         (!words.is_empty()).then(|| words.join(", "))
+    }
+
+    /// The calibration `cfg` runs with, every field set: what a results record states.
+    pub fn of_cell(cfg: &CellConfig) -> Self {
+        Self {
+            gel_friction: Some(cfg.gripper.sensor.gel_friction),
+            solver_iterations: Some(cfg.solver_iterations),
+            friction_model: Some(if cfg.coulomb_friction {
+                FrictionModelArg::Coulomb
+            } else {
+                FrictionModelArg::Twist
+            }),
+        }
+    }
+
+    /// Fills the fields a record left unset with the built-in cell's earlier calibration (gel
+    /// friction 0.5, 4 solver iterations, Coulomb friction; the default until 2026-12-17):
+    /// records written until then left a field unset when the run kept that calibration.
+    pub fn or_legacy(self) -> Self {
+        Self {
+            gel_friction: self.gel_friction.or(Some(0.5)),
+            solver_iterations: self.solver_iterations.or(Some(4)),
+            friction_model: self.friction_model.or(Some(FrictionModelArg::Coulomb)),
+        }
     }
 
     /// Applies the options that are set to `cfg`.

@@ -456,7 +456,8 @@ pub fn run(args: Args) -> Result<()> {
     args.noise.apply(&mut objects, &mut cfg)?;
     args.physics.apply(&mut cfg)?;
     let model = crate::plan::load_model(args.model.as_deref())?;
-    let run_config = RunConfig::new(&args, &policies, &objects, model.path())?;
+    let physics = crate::collect::PhysicsArgs::of_cell(&cfg);
+    let run_config = RunConfig::new(&args, &policies, &objects, model.path(), physics)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
 
@@ -553,12 +554,13 @@ fn merge(args: &Args) -> Result<()> {
         let json_path = dir.join("table2.json");
         let text = std::fs::read_to_string(&json_path)
             .with_context(|| format!("{}: cannot read", json_path.display()))?;
-        let part: PartFile = serde_json::from_str(&text).with_context(|| {
+        let mut part: PartFile = serde_json::from_str(&text).with_context(|| {
             format!(
                 "{}: not a part written by `regrasp eval regrasp` (or by an older one)",
                 json_path.display()
             )
         })?;
+        part.run.physics = part.run.physics.or_legacy();
         match &run {
             None => run = Some((part.run, dir)),
             Some((first, first_dir)) if !first.same_run(&part.run) => bail!(
@@ -646,14 +648,22 @@ struct RunConfig {
     smooth_mm: f64,
     max_motion_mm: Option<f64>,
     require_contact: bool,
-    /// `--gel-friction`, `--solver-iterations`, `--friction-model` where given (absent: the
-    /// cell's defaults, and in folders written before the options existed).
+    /// The cell's contact calibration the run used (`--gel-friction`, `--solver-iterations`,
+    /// `--friction-model` or the cell's defaults), every field set; folders written until
+    /// 2026-12-17 left unset the fields that kept the earlier defaults (read as
+    /// [`crate::collect::PhysicsArgs::or_legacy`]).
     #[serde(flatten)]
     physics: crate::collect::PhysicsArgs,
 }
 
 impl RunConfig {
-    fn new(args: &Args, policies: &[Policy], objects: &[ObjectSpec], model: &Path) -> Result<Self> {
+    fn new(
+        args: &Args,
+        policies: &[Policy],
+        objects: &[ObjectSpec],
+        model: &Path,
+        physics: crate::collect::PhysicsArgs,
+    ) -> Result<Self> {
         use sha2::Digest;
         let bytes = std::fs::read(model)
             .with_context(|| format!("{}: cannot read the model", model.display()))?;
@@ -677,7 +687,7 @@ impl RunConfig {
             smooth_mm: args.smooth_mm,
             max_motion_mm: args.max_motion_mm,
             require_contact: args.require_contact,
-            physics: args.physics.clone(),
+            physics,
         })
     }
 

@@ -282,23 +282,26 @@ fn physics_options_default_to_the_cell_and_change_the_outcomes() {
     // The documented values given explicitly: the same file, byte for byte.
     let explicit = [
         "--gel-friction",
+        "2.0",
+        "--solver-iterations",
+        "16",
+        "--friction-model",
+        "twist",
+        "--noise-scale",
+        "1.5",
+    ];
+    assert!(run(&explicit, "explicit.mcap").status.success());
+    let default = std::fs::read(d.join("default.mcap")).unwrap();
+    assert_eq!(default, std::fs::read(d.join("explicit.mcap")).unwrap());
+    // Another calibration (the earlier default): another physics (the load-cell traces at
+    // least differ).
+    let other = [
+        "--gel-friction",
         "0.5",
         "--solver-iterations",
         "4",
         "--friction-model",
         "coulomb",
-    ];
-    assert!(run(&explicit, "explicit.mcap").status.success());
-    let default = std::fs::read(d.join("default.mcap")).unwrap();
-    assert_eq!(default, std::fs::read(d.join("explicit.mcap")).unwrap());
-    // Another calibration: another physics (the load-cell traces at least differ).
-    let other = [
-        "--gel-friction",
-        "2",
-        "--solver-iterations",
-        "8",
-        "--friction-model",
-        "twist",
     ];
     assert!(run(&other, "other.mcap").status.success());
     assert_ne!(default, std::fs::read(d.join("other.mcap")).unwrap());

@@ -132,8 +132,14 @@ fn eval_writes_paired_tables() {
     let (smoothed, md) = with_option("smooth", &["--smooth-mm", "5"]);
     assert_eq!(smoothed["run"]["smooth_mm"], 5.0, "{smoothed}");
     assert!(md.contains("--smooth-mm"));
-    // The contact-physics options: absent by default, recorded and stated when given.
-    assert!(report["run"]["gel_friction"].is_null(), "{report}");
+    // The contact-physics calibration: the cell's by default, recorded and stated either way.
+    assert_eq!(report["run"]["gel_friction"], 2.0, "{report}");
+    assert_eq!(report["run"]["solver_iterations"], 16, "{report}");
+    assert_eq!(report["run"]["friction_model"], "twist", "{report}");
+    assert!(
+        md.contains("Cell physics: gel friction 2, 16 solver iterations, twist friction."),
+        "{md}"
+    );
     let physics = [
         "--gel-friction",
         "1.5",
@@ -345,9 +351,21 @@ fn shards_merge_into_the_whole_run() {
     assert_eq!(report["parts"].as_array().unwrap().len(), 2);
     assert!(read("merged", "table2.md").contains("Parts (`--shard`): 1/2, 0/2"));
 
+    // A part written until 2026-12-17 left the physics fields unset (null) when it kept the
+    // earlier calibration (gel 0.5, 4 iterations, Coulomb): not a part of a default run now.
+    let legacy = dir.path().join("legacy");
+    std::fs::create_dir_all(&legacy).unwrap();
+    let mut old: serde_json::Value = serde_json::from_str(&read("part1", "table2.json")).unwrap();
+    for key in ["gel_friction", "solver_iterations", "friction_model"] {
+        old["run"][key] = serde_json::Value::Null;
+    }
+    std::fs::write(legacy.join("table2.json"), old.to_string()).unwrap();
+    std::fs::write(legacy.join("trials.jsonl"), read("part1", "trials.jsonl")).unwrap();
+
     // Parts of different runs, a part given twice, a folder that is not a part: one line, exit 2.
     for (parts, needle) in [
         (&["part0", "other_seed"][..], "not a part of the same run"),
+        (&["part0", "legacy"][..], "not a part of the same run"),
         (&["part0", "part0"][..], "also in an earlier part"),
         (&["part0", "missing"][..], "missing/table2.json"),
     ] {

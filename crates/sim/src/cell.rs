@@ -6,7 +6,8 @@
 //!
 //! # Physics choices (documented cell description)
 //!
-//! * Fixed time step [`CellConfig::dt_s`] (2 ms), [`CellConfig::solver_iterations`] (4), gravity
+//! * Fixed time step [`CellConfig::dt_s`] (2 ms), [`CellConfig::solver_iterations`] (16: friction
+//!   constraints at the gel's friction converge more slowly than contacts), gravity
 //!   9.81 m/s² along −z. Same insertion order + same inputs → same bits (rapier's determinism on
 //!   one machine).
 //! * **Bin on load cells**: the bin is a dynamic body (floor + 4 walls, [`BinConfig`]) whose only
@@ -22,12 +23,15 @@
 //! * **Contacts**: rapier's contact springs are stiffened to [`CellConfig::contact_frequency_hz`]
 //!   (300 Hz instead of 30 Hz: at 30 Hz a 30 N squeeze between 0.1 kg fingers sank 8 mm into the
 //!   object and the pads read 20 N instead of 30), contact recycling is off (it kept contact
-//!   points stale over millimetres), `length_unit` is 0.1 m (centimetre-scale tolerances) and
-//!   friction is Coulomb per contact point.
-//! * **Friction**: the gel colliders use the `Multiply` combine rule with `gel_friction` (0.5 in
-//!   the shipped sensor config), so the effective friction against the gel is half the object's
-//!   library value (0.35–0.7 → 0.18–0.35). This, with the shake, is the tuned band where
-//!   outcomes depend on the grasp (see BENCHMARKS.md). Everything else averages.
+//!   points stale over millimetres) and `length_unit` is 0.1 m (centimetre-scale tolerances).
+//! * **Friction**: the gel colliders use the `Multiply` combine rule with `gel_friction` (2.0 in
+//!   the shipped sensor config: silicone gel grips), so the effective friction against the gel
+//!   is twice the object's library value (0.3–0.7 → 0.6–1.4), with rapier's simplified friction
+//!   model (one constraint per contact manifold with a twist term; [`CellConfig::coulomb_friction`]
+//!   selects a cone per contact point instead). With this calibration a grasp fails where the pads
+//!   see the object's end, i.e. at its borders, as on the paper's robot; the earlier calibration
+//!   (gel 0.5, 4 iterations, Coulomb) let long objects slip from ~30 mm off their centre of mass,
+//!   where a 32 mm pad shows nothing of it (BENCHMARKS.md, "Where the failures are").
 //! * **Settling**: while the dropped object settles it gets 2/s linear and angular damping
 //!   (rolling resistance; a cylinder on a rigid floor would roll for seconds); it is removed
 //!   before the grasp.
@@ -272,9 +276,9 @@ impl CellConfig {
             gripper: Arc::new(gripper),
             bin: BinConfig::default(),
             dt_s: 0.002,
-            solver_iterations: 4,
+            solver_iterations: 16,
             length_unit_m: 0.1,
-            coulomb_friction: true,
+            coulomb_friction: false,
             contact_frequency_hz: 300.0,
             grip_force_n: 30.0,
             closing_speed_m_s: 0.1,
