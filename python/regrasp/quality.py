@@ -347,6 +347,29 @@ def _fold_in_worker(
     return _fold(_loo_pool(paths, grasps_per_object, objects), obj, config, extra)
 
 
+def _known_in_worker(
+    paths: Sequence[str | Path],
+    grasps_per_object: int | None,
+    config: TrainConfig,
+    test_fraction: float,
+    extra_paths: Sequence[str | Path] = (),
+) -> dict[str, Any]:
+    """:func:`known_objects` in a worker process, on the data :func:`evaluate` reads."""
+    dataset = GraspDataset(paths)
+    if grasps_per_object is not None:
+        dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
+    extra = GraspDataset(list(extra_paths)) if extra_paths else None
+    return known_objects(dataset, config, test_fraction, extra)
+
+
+def _report_known(known: dict[str, Any]) -> None:
+    print(
+        f"known objects: train {known['train_accuracy']:.3f}, test "
+        f"{known['test_accuracy']:.3f} (majority {known['test_majority_accuracy']:.3f})",
+        file=sys.stderr,
+    )
+
+
 def _report_fold(row: dict[str, Any], done: int, total: int) -> None:
     print(
         f"[{done}/{total}] {row['object']}: accuracy {row['accuracy']:.3f} "
@@ -365,25 +388,45 @@ def unknown_objects(
     grasps_per_object: int | None = None,
     extra: GraspDataset | None = None,
     extra_paths: Sequence[str | Path] = (),
-) -> list[dict[str, Any]]:
+    known_test_fraction: float | None = None,
+) -> tuple[list[dict[str, Any]], dict[str, Any] | None]:
     """Table I (b): for each object, a model trained on the others (``objects`` only, plus the
     grasps of ``extra_paths``), scored on it. With ``jobs`` > 1 the folds run in that many worker
     processes (each re-reads ``paths``, the files ``dataset`` came from, limited to
     ``grasps_per_object``, and ``extra_paths``, the files ``extra`` came from); every fold is
-    seeded by ``config`` alone, so the rows are the same whatever ``jobs``."""
+    seeded by ``config`` alone, so the rows are the same whatever ``jobs``.
+
+    With ``known_test_fraction`` set, Table I (a) (:func:`known_objects`) runs too, as the first
+    task of the same pool (so no core idles while it trains), and is returned beside the rows;
+    otherwise the second value is None."""
     if jobs <= 1 or paths is None:
+        known = None
+        if known_test_fraction is not None:
+            known = known_objects(dataset, config, known_test_fraction, extra)
+            _report_known(known)
         pool = dataset.subset(np.isin(dataset.objects, list(objects)))
         rows = []
         for index, obj in enumerate(objects):
             rows.append(_fold(pool, obj, config, extra))
             _report_fold(rows[-1], index + 1, len(objects))
-        return rows
+        return rows, known
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     by_object: dict[str, dict[str, Any]] = {}
+    known_result: dict[str, Any] | None = None
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as executor:
+        known_future = None
+        if known_test_fraction is not None:
+            known_future = executor.submit(
+                _known_in_worker,
+                list(paths),
+                grasps_per_object,
+                config,
+                known_test_fraction,
+                list(extra_paths),
+            )
         futures = [
             executor.submit(
                 _fold_in_worker,
@@ -396,11 +439,16 @@ def unknown_objects(
             )
             for obj in objects
         ]
-        for future in as_completed(futures):
+        pending = futures + ([known_future] if known_future is not None else [])
+        for future in as_completed(pending):
+            if future is known_future:
+                known_result = future.result()
+                _report_known(known_result)
+                continue
             row = future.result()
             by_object[row["object"]] = row
             _report_fold(row, len(by_object), len(objects))
-    return [by_object[obj] for obj in objects]
+    return [by_object[obj] for obj in objects], known_result
 
 
 def _pct(value: float | None) -> str:
@@ -661,18 +709,15 @@ def evaluate(
             "grasps": len(extra),
             "objects": len(set(extra.objects.tolist())),
         }
-    if known:
+    # With workers, the known split trains in the folds' pool (one more task), not before it.
+    known_in_pool = known and unknown and not extra_only and jobs > 1
+    if known and not known_in_pool:
         report["known"] = known_objects(dataset, config, test_fraction, extra)
-        k = report["known"]
-        print(
-            f"known objects: train {k['train_accuracy']:.3f}, test {k['test_accuracy']:.3f} "
-            f"(majority {k['test_majority_accuracy']:.3f})",
-            file=sys.stderr,
-        )
+        _report_known(report["known"])
     if unknown and extra is not None and extra_only:
         rows = extra_only_objects(dataset, extra, config, loo)
     elif unknown:
-        rows = unknown_objects(
+        rows, known_result = unknown_objects(
             dataset,
             config,
             loo,
@@ -681,7 +726,10 @@ def evaluate(
             grasps_per_object=grasps_per_object,
             extra=extra,
             extra_paths=list(extra_train),
+            known_test_fraction=test_fraction if known_in_pool else None,
         )
+        if known_result is not None:
+            report["known"] = known_result
     if unknown:
         report["unknown"] = {
             "protocol": "extra_only" if extra_only else "leave_one_out",
@@ -694,6 +742,8 @@ def evaluate(
     report["cpu_seconds"] = time.process_time() - cpu_start
     if jobs > 1 and "unknown" in report:  # the folds' CPU time was spent in the workers
         report["cpu_seconds"] += sum(r["cpu_seconds"] for r in report["unknown"]["rows"])
+        if known_in_pool:
+            report["cpu_seconds"] += report["known"]["cpu_seconds"]
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "table1.json").write_text(json.dumps(report, indent=2))
     (out_dir / "table1.md").write_text(render_markdown(report))

@@ -194,19 +194,24 @@ def test_end_rule_learns_the_outcome_of_an_end_in_view():
 
 def test_parallel_folds_give_the_same_table(tmp_path):
     # Worker processes re-read the file, so this needs a real MCAP log (written by the binding).
+    # With workers the known split is one more task of the folds' pool: the same figures too.
     data = tmp_path / "g.mcap"
     _native._write_synthetic_dataset(data, 24, objects=["bar_a", "bar_b", "bar_c"], seed=5)
-    rows = {}
+    rows, known = {}, {}
     for jobs in (1, 2):
         out = tmp_path / f"jobs{jobs}"
         argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "48",
-                "64", "--skip-known", "--jobs", str(jobs)]  # fmt: skip
+                "64", "--jobs", str(jobs)]  # fmt: skip
         assert run_main("regrasp eval quality", main, argv) == 0
         report = json.loads((out / "table1.json").read_text())
         assert report["jobs"] == jobs
         rows[jobs] = [(r["object"], r["accuracy"], r["grasps"]) for r in report["unknown"]["rows"]]
+        k = report["known"]
+        known[jobs] = (k["train_accuracy"], k["test_accuracy"], k["test_grasps"])
+        assert report["cpu_seconds"] >= k["cpu_seconds"]
     assert [r[0] for r in rows[1]] == ["bar_a", "bar_b", "bar_c"]
     assert rows[1] == rows[2]
+    assert known[1] == known[2]
 
 
 def test_simulated_regrasp_samples_join_the_training_side_only():

@@ -97,8 +97,8 @@ pub struct Args {
 pub struct NoiseArgs {
     /// The lateral noise amplitude in half lengths: the grasp is offset along the hand's
     /// lateral axis by up to `scale × noise_scale × half length`, `noise_scale` being the
-    /// library's per-object tailoring (1.5 is the cell's default, grasps up to half a length
-    /// beyond the ends; 0 puts every grasp at the proposal). `collect --resume` checks it on the
+    /// library's per-object tailoring (1.5 is the cell's default: offsets reach past the ends;
+    /// 0 puts every grasp at the proposal). `collect --resume` checks it on the
     /// file's first grasp.
     #[arg(
         long,

@@ -63,9 +63,9 @@ impl Default for ProposalConfig {
 /// Lateral noise infusion.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NoiseConfig {
-    /// Noise amplitude as a fraction of the object's half size along `y_hand` (1.5: grasps up
-    /// to half a length beyond the ends, so that about half of them fail, at the borders),
-    /// multiplied by each object's tailoring.
+    /// Noise amplitude as a fraction of the object's half size along `y_hand`, multiplied by
+    /// each object's tailoring (1.5: offsets reach past the ends, so that grasps at the borders
+    /// happen and about half of them fail).
     pub fraction_of_half_extent: f64,
     /// If set, this offset (metres) replaces the random one (tests, evaluation).
     pub fixed_offset_m: Option<f64>,
