@@ -161,3 +161,34 @@ fn dense_exploration_labels_every_grid_motion_consistently() {
     }
     assert!(explore_motions(&cfg, obj, 3, 0, &[f64::NAN]).is_err());
 }
+
+/// Regression (2026-12-17): in the earlier calibration (gel friction 0.5, 4 solver iterations,
+/// Coulomb friction) heavy lying objects slipped from about 30 mm off their centre of mass, where
+/// a 32 mm pad shows no end of a 170–250 mm object, so the imprints could not tell those failures
+/// from holds. The default cell holds them 40 mm from the proposal (which is near the middle)
+/// and still fails at the ends (tested above).
+#[test]
+fn heavy_objects_hold_40_mm_off_centre_in_the_default_cell_but_slipped_in_the_earlier_one() {
+    let lib = ObjectLibrary::builtin().unwrap();
+    let objects = ["glucose_bottle", "air_freshener", "satin_care"];
+    let summed_labels = |cfg: &CellConfig| -> f64 {
+        objects
+            .iter()
+            .flat_map(|name| {
+                let obj = lib.get(name).unwrap();
+                (0..2).map(move |i| run_episode_with_outcome(cfg, obj, 21, i).unwrap().1.label)
+            })
+            .sum()
+    };
+    let default = cfg_with_offset(0.04);
+    let mut earlier = cfg_with_offset(0.04);
+    std::sync::Arc::make_mut(&mut earlier.gripper)
+        .sensor
+        .gel_friction = 0.5;
+    earlier.solver_iterations = 4;
+    earlier.coulomb_friction = true;
+    let (now, before) = (summed_labels(&default), summed_labels(&earlier));
+    eprintln!("summed labels of 6 grasps 40 mm off: default {now}, earlier {before}");
+    assert!(now >= 5.0, "default cell: {now} of 6");
+    assert!(before <= 2.0, "earlier calibration: {before} of 6");
+}
