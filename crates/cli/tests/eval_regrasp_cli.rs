@@ -133,13 +133,17 @@ fn eval_writes_paired_tables() {
     assert_eq!(smoothed["run"]["smooth_mm"], 5.0, "{smoothed}");
     assert!(md.contains("--smooth-mm"));
     // The contact-physics calibration: the cell's by default, recorded and stated either way.
-    assert_eq!(report["run"]["gel_friction"], 2.0, "{report}");
-    assert_eq!(report["run"]["solver_iterations"], 16, "{report}");
-    assert_eq!(report["run"]["friction_model"], "twist", "{report}");
-    assert!(
-        md.contains("Cell physics: gel friction 2, 16 solver iterations, twist friction."),
-        "{md}"
-    );
+    let assert_physics = |json: &serde_json::Value, md: &str, gel: f64, iterations: u64| {
+        assert_eq!(json["run"]["gel_friction"], gel, "{json}");
+        assert_eq!(json["run"]["solver_iterations"], iterations, "{json}");
+        assert_eq!(json["run"]["friction_model"], "twist", "{json}");
+        let line = format!(
+            "Cell physics: gel friction {gel}, {iterations} solver iterations, twist friction."
+        );
+        assert!(md.contains(&line), "{md}");
+    };
+    // `md` is the smoothed run's, whose physics are the defaults as the first run's.
+    assert_physics(&report, &md, 2.0, 16);
     let physics = [
         "--gel-friction",
         "1.5",
@@ -149,13 +153,7 @@ fn eval_writes_paired_tables() {
         "twist",
     ];
     let (physical, md) = with_option("physics", &physics);
-    assert_eq!(physical["run"]["gel_friction"], 1.5, "{physical}");
-    assert_eq!(physical["run"]["solver_iterations"], 8, "{physical}");
-    assert_eq!(physical["run"]["friction_model"], "twist", "{physical}");
-    assert!(
-        md.contains("Cell physics: gel friction 1.5, 8 solver iterations, twist friction."),
-        "{md}"
-    );
+    assert_physics(&physical, &md, 1.5, 8);
     // Bad input: one line, exit 2.
     let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
         .args(["eval", "regrasp", "--policies", "none,greedy", "--out"])
