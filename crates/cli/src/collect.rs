@@ -19,7 +19,7 @@ use regrasp_sim::gripper::GripperSpec;
 use regrasp_sim::log::GraspFile;
 use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
 use regrasp_sim::procedural::procedural_objects;
-use regrasp_sim::record::ObjectSet;
+use regrasp_sim::record::{CellCalibration, ObjectSet};
 
 /// Arguments of `regrasp collect`.
 #[derive(clap::Args, Debug)]
@@ -256,11 +256,11 @@ pub fn apply_object_noise_scales(objects: &mut [ObjectSpec], overrides: &[String
     Ok(())
 }
 
-/// `--resume`: the file records each grasp's noise offset, not the noise options, so the first
-/// grasp of the file is re-derived (a reset, no shake) and its offset compared. A file that
+/// `--resume`: the first grasp of the file is re-derived (a reset, no shake) and its recorded
+/// cell calibration (files since 2026-12-17) and noise offset compared with this run's. A file that
 /// cannot be read, or whose first grasp is of another seed or object, is left to the resume
 /// check of the collection runner, which names the mismatch.
-fn check_resume_noise(
+fn check_resume_cell(
     out: &Path,
     seed: u64,
     objects: &[ObjectSpec],
@@ -283,6 +283,18 @@ fn check_resume_noise(
     };
     let episode = Episode::new(cfg, object, info.seed, info.index)
         .with_context(|| format!("--resume: cannot re-derive {}", info.grasp_id))?;
+    let now = episode.cell_calibration();
+    if let Some(then) = info.cell.filter(|then| *then != now) {
+        bail!(
+            "{}: grasp {} was collected in another cell ({}), this run's is {} (different \
+             --gel-friction, --solver-iterations, --friction-model, --noise-scale or \
+             --object-noise-scale?)",
+            out.display(),
+            info.grasp_id,
+            describe_calibration(&then),
+            describe_calibration(&now)
+        );
+    }
     let now_m = episode.noise_offset_m();
     if (now_m - info.noise_offset_m).abs() > 1e-9 {
         bail!(
@@ -295,6 +307,24 @@ fn check_resume_noise(
         );
     }
     Ok(())
+}
+
+/// One line for a cell calibration, e.g. `gel friction 2, 16 solver iterations, twist friction,
+/// noise scale 1.5 × 1`.
+pub fn describe_calibration(c: &CellCalibration) -> String {
+    format!(
+        "gel friction {}, {} solver iterations, {} friction, dt {} ms, noise scale {} × {}",
+        c.gel_friction,
+        c.solver_iterations,
+        if c.coulomb_friction {
+            "coulomb"
+        } else {
+            "twist"
+        },
+        c.dt_s * 1e3,
+        c.noise_fraction_of_half_extent,
+        c.object_noise_scale
+    )
 }
 
 /// Sets the cell's lateral noise multiplier from `--noise-scale`.
@@ -428,7 +458,7 @@ pub fn run(args: Args) -> Result<()> {
         explore.validate().context("--random-regrasp-mm")?;
     }
     if args.resume {
-        check_resume_noise(&args.out, args.seed, &objects, &cfg)?;
+        check_resume_cell(&args.out, args.seed, &objects, &cfg)?;
     }
     plan.validate()?;
     let total = plan.tasks().len() as u64;

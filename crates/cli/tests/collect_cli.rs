@@ -251,17 +251,21 @@ fn noise_scale_zero_grasps_at_the_proposal() {
     // Resuming a file of another noise setting is refused and leaves the file as it was.
     let zero = std::fs::read(d.join("zero.mcap")).unwrap();
     let out = collect_metal_bar(d, &["--resume"], "zero.mcap");
-    assert_one_line_error(&out, "different --noise-scale");
+    assert_one_line_error(&out, "another cell (gel friction 2, 16 solver iterations");
     assert_eq!(std::fs::read(d.join("zero.mcap")).unwrap(), zero);
-    // One object's tailored scale replaced: the same zero offsets.
+    // One object's tailored scale replaced: the same zero offsets, the same outcomes, and the
+    // file says which scale was zero.
     let per_object = "--object-noise-scale";
     assert!(run(per_object, "metal_bar=0", "zero_object.mcap")
         .status
         .success());
-    assert_eq!(
-        std::fs::read(d.join("zero.mcap")).unwrap(),
-        std::fs::read(d.join("zero_object.mcap")).unwrap()
-    );
+    for grasp in ["0", "1"] {
+        let all = offset_line("zero.mcap", grasp);
+        let object = offset_line("zero_object.mcap", grasp);
+        assert_eq!(all.lines().next(), object.lines().next());
+        assert!(all.contains("noise scale 0 × 1"), "{all}");
+        assert!(object.contains("noise scale 1.5 × 0"), "{object}");
+    }
     for (bad, needle) in [
         ("metal_bar", "NAME=F"),
         ("metal_bar=-0.5", "finite number"),
@@ -305,6 +309,21 @@ fn physics_options_default_to_the_cell_and_change_the_outcomes() {
     ];
     assert!(run(&other, "other.mcap").status.success());
     assert_ne!(default, std::fs::read(d.join("other.mcap")).unwrap());
+    // Each grasp records its cell, and resuming a file of another cell is refused (the file
+    // is left as it was) even where the noise offsets would agree.
+    let shown = regrasp(&["show", "other.mcap", "--grasp", "0", "--out", "k.png"], d);
+    assert!(shown.status.success(), "{shown:?}");
+    let shown = String::from_utf8_lossy(&shown.stdout);
+    assert!(
+        shown.contains("cell: gel friction 0.5, 4 solver iterations, coulomb friction"),
+        "{shown}"
+    );
+    let out = collect_metal_bar(d, &["--resume"], "other.mcap");
+    assert_one_line_error(&out, "another cell (gel friction 0.5, 4 solver iterations");
+    let before = std::fs::read(d.join("other.mcap")).unwrap();
+    let out = collect_metal_bar(d, &["--resume", "--gel-friction", "0.5"], "other.mcap");
+    assert_one_line_error(&out, "this run's is gel friction 0.5, 16 solver iterations");
+    assert_eq!(before, std::fs::read(d.join("other.mcap")).unwrap());
     for (option, value) in [
         ("--gel-friction", "-1"),
         ("--gel-friction", "nan"),

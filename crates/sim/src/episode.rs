@@ -47,7 +47,7 @@ use crate::cell::{Cell, CellConfig, FingerCommand};
 use crate::grasp::{clear_opening_m, offset_pose, propose, Proposal};
 use crate::label::{detect, eq1_label, Detection};
 use crate::objects::ObjectSpec;
-use crate::record::{GraspInfo, GraspRecord, HandPose, ImprintPair, RegraspInfo};
+use crate::record::{CellCalibration, GraspInfo, GraspRecord, HandPose, ImprintPair, RegraspInfo};
 use crate::SimError;
 
 /// The hand's parking pose, out of the camera's view.
@@ -214,6 +214,19 @@ impl Episode {
     /// The lateral noise added to the proposal, metres.
     pub fn noise_offset_m(&self) -> f64 {
         self.noise_offset_m
+    }
+
+    /// The cell calibration this episode runs in (recorded as [`GraspInfo::cell`]).
+    pub fn cell_calibration(&self) -> CellCalibration {
+        let cfg = self.cell.config();
+        CellCalibration {
+            gel_friction: cfg.gripper.sensor.gel_friction,
+            solver_iterations: cfg.solver_iterations,
+            coulomb_friction: cfg.coulomb_friction,
+            dt_s: cfg.dt_s,
+            noise_fraction_of_half_extent: cfg.noise.fraction_of_half_extent,
+            object_noise_scale: self.object.lateral_noise_scale,
+        }
     }
 
     /// The hand pose at closing (proposal + noise, + regrasp motion once regrasped).
@@ -479,6 +492,7 @@ impl Episode {
             drop_time_s: first.drop_time_s,
             regrasp,
             explored: Vec::new(),
+            cell: Some(self.cell_calibration()),
         };
         GraspRecord {
             info,

@@ -31,6 +31,7 @@
 //!     drop_time_s: None,
 //!     regrasp: None,
 //!     explored: Vec::new(),
+//!     cell: None,
 //! };
 //! assert_eq!(info.grasp_id, "mug/3");
 //! let pair = || ImprintPair {
@@ -133,6 +134,28 @@ pub struct RegraspInfo {
     pub drop_time_s: Option<f64>,
 }
 
+/// The calibration of the simulated cell a grasp was collected in: the settings beyond
+/// `(seed, object, index)` that change its outcome (`regrasp collect --gel-friction
+/// --solver-iterations --friction-model --noise-scale --object-noise-scale`).
+///
+/// Recorded with every grasp since 2026-12-17, so that a file says which cell it comes from and
+/// `collect --resume` refuses to append grasps of another cell; files written before lack it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CellCalibration {
+    /// Friction coefficient of the gel pads (combined with the object's by `Multiply`).
+    pub gel_friction: f64,
+    /// Physics solver iterations per step.
+    pub solver_iterations: usize,
+    /// Coulomb friction per contact point (`false`: rapier's simplified model with a twist term).
+    pub coulomb_friction: bool,
+    /// Physics time step, seconds.
+    pub dt_s: f64,
+    /// Lateral noise amplitude as a fraction of the object's half size (all objects).
+    pub noise_fraction_of_half_extent: f64,
+    /// This object's own noise tailoring (multiplies the amplitude).
+    pub object_noise_scale: f64,
+}
+
 /// The scalar part of a grasp: exactly the JSON body of the `/grasp` message.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct GraspInfo {
@@ -172,6 +195,10 @@ pub struct GraspInfo {
     /// the motion. Empty otherwise (and then absent from the JSON, so older files still read).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub explored: Vec<RegraspInfo>,
+    /// The cell calibration the grasp was simulated in; `None` in files written before it was
+    /// recorded (absent from the JSON) and for grasps that do not come from the simulator.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell: Option<CellCalibration>,
 }
 
 impl GraspInfo {

@@ -129,6 +129,29 @@ fn dense_exploration_labels_every_grid_motion_consistently() {
     for task in plan.tasks() {
         assert_eq!(task.explore_m, explore.grid_m());
         let record = run_task(&cfg, obj, &task).unwrap();
+        // Each grasp records the cell it was simulated in, and that survives the JSON.
+        let cell = record.info.cell.expect("the cell calibration is recorded");
+        assert_eq!(
+            (
+                cell.gel_friction,
+                cell.solver_iterations,
+                cell.coulomb_friction
+            ),
+            (2.0, 16, false)
+        );
+        assert_eq!(
+            (cell.dt_s, cell.noise_fraction_of_half_extent),
+            (0.002, 1.5)
+        );
+        assert_eq!(cell.object_noise_scale, obj.lateral_noise_scale);
+        let json = serde_json::to_value(&record.info).unwrap();
+        let back: regrasp_sim::record::GraspInfo = serde_json::from_value(json.clone()).unwrap();
+        assert_eq!(back, record.info);
+        // A grasp written before the field existed reads as "not recorded".
+        let mut old = json;
+        old.as_object_mut().unwrap().remove("cell");
+        let old: regrasp_sim::record::GraspInfo = serde_json::from_value(old).unwrap();
+        assert_eq!(old.cell, None);
         let motions: Vec<f64> = record
             .info
             .explored

@@ -144,6 +144,7 @@ pub fn synthetic_record(object: &str, index: u32, seed: u64) -> GraspRecord {
             drop_time_s: ti_s.map(|t| t - 0.05),
             regrasp: regrasp_info,
             explored: Vec::new(),
+            cell: None,
         },
         imprints,
         background,
