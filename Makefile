@@ -40,8 +40,10 @@ lint: setup
 	$(VENV)/bin/ruff check python tests
 	$(VENV)/bin/ruff format --check python tests
 
+# --release: the tests share the optimised dependencies the CLI was just built with (one
+# full compile of rapier & co. instead of two) and the simulated episodes run at full speed.
 test: setup lint
-	cargo test --workspace --locked
+	cargo test --workspace --locked --release
 	$(PY) -m pytest -q
 
 bench: setup
