@@ -304,25 +304,42 @@ fn _write_synthetic_dataset(
     if objects.is_empty() {
         return Err(PyValueError::new_err("objects must not be empty"));
     }
+    if truncate_tail && n == 0 {
+        return Err(PyValueError::new_err(
+            "truncate_tail needs at least one grasp",
+        ));
+    }
+    let record = |k: usize| {
+        let object = &objects[k % objects.len()];
+        synthetic_record(object, (k / objects.len()) as u32, seed)
+    };
     py.detach(|| -> Result<(), SimError> {
         let mut w = LogWriter::create(&path)?;
         for k in 0..n {
-            let object = &objects[k % objects.len()];
-            w.write_grasp(&synthetic_record(object, (k / objects.len()) as u32, seed))?;
+            w.write_grasp(&record(k))?;
         }
         w.finish()?;
         if truncate_tail {
+            // The file length once the first `k` grasps are flushed (what a run killed right
+            // after grasp k leaves): the cut goes into the middle of the last grasp's bytes,
+            // whatever the size of the summary after them.
+            let flushed_len = |k: usize| -> Result<u64, SimError> {
+                let mut w = LogWriter::new(std::io::Cursor::new(Vec::new()), &path)?;
+                for j in 0..k {
+                    w.write_grasp(&record(j))?;
+                }
+                Ok(w.abandon().into_inner().len() as u64)
+            };
+            let cut = (flushed_len(n - 1)? + flushed_len(n)?) / 2;
             let io = |source| SimError::Io {
                 path: path.clone(),
                 source,
             };
-            let len = std::fs::metadata(&path).map_err(io)?.len();
             let file = std::fs::OpenOptions::new()
                 .write(true)
                 .open(&path)
                 .map_err(io)?;
-            // Cut into the summary and the last grasp's chunk.
-            file.set_len(len * 9 / 10).map_err(io)?;
+            file.set_len(cut).map_err(io)?;
         }
         Ok(())
     })
