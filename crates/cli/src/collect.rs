@@ -310,7 +310,7 @@ fn check_resume_cell(
 }
 
 /// One line for a cell calibration, e.g. `gel friction 2, 16 solver iterations, twist friction,
-/// noise scale 1.5 × 1`.
+/// dt 2 ms, noise scale 1.5 × 1` (the noise fraction of the half size × the object's own scale).
 pub fn describe_calibration(c: &CellCalibration) -> String {
     format!(
         "gel friction {}, {} solver iterations, {} friction, dt {} ms, noise scale {} × {}",
