@@ -325,12 +325,22 @@ def extra_only_objects(
     return rows
 
 
-def _loo_pool(
-    paths: Sequence[str | Path], grasps_per_object: int | None, objects: Sequence[str]
-) -> GraspDataset:
+def _read_limited(paths: Sequence[str | Path], grasps_per_object: int | None) -> GraspDataset:
+    """The grasps of ``paths`` with an index below ``grasps_per_object`` (all if None)."""
     dataset = GraspDataset(paths)
     if grasps_per_object is not None:
         dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
+    return dataset
+
+
+def _read_extra(extra_paths: Sequence[str | Path]) -> GraspDataset | None:
+    return GraspDataset(list(extra_paths)) if extra_paths else None
+
+
+def _loo_pool(
+    paths: Sequence[str | Path], grasps_per_object: int | None, objects: Sequence[str]
+) -> GraspDataset:
+    dataset = _read_limited(paths, grasps_per_object)
     return dataset.subset(np.isin(dataset.objects, list(objects)))
 
 
@@ -343,8 +353,8 @@ def _fold_in_worker(
     extra_paths: Sequence[str | Path] = (),
 ) -> dict[str, Any]:
     """:func:`_fold` in a worker process: reads the data itself (nothing large is pickled)."""
-    extra = GraspDataset(list(extra_paths)) if extra_paths else None
-    return _fold(_loo_pool(paths, grasps_per_object, objects), obj, config, extra)
+    pool = _loo_pool(paths, grasps_per_object, objects)
+    return _fold(pool, obj, config, _read_extra(extra_paths))
 
 
 def _known_in_worker(
@@ -355,11 +365,8 @@ def _known_in_worker(
     extra_paths: Sequence[str | Path] = (),
 ) -> dict[str, Any]:
     """:func:`known_objects` in a worker process, on the data :func:`evaluate` reads."""
-    dataset = GraspDataset(paths)
-    if grasps_per_object is not None:
-        dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
-    extra = GraspDataset(list(extra_paths)) if extra_paths else None
-    return known_objects(dataset, config, test_fraction, extra)
+    dataset = _read_limited(paths, grasps_per_object)
+    return known_objects(dataset, config, test_fraction, _read_extra(extra_paths))
 
 
 def _report_known(known: dict[str, Any]) -> None:
@@ -673,11 +680,9 @@ def evaluate(
         raise RegraspInputError("--extra-only needs --extra-train-data")
     out_dir = Path(out_dir)
     start, cpu_start = time.perf_counter(), time.process_time()
-    dataset = GraspDataset(paths)
-    if grasps_per_object is not None:
-        dataset = dataset.subset(dataset.records.grasp_ids < grasps_per_object)
+    dataset = _read_limited(paths, grasps_per_object)
     loo = loo_objects(dataset, objects) if unknown else []
-    extra = GraspDataset(list(extra_train)) if extra_train else None
+    extra = _read_extra(extra_train)
     scored = set(loo) | (set(dataset.objects.tolist()) if known else set())
     if extra is not None:
         overlap = sorted(scored & set(extra.objects.tolist()))

@@ -170,10 +170,27 @@ impl PhysicsArgs {
 
     /// The calibration `cfg` runs with, every field set: what a results record states.
     pub fn of_cell(cfg: &CellConfig) -> Self {
+        Self::every_field(
+            cfg.gripper.sensor.gel_friction,
+            cfg.solver_iterations,
+            cfg.coulomb_friction,
+        )
+    }
+
+    /// The calibration a grasp record names ([`CellCalibration`]), every field set.
+    pub fn of_record(cell: &CellCalibration) -> Self {
+        Self::every_field(
+            cell.gel_friction,
+            cell.solver_iterations,
+            cell.coulomb_friction,
+        )
+    }
+
+    fn every_field(gel_friction: f64, solver_iterations: usize, coulomb_friction: bool) -> Self {
         Self {
-            gel_friction: Some(cfg.gripper.sensor.gel_friction),
-            solver_iterations: Some(cfg.solver_iterations),
-            friction_model: Some(if cfg.coulomb_friction {
+            gel_friction: Some(gel_friction),
+            solver_iterations: Some(solver_iterations),
+            friction_model: Some(if coulomb_friction {
                 FrictionModelArg::Coulomb
             } else {
                 FrictionModelArg::Twist
@@ -312,15 +329,9 @@ fn check_resume_cell(
 /// One line for a cell calibration, e.g. `gel friction 2, 16 solver iterations, twist friction,
 /// dt 2 ms, noise scale 1.5 × 1` (the noise fraction of the half size × the object's own scale).
 pub fn describe_calibration(c: &CellCalibration) -> String {
+    let physics = PhysicsArgs::of_record(c).describe().unwrap_or_default();
     format!(
-        "gel friction {}, {} solver iterations, {} friction, dt {} ms, noise scale {} × {}",
-        c.gel_friction,
-        c.solver_iterations,
-        if c.coulomb_friction {
-            "coulomb"
-        } else {
-            "twist"
-        },
+        "{physics}, dt {} ms, noise scale {} × {}",
         c.dt_s * 1e3,
         c.noise_fraction_of_half_extent,
         c.object_noise_scale
