@@ -111,6 +111,12 @@ pub struct NoiseArgs {
     /// generated and user objects); repeatable, e.g. `--object-noise-scale metal_bar=0.5`.
     #[arg(long, value_name = "NAME=F", allow_negative_numbers = true)]
     pub object_noise_scale: Vec<String>,
+    /// Border noise instead of the uniform noise (the paper's "grasps at the borders"): each
+    /// grasp goes to one of the object's two ends along the lateral axis (side at random), the
+    /// pad's outer edge on the end, then moved uniformly within ±W mm (inward or past the end);
+    /// `--noise-scale` and `--object-noise-scale` are then unused. Recorded with every grasp.
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    pub border_noise_mm: Option<f64>,
 }
 
 /// The cell's contact-physics options shared by `collect` and `eval regrasp`: a researcher's
@@ -239,10 +245,18 @@ impl NoiseArgs {
     /// Applies both options: the per-object scales to `objects`, the multiplier to `cfg`.
     ///
     /// # Errors
-    /// See [`apply_object_noise_scales`] and [`set_noise_scale`].
+    /// See [`apply_object_noise_scales`] and [`set_noise_scale`]; a `--border-noise-mm` that is
+    /// not a finite number ≥ 0.
     pub fn apply(&self, objects: &mut [ObjectSpec], cfg: &mut CellConfig) -> Result<()> {
         apply_object_noise_scales(objects, &self.object_noise_scale)?;
-        set_noise_scale(cfg, self.noise_scale)
+        set_noise_scale(cfg, self.noise_scale)?;
+        if let Some(mm) = self.border_noise_mm {
+            if !(mm.is_finite() && mm >= 0.0) {
+                bail!("--border-noise-mm must be a finite number >= 0, got {mm}");
+            }
+            cfg.noise.border_spread_m = Some(mm * 1e-3);
+        }
+        Ok(())
     }
 }
 
@@ -304,8 +318,8 @@ fn check_resume_cell(
     if let Some(then) = info.cell.filter(|then| *then != now) {
         bail!(
             "{}: grasp {} was collected in another cell ({}), this run's is {} (different \
-             --gel-friction, --solver-iterations, --friction-model, --noise-scale or \
-             --object-noise-scale?)",
+             --gel-friction, --solver-iterations, --friction-model, --noise-scale, \
+             --object-noise-scale or --border-noise-mm?)",
             out.display(),
             info.grasp_id,
             describe_calibration(&then),
@@ -327,15 +341,18 @@ fn check_resume_cell(
 }
 
 /// One line for a cell calibration, e.g. `gel friction 2, 16 solver iterations, twist friction,
-/// dt 2 ms, noise scale 1.5 × 1` (the noise fraction of the half size × the object's own scale).
+/// dt 2 ms, noise scale 1.5 × 1` (the noise fraction of the half size × the object's own scale),
+/// or `…, dt 2 ms, border noise ± 30 mm` for border noise.
 pub fn describe_calibration(c: &CellCalibration) -> String {
     let physics = PhysicsArgs::of_record(c).describe().unwrap_or_default();
-    format!(
-        "{physics}, dt {} ms, noise scale {} × {}",
-        c.dt_s * 1e3,
-        c.noise_fraction_of_half_extent,
-        c.object_noise_scale
-    )
+    let noise = match c.noise_border_spread_m {
+        Some(spread_m) => format!("border noise ± {} mm", spread_m * 1e3),
+        None => format!(
+            "noise scale {} × {}",
+            c.noise_fraction_of_half_extent, c.object_noise_scale
+        ),
+    };
+    format!("{physics}, dt {} ms, {noise}", c.dt_s * 1e3)
 }
 
 /// Sets the cell's lateral noise multiplier from `--noise-scale`.

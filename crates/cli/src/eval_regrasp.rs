@@ -639,6 +639,9 @@ struct RunConfig {
     /// Each object's tailored noise scale (after `--object-noise-scale`), in `objects` order.
     object_noise_scales: Vec<f64>,
     noise_scale: f64,
+    /// `--border-noise-mm` (absent: the uniform noise, as in every folder written before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    border_noise_mm: Option<f64>,
     gripper_urdf: Option<String>,
     floor_clearance_mm: f64,
     min_gain: f32,
@@ -681,6 +684,7 @@ impl RunConfig {
             objects: objects.iter().map(|o| o.name.clone()).collect(),
             object_noise_scales: objects.iter().map(|o| o.lateral_noise_scale).collect(),
             noise_scale: args.noise.noise_scale,
+            border_noise_mm: args.noise.border_noise_mm,
             gripper_urdf: args.gripper_urdf.as_ref().map(|p| p.display().to_string()),
             floor_clearance_mm: args.floor_clearance_mm,
             min_gain: args.min_gain,
@@ -860,8 +864,15 @@ impl Report {
         let mut s = String::new();
         let n_grasps = self.trials.len();
         s.push_str(&format!(
-            "# Table II (simulated): regrasp success per object\n\nModel `{}`, seed {}, {} grasps per object, candidates `{}`, noise scale {}; success = label > 0.5; 95 % Wilson intervals; paper values in parentheses.\n\n",
-            self.run.model, self.run.seed, self.run.grasps_per_object, self.run.candidates, self.run.noise_scale
+            "# Table II (simulated): regrasp success per object\n\nModel `{}`, seed {}, {} grasps per object, candidates `{}`, {}; success = label > 0.5; 95 % Wilson intervals; paper values in parentheses.\n\n",
+            self.run.model,
+            self.run.seed,
+            self.run.grasps_per_object,
+            self.run.candidates,
+            match self.run.border_noise_mm {
+                Some(mm) => format!("border noise ± {mm} mm"),
+                None => format!("noise scale {}", self.run.noise_scale),
+            }
         ));
         let scales: Vec<String> = self
             .run
@@ -870,10 +881,15 @@ impl Report {
             .zip(&self.run.object_noise_scales)
             .map(|(o, k)| format!("{o} {k}"))
             .collect();
-        s.push_str(&format!(
-            "Per-object noise scales (amplitude = noise scale × object scale × half length): {}.\n\n",
-            scales.join(", ")
-        ));
+        match self.run.border_noise_mm {
+            Some(mm) => s.push_str(&format!(
+                "Border noise (`--border-noise-mm {mm}`): every grasp at one of the object's ends, the pad's outer edge on the end ± {mm} mm; the noise scales are unused.\n\n"
+            )),
+            None => s.push_str(&format!(
+                "Per-object noise scales (amplitude = noise scale × object scale × half length): {}.\n\n",
+                scales.join(", ")
+            )),
+        }
         if let Some(physics) = self.run.physics.describe() {
             s.push_str(&format!("Cell physics: {physics}.\n\n"));
         }
@@ -1178,6 +1194,7 @@ impl Report {
             "grasps_per_object": self.run.grasps_per_object,
             "candidates": self.run.candidates.name(),
             "noise_scale": self.run.noise_scale,
+            "border_noise_mm": self.run.border_noise_mm,
             "success_rule": "label > 0.5",
             "policies": self.run.policies.iter().map(|p| p.name()).collect::<Vec<_>>(),
             "objects": objects,

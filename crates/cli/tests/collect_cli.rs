@@ -278,6 +278,46 @@ fn noise_scale_zero_grasps_at_the_proposal() {
 }
 
 #[test]
+fn border_noise_is_recorded_and_resumes_only_into_its_own_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let show = |file: &str, grasp: &str| {
+        let out = regrasp(&["show", file, "--grasp", grasp, "--out", "k.png"], d);
+        assert!(out.status.success(), "{out:?}");
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    assert!(
+        collect_metal_bar(d, &["--border-noise-mm", "30"], "border.mcap")
+            .status
+            .success()
+    );
+    assert!(collect_metal_bar(d, &[], "uniform.mcap").status.success());
+    for grasp in ["0", "1"] {
+        let border = show("border.mcap", grasp);
+        assert!(border.contains("border noise ± 30 mm"), "{border}");
+        let uniform = show("uniform.mcap", grasp);
+        assert!(uniform.contains("noise scale 1.5 × 1"), "{uniform}");
+        assert_ne!(border.lines().next(), uniform.lines().next());
+    }
+    // Neither file takes the other's grasps, and both are left as they were.
+    for (file, extra, needle) in [
+        ("border.mcap", &[][..], "border noise ± 30 mm), this run's is"),
+        ("uniform.mcap", &["--border-noise-mm", "30"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, dt 2 ms, border noise"),
+        ("border.mcap", &["--border-noise-mm", "20"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, dt 2 ms, border noise ± 20 mm"),
+    ] {
+        let before = std::fs::read(d.join(file)).unwrap();
+        let out = collect_metal_bar(d, &[&["--resume"][..], extra].concat(), file);
+        assert_one_line_error(&out, needle);
+        assert_eq!(before, std::fs::read(d.join(file)).unwrap());
+    }
+    for bad in ["-1", "nan", "inf"] {
+        let out = collect_metal_bar(d, &["--border-noise-mm", bad], "bad.mcap");
+        assert_one_line_error(&out, "--border-noise-mm");
+    }
+    assert!(!d.join("bad.mcap").exists());
+}
+
+#[test]
 fn physics_options_default_to_the_cell_and_change_the_outcomes() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -330,6 +330,11 @@ fn shards_merge_into_the_whole_run() {
         "part1",
     ));
     ok(eval(&["--seed", "5", "--shard", "1/2"], "other_seed"));
+    // Border noise is another run: stated in the report and kept apart when merging.
+    ok(eval(
+        &["--seed", "4", "--shard", "1/2", "--border-noise-mm", "30"],
+        "border",
+    ));
     let merge = |parts: &[&str], out: &str| {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_regrasp"));
         cmd.args(["eval", "regrasp", "--merge"]);
@@ -359,11 +364,17 @@ fn shards_merge_into_the_whole_run() {
     }
     std::fs::write(legacy.join("table2.json"), old.to_string()).unwrap();
     std::fs::write(legacy.join("trials.jsonl"), read("part1", "trials.jsonl")).unwrap();
+    let border: serde_json::Value = serde_json::from_str(&read("border", "table2.json")).unwrap();
+    assert_eq!(border["run"]["border_noise_mm"], 30.0);
+    assert!(report["run"].get("border_noise_mm").is_none(), "{report}");
+    assert!(read("border", "table2.md").contains("border noise ± 30 mm; success"));
+    assert_ne!(read("border", "grasps.csv"), read("part1", "grasps.csv"));
 
     // Parts of different runs, a part given twice, a folder that is not a part: one line, exit 2.
     for (parts, needle) in [
         (&["part0", "other_seed"][..], "not a part of the same run"),
         (&["part0", "legacy"][..], "not a part of the same run"),
+        (&["part0", "border"][..], "not a part of the same run"),
         (&["part0", "part0"][..], "also in an earlier part"),
         (&["part0", "missing"][..], "missing/table2.json"),
     ] {

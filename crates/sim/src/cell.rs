@@ -341,6 +341,14 @@ impl CellConfig {
                 reason: "must be finite and >= 0".into(),
             });
         }
+        if let Some(spread_m) = self.noise.border_spread_m {
+            if !(spread_m.is_finite() && spread_m >= 0.0) {
+                return Err(SimError::InvalidParameter {
+                    name: "noise.border_spread_m".into(),
+                    reason: format!("{spread_m}: must be finite and >= 0"),
+                });
+            }
+        }
         if self.solver_iterations == 0 {
             return Err(SimError::InvalidParameter {
                 name: "solver_iterations".into(),

@@ -44,7 +44,7 @@ use regrasp_tactile::render::{GapField, ImprintRenderer};
 
 use crate::camera::{point_cloud, render_depth, DepthImage, PointCloud};
 use crate::cell::{Cell, CellConfig, FingerCommand};
-use crate::grasp::{clear_opening_m, offset_pose, propose, Proposal};
+use crate::grasp::{border_offset_m, clear_opening_m, offset_pose, propose, Proposal};
 use crate::label::{detect, eq1_label, Detection};
 use crate::objects::ObjectSpec;
 use crate::record::{CellCalibration, GraspInfo, GraspRecord, HandPose, ImprintPair, RegraspInfo};
@@ -166,11 +166,20 @@ impl Episode {
             match propose(&cloud, &cfg.bin, &cfg.gripper, &cfg.proposal) {
                 Ok(proposal) => {
                     let u: f64 = rng.random_range(-1.0..=1.0);
-                    let noise_offset_m = cfg.noise.fixed_offset_m.unwrap_or(
-                        u * cfg.noise.fraction_of_half_extent
-                            * object.lateral_noise_scale
-                            * proposal.lateral_half_extent_m,
-                    );
+                    let random_offset_m = match cfg.noise.border_spread_m {
+                        Some(spread_m) => border_offset_m(
+                            u,
+                            proposal.lateral_ends_m,
+                            geometry.active_area_m[1] / 2.0,
+                            spread_m,
+                        ),
+                        None => {
+                            u * cfg.noise.fraction_of_half_extent
+                                * object.lateral_noise_scale
+                                * proposal.lateral_half_extent_m
+                        }
+                    };
+                    let noise_offset_m = cfg.noise.fixed_offset_m.unwrap_or(random_offset_m);
                     let grasp_pose =
                         offset_pose(&proposal.grasp.world_from_hand, noise_offset_m, 0.0);
                     let rest_end_s = cell.time_s();
@@ -226,6 +235,7 @@ impl Episode {
             dt_s: cfg.dt_s,
             noise_fraction_of_half_extent: cfg.noise.fraction_of_half_extent,
             object_noise_scale: self.object.lateral_noise_scale,
+            noise_border_spread_m: cfg.noise.border_spread_m,
         }
     }
 

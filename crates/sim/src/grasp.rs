@@ -69,6 +69,13 @@ pub struct NoiseConfig {
     pub fraction_of_half_extent: f64,
     /// If set, this offset (metres) replaces the random one (tests, evaluation).
     pub fixed_offset_m: Option<f64>,
+    /// Border noise, the paper's "grasps at the borders" taken literally: if set, the uniform
+    /// noise above is replaced by a grasp at one of the object's two ends along `y_hand` (the
+    /// side drawn at random), placed so that the pad's outer edge lies on the end, plus a
+    /// uniform offset in `±border_spread_m` (metres). The fraction and the objects' noise
+    /// scales are then unused. See [`border_offset_m`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub border_spread_m: Option<f64>,
 }
 
 impl Default for NoiseConfig {
@@ -76,6 +83,7 @@ impl Default for NoiseConfig {
         Self {
             fraction_of_half_extent: 1.5,
             fixed_offset_m: None,
+            border_spread_m: None,
         }
     }
 }
@@ -87,6 +95,9 @@ pub struct Proposal {
     pub grasp: GraspProposal,
     /// The object's half size along `y_hand` from the cloud, metres.
     pub lateral_half_extent_m: f64,
+    /// The object's two ends along `y_hand` from the cloud, relative to the proposal (the
+    /// most negative and the most positive point), metres.
+    pub lateral_ends_m: [f64; 2],
     /// Highest object point, metres above the floor.
     pub top_z_m: f64,
     /// Number of object points used.
@@ -141,7 +152,7 @@ pub fn propose(
     let max_open = gripper.max_opening_m();
     let cone_sin = (cfg.assumed_friction.atan()).sin();
 
-    let mut best: Option<(f64, f64, f64, GraspProposal)> = None;
+    let mut best: Option<(f64, [f64; 2], f64, GraspProposal)> = None;
     for k in 0..cfg.yaw_candidates.max(1) {
         let yaw = yaw0 + std::f64::consts::PI * k as f64 / cfg.yaw_candidates.max(1) as f64;
         let a = Vector2::new(yaw.cos(), yaw.sin());
@@ -221,23 +232,45 @@ pub fn propose(
             lmin = lmin.min(d.dot(&l));
             lmax = lmax.max(d.dot(&l));
         }
-        let half_extent = (lmax - lmin) / 2.0;
         let score = width - 0.01 * antipodal;
         if best.as_ref().is_none_or(|b| score < b.0) {
-            best = Some((score, half_extent, width, grasp));
+            best = Some((score, [lmin, lmax], width, grasp));
         }
     }
-    let Some((_, half_extent, _, grasp)) = best else {
+    let Some((_, lateral_ends_m, _, grasp)) = best else {
         return Err(
             "no yaw gives an antipodal grasp that fits the stroke and clears the bin".into(),
         );
     };
     Ok(Proposal {
         grasp,
-        lateral_half_extent_m: half_extent,
+        lateral_half_extent_m: (lateral_ends_m[1] - lateral_ends_m[0]) / 2.0,
+        lateral_ends_m,
         top_z_m: top_z,
         object_points: idx.len(),
     })
+}
+
+/// The lateral offset of a border-noise grasp ([`NoiseConfig::border_spread_m`]) from one
+/// uniform draw `u` in `[-1, 1]`: its sign picks the end (`ends_m[1]` for `u ≥ 0`, `ends_m[0]`
+/// otherwise), and `|u|` runs the grasp from `spread_m` inside the border to `spread_m` past it,
+/// the border being where the pad's outer edge (`pad_half_width_m` from its centre) meets the end.
+///
+/// ```
+/// use regrasp_sim::grasp::border_offset_m;
+/// // A 200 mm object centred on the proposal, a 32 mm pad, ±30 mm.
+/// let ends_m = [-0.1, 0.1];
+/// assert!((border_offset_m(0.5, ends_m, 0.016, 0.03) - 0.084).abs() < 1e-12);
+/// assert!((border_offset_m(1.0, ends_m, 0.016, 0.03) - 0.114).abs() < 1e-12);
+/// assert!((border_offset_m(-0.0001, ends_m, 0.016, 0.03) + 0.054).abs() < 1e-5);
+/// ```
+pub fn border_offset_m(u: f64, ends_m: [f64; 2], pad_half_width_m: f64, spread_m: f64) -> f64 {
+    let along = (2.0 * u.abs() - 1.0) * spread_m;
+    if u >= 0.0 {
+        ends_m[1] - pad_half_width_m + along
+    } else {
+        ends_m[0] + pad_half_width_m - along
+    }
 }
 
 /// The widest finger opening (up to the gripper's maximum) at `pose` that keeps both fingers

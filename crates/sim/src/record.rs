@@ -154,6 +154,11 @@ pub struct CellCalibration {
     pub noise_fraction_of_half_extent: f64,
     /// This object's own noise tailoring (multiplies the amplitude).
     pub object_noise_scale: f64,
+    /// Border noise's spread, metres (`regrasp collect --border-noise-mm`;
+    /// `NoiseConfig::border_spread_m`): grasps at the objects' ends instead of the uniform
+    /// noise. `None` (absent from the JSON) for the uniform noise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_border_spread_m: Option<f64>,
 }
 
 /// The scalar part of a grasp: exactly the JSON body of the `/grasp` message.

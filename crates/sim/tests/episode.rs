@@ -215,3 +215,50 @@ fn heavy_objects_hold_40_mm_off_centre_in_the_default_cell_but_slipped_in_the_ea
     assert!(now >= 5.0, "default cell: {now} of 6");
     assert!(before <= 2.0, "earlier calibration: {before} of 6");
 }
+
+/// Border noise (`NoiseConfig::border_spread_m`) puts every grasp at one of the object's ends:
+/// with no spread the pad's outer edge lies exactly on the end seen in the cloud, with a spread
+/// the grasp stays within it of that border, both ends occur, and the record names the noise.
+#[test]
+fn border_noise_grasps_at_the_ends_within_the_spread() {
+    let lib = ObjectLibrary::builtin().unwrap();
+    let obj = lib.get("metal_bar").unwrap();
+    let pad_half_m = CellConfig::builtin()
+        .unwrap()
+        .gripper
+        .sensor
+        .geometry
+        .active_area_m[1]
+        / 2.0;
+    let mut cfg = CellConfig::builtin().unwrap();
+    let mut signs = [0, 0];
+    for (spread_m, indices) in [(0.0, 0..6), (0.03, 6..12)] {
+        cfg.noise.border_spread_m = Some(spread_m);
+        for index in indices {
+            let episode = Episode::new(&cfg, obj, 5, index).unwrap();
+            let [low_m, high_m] = episode.proposal().lateral_ends_m;
+            assert!(low_m < 0.0 && high_m > 0.0, "{low_m} {high_m}");
+            let offset_m = episode.noise_offset_m();
+            let (border_m, side) = if offset_m >= 0.0 {
+                (high_m - pad_half_m, 1)
+            } else {
+                (low_m + pad_half_m, 0)
+            };
+            signs[side] += 1;
+            assert!(
+                (offset_m - border_m).abs() <= spread_m + 1e-12,
+                "offset {offset_m} m, border {border_m} m, spread {spread_m} m"
+            );
+            let cell = episode.cell_calibration();
+            assert_eq!(cell.noise_border_spread_m, Some(spread_m));
+        }
+    }
+    assert!(signs[0] > 0 && signs[1] > 0, "both ends: {signs:?}");
+    // The uniform noise records no border spread, and a bad spread is refused.
+    let uniform = Episode::new(&CellConfig::builtin().unwrap(), obj, 5, 0).unwrap();
+    assert_eq!(uniform.cell_calibration().noise_border_spread_m, None);
+    for bad in [f64::NAN, -0.01, f64::INFINITY] {
+        cfg.noise.border_spread_m = Some(bad);
+        assert!(Episode::new(&cfg, obj, 5, 0).is_err(), "{bad}");
+    }
+}
