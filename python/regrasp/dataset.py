@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -159,6 +160,9 @@ class GraspRecords:
     executed and shaken), NaN-padded; None when no grasp has one. ``simulated_motion_m`` (N×2,
     metres, or None) is the hand motion a simulated grasp's imprints were shifted by, NaN on
     real grasps; :meth:`candidate_groups` gathers each real grasp with its simulated ones.
+    ``cells`` counts, per file read, its grasps of each cell calibration (the ``/grasp``
+    record's ``cell`` as JSON, :data:`CELL_NOT_RECORDED` for files written before it was
+    recorded); like ``sources`` it describes the files read, not the selected rows.
     """
 
     left: np.ndarray
@@ -176,6 +180,7 @@ class GraspRecords:
     explored_motion_m: np.ndarray | None = None
     explored_label: np.ndarray | None = None
     simulated_motion_m: np.ndarray | None = None
+    cells: dict[str, dict[str, int]] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.label)
@@ -206,6 +211,7 @@ class GraspRecords:
             simulated_motion_m=(
                 None if self.simulated_motion_m is None else self.simulated_motion_m[mask_or_index]
             ),
+            cells=dict(self.cells),
         )
 
     @property
@@ -249,6 +255,7 @@ class GraspRecords:
                 if any(p.simulated_motion_m is not None for p in parts)
                 else None
             ),
+            cells=_merge_cells(parts),
         )
 
     def candidate_groups(self) -> list[tuple[int, np.ndarray]]:
@@ -423,6 +430,35 @@ def _regrasp_samples(records: GraspRecords) -> list[tuple[int, tuple[float, floa
     return out
 
 
+CELL_NOT_RECORDED = "not recorded"
+"""The :attr:`GraspRecords.cells` key of grasps whose file does not record their cell."""
+
+PHYSICS_FIELDS = ("gel_friction", "solver_iterations", "coulomb_friction", "dt_s")
+"""The fields of a cell calibration that are the contact physics (the rest is the noise)."""
+
+
+def _merge_cells(parts: Sequence[GraspRecords]) -> dict[str, dict[str, int]]:
+    merged: dict[str, dict[str, int]] = {}
+    for part in parts:
+        for source, counts in part.cells.items():
+            into = merged.setdefault(source, {})
+            for cell, n in counts.items():
+                into[cell] = into.get(cell, 0) + n
+    return merged
+
+
+def physics_calibrations(cells: dict[str, dict[str, int]]) -> list[dict[str, Any]]:
+    """The distinct contact physics (:data:`PHYSICS_FIELDS`) among :attr:`GraspRecords.cells`,
+    sorted; grasps whose cell is not recorded are left out."""
+    distinct = {
+        json.dumps({k: json.loads(cell).get(k) for k in PHYSICS_FIELDS}, sort_keys=True)
+        for counts in cells.values()
+        for cell in counts
+        if cell != CELL_NOT_RECORDED
+    }
+    return [json.loads(d) for d in sorted(distinct)]
+
+
 def _pick(data: dict[str, Any], names: Sequence[str], source: str) -> Any:
     for name in names:
         if name in data:
@@ -505,6 +541,15 @@ def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
         if not np.all(np.isfinite(explored_motion_m[present])):
             raise RegraspInputError(f"{source}: explored motions must be finite")
 
+    cells: dict[str, int] = {}
+    recorded = data.get("cell")
+    if recorded is not None:
+        if len(recorded) != n:
+            raise RegraspInputError(f"{source}: cell must have {n} entries")
+        for cell in recorded:
+            key = CELL_NOT_RECORDED if cell is None else str(cell)
+            cells[key] = cells.get(key, 0) + 1
+
     return GraspRecords(
         left=left,
         right=right,
@@ -519,6 +564,7 @@ def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
         regrasp_label=regrasp_label,
         explored_motion_m=explored_motion_m,
         explored_label=explored_label,
+        cells={source: cells} if cells else {},
     )
 
 

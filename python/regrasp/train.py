@@ -42,12 +42,14 @@ from regrasp._cli import (
     run_main,
 )
 from regrasp.dataset import (
+    CELL_NOT_RECORDED,
     GraspDataset,
     GraspRecords,
     PreprocessParams,
     channel_stats,
     files_sha256,
     lateral_end_visible,
+    physics_calibrations,
     split_mask,
     with_simulated_regrasps,
 )
@@ -899,6 +901,15 @@ def train_files(
     # (with dense exploration data the whole set is several GB).
     resolution_px = [int(v) for v in dataset.records.left.shape[1:3]]
     trained_objects = sorted(set(dataset.objects.tolist()))
+    cells = dataset.records.cells
+    physics = physics_calibrations(cells)
+    if len(physics) > 1:
+        words = "; ".join(", ".join(f"{k} {v}" for k, v in p.items()) for p in physics)
+        print(
+            f"regrasp train: warning: the data mixes {len(physics)} contact calibrations "
+            f"({words}); the model's metadata lists each file's (training.cells)",
+            file=sys.stderr,
+        )
     del dataset
     if len(train_set) == 0:
         raise RegraspInputError("every grasp fell into the validation split; lower --val-fraction")
@@ -942,6 +953,13 @@ def train_files(
         "data_sha256": files_sha256(paths),
         "objects": trained_objects,
         "objects_seen": sorted(seen),
+        "cells": {
+            source: [
+                {"cell": None if c == CELL_NOT_RECORDED else json.loads(c), "grasps": n}
+                for c, n in counts.items()
+            ]
+            for source, counts in cells.items()
+        },
         "init_from": (
             None
             if config.init_from is None

@@ -470,6 +470,58 @@ def test_exploration_collect_trains_on_its_simulated_regrasps(tmp_path, regrasp_
     assert meta["training"]["config"]["regrasp_samples"] == "simulated"
 
 
+def test_training_records_the_cells_and_warns_on_mixed_physics(tmp_path, regrasp_binary):
+    # Each grasp names its cell calibration; `train` lists each file's in the model's metadata
+    # and warns (one line) when the files mix contact physics.
+    import os
+    import subprocess
+    import sys
+
+    from regrasp.dataset import CELL_NOT_RECORDED, physics_calibrations, read_records
+
+    common = ["collect", "--objects", "metal_bar", "--grasps-per-object", "2", "--seed", "3"]
+    files = {"default": [], "slippery": ["--gel-friction", "1.0"], "border": ["--border-noise-mm",
+                                                                                "30"]}  # fmt: skip
+    for name, extra in files.items():
+        subprocess.run([regrasp_binary, *common, *extra, "--out", str(tmp_path / f"{name}.mcap")],
+                       check=True, capture_output=True)  # fmt: skip
+    cells = [json.loads(c) for c in regrasp.read_grasps(tmp_path / "slippery.mcap")["cell"]]
+    assert [c["gel_friction"] for c in cells] == [1.0, 1.0]
+    assert cells[0]["solver_iterations"] == 16 and cells[0]["coulomb_friction"] is False
+    records = read_records([tmp_path / "default.mcap", tmp_path / "border.mcap"])
+    assert len(physics_calibrations(records.cells)) == 1  # other noise, the same physics
+    assert [json.loads(c).get("noise_border_spread_m") for counts in records.cells.values()
+            for c in counts] == [None, 0.03]  # fmt: skip
+    assert records.select(np.arange(1)).cells == records.cells
+    env = {**os.environ, "REGRASP_PYTHON": sys.executable}
+
+    def train(names: list[str]) -> tuple[dict, str]:
+        model = tmp_path / f"{'_'.join(names)}.pt"
+        out = subprocess.run(
+            [regrasp_binary, "train", "--data", *[str(tmp_path / f"{n}.mcap") for n in names],
+             "--out", str(model), "--epochs", "1", "--input-size", "48", "64",
+             "--val-fraction", "0", "--quiet"],
+            check=True, capture_output=True, text=True, env=env,
+        )  # fmt: skip
+        return load_torchscript(model)[1]["training"], out.stderr
+
+    training, stderr = train(["default", "border"])
+    assert "warning" not in stderr, stderr
+    listed = training["cells"][str(tmp_path / "border.mcap")]
+    assert listed == [{"cell": listed[0]["cell"], "grasps": 2}]
+    assert listed[0]["cell"]["noise_border_spread_m"] == 0.03
+    training, stderr = train(["default", "slippery"])
+    warning = [line for line in stderr.splitlines() if "warning" in line]
+    assert len(warning) == 1 and "mixes 2 contact calibrations" in warning[0], stderr
+    assert "gel_friction 1.0" in warning[0] and "gel_friction 2.0" in warning[0]
+    # A file that does not record its cell (written before 2026-12-17, or not by the simulator).
+    old = tmp_path / "old.mcap"
+    _native._write_synthetic_dataset(str(old), 3, seed=1)
+    assert regrasp.read_grasps(old)["cell"] == [None, None, None]
+    assert read_records([old]).cells == {str(old): {CELL_NOT_RECORDED: 3}}
+    assert physics_calibrations(read_records([old]).cells) == []
+
+
 def test_dense_exploration_collect_labels_every_candidate(tmp_path, regrasp_binary):
     # `regrasp collect --explore-every-motion` on the real cell: each grasp carries the outcome
     # of every non-zero motion of its grid, and training gets one simulated grasp per motion.

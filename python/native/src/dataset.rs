@@ -64,6 +64,8 @@ struct Columns {
     regrasp_ti_s: Vec<f64>,
     /// Per grasp, the dense exploration's `(dy, dz, label)` entries.
     explored: Vec<Vec<[f64; 3]>>,
+    /// Per grasp, its cell calibration as JSON (None where the file does not record it).
+    cell: Vec<Option<String>>,
 }
 
 impl Columns {
@@ -133,6 +135,8 @@ impl Columns {
                 .map(|e| [e.motion_in_hand_m[0], e.motion_in_hand_m[1], e.label])
                 .collect(),
         );
+        self.cell
+            .push(i.cell.as_ref().and_then(|c| serde_json::to_string(c).ok()));
         Ok(())
     }
 }
@@ -219,7 +223,9 @@ fn matrix<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py,
 /// - only if some grasp has a dense exploration (`collect --explore-every-motion`):
 ///   `explored_motion_m` (N, K, 2) float64, the `(dy, dz)` of each explored motion, and
 ///   `explored_label` (N, K) float64, its Eq. 1 label (NaN-padded to the longest list);
-/// - lists of str: `object`, `grasp_name` (`"<object>/<index>"`), `set`;
+/// - lists of str: `object`, `grasp_name` (`"<object>/<index>"`), `set`; `cell`, each grasp's
+///   cell calibration as JSON (gel friction, solver iterations, friction model, time step, the
+///   noise; `regrasp show` prints it), None in files written before it was recorded;
 /// - `source` (the path) and `recovered` (None, or a note when a truncated/damaged tail was
 ///   dropped; a `UserWarning` is issued too).
 ///
@@ -273,6 +279,7 @@ fn read_grasps<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDic
     d.set_item("object", cols.object)?;
     d.set_item("grasp_name", cols.grasp_name)?;
     d.set_item("set", cols.set)?;
+    d.set_item("cell", cols.cell)?;
     d.set_item("source", path.display().to_string())?;
     match note {
         Some(note) => {
