@@ -459,6 +459,31 @@ def physics_calibrations(cells: dict[str, dict[str, int]]) -> list[dict[str, Any
     return [json.loads(d) for d in sorted(distinct)]
 
 
+def cells_by_file(cells: dict[str, dict[str, int]]) -> dict[str, list[dict[str, Any]]]:
+    """:attr:`GraspRecords.cells` as a results record states it: per file, each calibration
+    (a dict; None where not recorded) with its number of grasps."""
+    return {
+        source: [
+            {"cell": None if c == CELL_NOT_RECORDED else json.loads(c), "grasps": n}
+            for c, n in counts.items()
+        ]
+        for source, counts in cells.items()
+    }
+
+
+def mixed_physics_warning(cells: dict[str, dict[str, int]], command: str) -> str | None:
+    """One warning line when the files of ``cells`` mix contact physics
+    (:func:`physics_calibrations`), else None."""
+    physics = physics_calibrations(cells)
+    if len(physics) < 2:
+        return None
+    words = "; ".join(", ".join(f"{k} {v}" for k, v in p.items()) for p in physics)
+    return (
+        f"regrasp {command}: warning: the data mixes {len(physics)} contact calibrations "
+        f"({words}); each file's are listed in the results (cells)"
+    )
+
+
 def _pick(data: dict[str, Any], names: Sequence[str], source: str) -> Any:
     for name in names:
         if name in data:

@@ -49,8 +49,11 @@ from regrasp._cli import (
 from regrasp.dataset import (
     GraspDataset,
     GraspRecords,
+    cells_by_file,
     files_sha256,
     lateral_end_visible,
+    mixed_physics_warning,
+    physics_calibrations,
     split_mask,
 )
 from regrasp.model import BACKBONES
@@ -482,6 +485,10 @@ def render_markdown(report: dict[str, Any]) -> str:
         "predicting the training set's majority class."
     )
     lines.append("")
+    physics = report.get("physics") or []
+    if physics:
+        words = "; ".join(", ".join(f"{k} {v}" for k, v in p.items()) for p in physics)
+        lines += [f"Cell physics of the data: {words}.", ""]
     extra = report.get("extra_train")
     if extra:
         only = report.get("unknown", {}).get("protocol") == "extra_only"
@@ -698,9 +705,14 @@ def evaluate(
                 f"--init-from {config.init_from}: the model was trained on scored object(s) "
                 f"{', '.join(overlap)}; start from a model that has not seen them"
             )
+    warning = mixed_physics_warning(dataset.records.cells, "eval quality")
+    if warning is not None:
+        print(warning, file=sys.stderr)
     report: dict[str, Any] = {
         "data_files": [str(p) for p in paths],
         "data_sha256": files_sha256(paths),
+        "cells": cells_by_file(dataset.records.cells),
+        "physics": physics_calibrations(dataset.records.cells),
         "grasps": len(dataset),
         "config": asdict(config),
         "test_fraction": test_fraction,

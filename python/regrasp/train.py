@@ -42,14 +42,14 @@ from regrasp._cli import (
     run_main,
 )
 from regrasp.dataset import (
-    CELL_NOT_RECORDED,
     GraspDataset,
     GraspRecords,
     PreprocessParams,
+    cells_by_file,
     channel_stats,
     files_sha256,
     lateral_end_visible,
-    physics_calibrations,
+    mixed_physics_warning,
     split_mask,
     with_simulated_regrasps,
 )
@@ -902,14 +902,9 @@ def train_files(
     resolution_px = [int(v) for v in dataset.records.left.shape[1:3]]
     trained_objects = sorted(set(dataset.objects.tolist()))
     cells = dataset.records.cells
-    physics = physics_calibrations(cells)
-    if len(physics) > 1:
-        words = "; ".join(", ".join(f"{k} {v}" for k, v in p.items()) for p in physics)
-        print(
-            f"regrasp train: warning: the data mixes {len(physics)} contact calibrations "
-            f"({words}); the model's metadata lists each file's (training.cells)",
-            file=sys.stderr,
-        )
+    warning = mixed_physics_warning(cells, "train")
+    if warning is not None:
+        print(warning, file=sys.stderr)
     del dataset
     if len(train_set) == 0:
         raise RegraspInputError("every grasp fell into the validation split; lower --val-fraction")
@@ -953,13 +948,7 @@ def train_files(
         "data_sha256": files_sha256(paths),
         "objects": trained_objects,
         "objects_seen": sorted(seen),
-        "cells": {
-            source: [
-                {"cell": None if c == CELL_NOT_RECORDED else json.loads(c), "grasps": n}
-                for c, n in counts.items()
-            ]
-            for source, counts in cells.items()
-        },
+        "cells": cells_by_file(cells),
         "init_from": (
             None
             if config.init_from is None

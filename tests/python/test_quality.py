@@ -22,8 +22,10 @@ def fake_file(tmp_path, monkeypatch):
         _native, "read_grasps", lambda p: store[p] if p in store else real_reader(p)
     )
 
-    def make(name, **kwargs):
+    def make(name, cells=None, **kwargs):
         data = synthetic_grasps(**kwargs)
+        if cells is not None:  # per grasp, the `cell` record's JSON (or None) by position
+            data["cell"] = [cells[i % len(cells)] for i in range(len(data["label"]))]
         path = tmp_path / f"{name}.npz"
         np.savez(path, **data)
         store[str(path)] = data
@@ -73,6 +75,36 @@ def test_table1_writes_all_reports(fake_file, tmp_path, capsys):
         assert float(by_name[name]["accuracy_ci_high"]) == pytest.approx(ci[1], abs=1e-4)
         assert f"{100 * value:.0f} % [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]" in md
     assert by_name["train"]["accuracy_ci_low"] == by_name["mean"]["accuracy_ci_low"] == ""
+
+
+def test_table1_states_the_cells_and_warns_on_mixed_physics(fake_file, tmp_path, capsys):
+    physics = {"gel_friction": 2.0, "solver_iterations": 16, "coulomb_friction": False}
+    cell = {**physics, "dt_s": 0.002, "noise_fraction_of_half_extent": 1.5}
+    cell["object_noise_scale"] = 1.0
+    slippery = {**cell, "gel_friction": 0.5}
+    argv = ["--epochs", "1", "--input-size", "48", "64", "--test-fraction", "0.3", "--skip-unknown"]
+    kwargs = {"objects": ("bar_a", "bar_b"), "grasps_per_object": 6, "seed": 2}
+    one = fake_file("one", cells=[json.dumps(cell)], **kwargs)
+    assert run_main("regrasp eval quality", main, ["--data", str(one), "--out", str(tmp_path / "a"),
+                                                   *argv]) == 0  # fmt: skip
+    report = json.loads((tmp_path / "a" / "table1.json").read_text())
+    assert report["cells"] == {str(one): [{"cell": cell, "grasps": 12}]}
+    assert report["physics"] == [{k: cell[k] for k in ("coulomb_friction", "dt_s", "gel_friction",
+                                                       "solver_iterations")}]  # fmt: skip
+    assert (
+        "Cell physics of the data: coulomb_friction False, dt_s 0.002, gel_friction 2.0"
+        in (tmp_path / "a" / "table1.md").read_text()
+    )
+    assert "warning" not in capsys.readouterr().err
+    mixed = fake_file("mixed", cells=[json.dumps(cell), json.dumps(slippery), None], **kwargs)
+    assert run_main("regrasp eval quality", main, ["--data", str(mixed), "--out",
+                                                   str(tmp_path / "b"), *argv]) == 0  # fmt: skip
+    err = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
+    assert len(err) == 1 and "mixes 2 contact calibrations" in err[0], err
+    counts = json.loads((tmp_path / "b" / "table1.json").read_text())["cells"][str(mixed)]
+    assert (
+        sorted(c["grasps"] for c in counts) == [4, 4, 4] and {"cell": None, "grasps": 4} in counts
+    )
 
 
 def test_paper_objects_are_used_in_table_order(fake_file, tmp_path):
