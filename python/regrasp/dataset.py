@@ -573,6 +573,15 @@ def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
             raise RegraspInputError(f"{source}: cell must have {n} entries")
         for cell in recorded:
             key = CELL_NOT_RECORDED if cell is None else str(cell)
+            if cell is not None:
+                try:
+                    valid = isinstance(json.loads(key), dict)
+                except json.JSONDecodeError:
+                    valid = False
+                if not valid:
+                    raise RegraspInputError(
+                        f"{source}: a cell record is not a JSON object: {key!r}"
+                    )
             cells[key] = cells.get(key, 0) + 1
 
     return GraspRecords(

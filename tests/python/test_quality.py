@@ -101,6 +101,10 @@ def test_table1_states_the_cells_and_warns_on_mixed_physics(fake_file, tmp_path,
                                                    str(tmp_path / "b"), *argv]) == 0  # fmt: skip
     err = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
     assert len(err) == 1 and "mixes 2 contact calibrations" in err[0], err
+    bad = fake_file("bad", cells=["{not json"], **kwargs)
+    assert run_main("regrasp eval quality", main, ["--data", str(bad), "--out", str(tmp_path / "c"),
+                                                   *argv]) == 2  # fmt: skip
+    assert "bad.npz: a cell record is not a JSON object" in capsys.readouterr().err
     counts = json.loads((tmp_path / "b" / "table1.json").read_text())["cells"][str(mixed)]
     assert (
         sorted(c["grasps"] for c in counts) == [4, 4, 4] and {"cell": None, "grasps": 4} in counts
