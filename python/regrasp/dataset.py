@@ -25,6 +25,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -471,17 +472,22 @@ def cells_by_file(cells: dict[str, dict[str, int]]) -> dict[str, list[dict[str, 
     }
 
 
-def mixed_physics_warning(cells: dict[str, dict[str, int]], command: str) -> str | None:
-    """One warning line when the files of ``cells`` mix contact physics
-    (:func:`physics_calibrations`), else None."""
+def describe_physics(physics: Sequence[dict[str, Any]]) -> str:
+    """:func:`physics_calibrations` in words, e.g. ``"coulomb_friction False, dt_s 0.002, ..."``
+    (calibrations separated by ``;``)."""
+    return "; ".join(", ".join(f"{k} {v}" for k, v in p.items()) for p in physics)
+
+
+def warn_if_mixed_physics(cells: dict[str, dict[str, int]], command: str) -> None:
+    """Prints one warning line to stderr when the files of ``cells`` mix contact physics
+    (:func:`physics_calibrations`)."""
     physics = physics_calibrations(cells)
-    if len(physics) < 2:
-        return None
-    words = "; ".join(", ".join(f"{k} {v}" for k, v in p.items()) for p in physics)
-    return (
-        f"regrasp {command}: warning: the data mixes {len(physics)} contact calibrations "
-        f"({words}); each file's are listed in the results (cells)"
-    )
+    if len(physics) > 1:
+        print(
+            f"regrasp {command}: warning: the data mixes {len(physics)} contact calibrations "
+            f"({describe_physics(physics)}); each file's are listed in the results (cells)",
+            file=sys.stderr,
+        )
 
 
 def _pick(data: dict[str, Any], names: Sequence[str], source: str) -> Any:

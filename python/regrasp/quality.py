@@ -50,11 +50,12 @@ from regrasp.dataset import (
     GraspDataset,
     GraspRecords,
     cells_by_file,
+    describe_physics,
     files_sha256,
     lateral_end_visible,
-    mixed_physics_warning,
     physics_calibrations,
     split_mask,
+    warn_if_mixed_physics,
 )
 from regrasp.model import BACKBONES
 from regrasp.score import wilson_interval
@@ -487,8 +488,7 @@ def render_markdown(report: dict[str, Any]) -> str:
     lines.append("")
     physics = report.get("physics") or []
     if physics:
-        words = "; ".join(", ".join(f"{k} {v}" for k, v in p.items()) for p in physics)
-        lines += [f"Cell physics of the data: {words}.", ""]
+        lines += [f"Cell physics of the data: {describe_physics(physics)}.", ""]
     extra = report.get("extra_train")
     if extra:
         only = report.get("unknown", {}).get("protocol") == "extra_only"
@@ -705,9 +705,7 @@ def evaluate(
                 f"--init-from {config.init_from}: the model was trained on scored object(s) "
                 f"{', '.join(overlap)}; start from a model that has not seen them"
             )
-    warning = mixed_physics_warning(dataset.records.cells, "eval quality")
-    if warning is not None:
-        print(warning, file=sys.stderr)
+    warn_if_mixed_physics(dataset.records.cells, "eval quality")
     report: dict[str, Any] = {
         "data_files": [str(p) for p in paths],
         "data_sha256": files_sha256(paths),

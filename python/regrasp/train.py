@@ -49,8 +49,8 @@ from regrasp.dataset import (
     channel_stats,
     files_sha256,
     lateral_end_visible,
-    mixed_physics_warning,
     split_mask,
+    warn_if_mixed_physics,
     with_simulated_regrasps,
 )
 from regrasp.export import DEFAULT_SENSOR, build_metadata, export_torchscript
@@ -902,9 +902,7 @@ def train_files(
     resolution_px = [int(v) for v in dataset.records.left.shape[1:3]]
     trained_objects = sorted(set(dataset.objects.tolist()))
     cells = dataset.records.cells
-    warning = mixed_physics_warning(cells, "train")
-    if warning is not None:
-        print(warning, file=sys.stderr)
+    warn_if_mixed_physics(cells, "train")
     del dataset
     if len(train_set) == 0:
         raise RegraspInputError("every grasp fell into the validation split; lower --val-fraction")

@@ -874,21 +874,23 @@ impl Report {
                 None => format!("noise scale {}", self.run.noise_scale),
             }
         ));
-        let scales: Vec<String> = self
-            .run
-            .objects
-            .iter()
-            .zip(&self.run.object_noise_scales)
-            .map(|(o, k)| format!("{o} {k}"))
-            .collect();
         match self.run.border_noise_mm {
             Some(mm) => s.push_str(&format!(
                 "Border noise (`--border-noise-mm {mm}`): every grasp at one of the object's ends, the pad's outer edge on the end ± {mm} mm; the noise scales are unused.\n\n"
             )),
-            None => s.push_str(&format!(
-                "Per-object noise scales (amplitude = noise scale × object scale × half length): {}.\n\n",
-                scales.join(", ")
-            )),
+            None => {
+                let scales: Vec<String> = self
+                    .run
+                    .objects
+                    .iter()
+                    .zip(&self.run.object_noise_scales)
+                    .map(|(o, k)| format!("{o} {k}"))
+                    .collect();
+                s.push_str(&format!(
+                    "Per-object noise scales (amplitude = noise scale × object scale × half length): {}.\n\n",
+                    scales.join(", ")
+                ));
+            }
         }
         if let Some(physics) = self.run.physics.describe() {
             s.push_str(&format!("Cell physics: {physics}.\n\n"));
