@@ -53,7 +53,9 @@ use crate::grasp::{NoiseConfig, ProposalConfig};
 use crate::gripper::GripperSpec;
 use crate::label::DetectorConfig;
 use crate::objects::ObjectSpec;
+use crate::pad_contact::{PadContactModel, PressurePatch, SoftPadConfig};
 use crate::record::{ForceSample, HandPose, HandPoseSample};
+use crate::soft_pads::{PadFrictionHook, SoftPads};
 use crate::SimError;
 
 /// Gravitational acceleration, m/s².
@@ -229,8 +231,15 @@ pub struct CellConfig {
     pub length_unit_m: f64,
     /// Natural frequency of rapier's contact springs, Hz (stiffness scales with mass).
     pub contact_frequency_hz: f64,
-    /// Coulomb friction per contact point (else rapier's simplified model with a twist term).
+    /// Coulomb friction per contact point (else rapier's simplified model with a twist term)
+    /// for every contact whose friction rapier computes (with the soft pad contact, all but the
+    /// pads' contacts with the object).
     pub coulomb_friction: bool,
+    /// The friction between the pads and the object ([`crate::pad_contact`]): the soft-finger
+    /// model from the gel's pressure field (default) or rapier's rigid-overlap friction.
+    pub pad_contact: PadContactModel,
+    /// Parameters of the soft-finger model.
+    pub soft_pad: SoftPadConfig,
     /// Commanded grip force, newtons (30 N as in the paper).
     pub grip_force_n: f64,
     /// Finger closing speed before contact, m/s.
@@ -279,6 +288,8 @@ impl CellConfig {
             solver_iterations: 16,
             length_unit_m: 0.1,
             coulomb_friction: false,
+            pad_contact: PadContactModel::default(),
+            soft_pad: SoftPadConfig::default(),
             contact_frequency_hz: 300.0,
             grip_force_n: 30.0,
             closing_speed_m_s: 0.1,
@@ -355,6 +366,7 @@ impl CellConfig {
                 reason: "must be at least 1".into(),
             });
         }
+        self.soft_pad.validate()?;
         self.shake.validate()
     }
 }
@@ -394,6 +406,10 @@ pub struct Cell {
     hand_poses: Vec<HandPoseSample>,
     last_force_n: [f64; 2],
     squeeze_n: Option<f64>,
+    /// Each pad's normal force from the last step (soft pad contact only), newtons.
+    last_pad_normal_n: [f64; 2],
+    /// The soft pad contact's state (`None` with [`PadContactModel::Rigid`]).
+    soft: Option<SoftPads>,
 }
 
 /// The pose of a [`HandPose`] as a rapier pose.
@@ -554,12 +570,17 @@ impl Cell {
             } else {
                 Pose::IDENTITY
             };
+            let hooks = match cfg.pad_contact {
+                PadContactModel::Soft => ActiveHooks::MODIFY_SOLVER_CONTACTS,
+                PadContactModel::Rigid => ActiveHooks::empty(),
+            };
             let pad = world.insert_collider(
                 ColliderBuilder::new(pad_shape)
                     .position(Pose::from_rotation(rot) * pad_pose)
                     .density(0.0)
                     .friction(gel_mu)
-                    .friction_combine_rule(CoefficientCombineRule::Multiply),
+                    .friction_combine_rule(CoefficientCombineRule::Multiply)
+                    .active_hooks(hooks),
                 Some(body),
             );
             finger_colliders[k].push(pad);
@@ -574,6 +595,24 @@ impl Cell {
             fingers.push(body);
             pads.push(pad);
         }
+        let soft = match cfg.pad_contact {
+            PadContactModel::Rigid => None,
+            PadContactModel::Soft => {
+                let part = |k: usize| {
+                    let f = &g.fingers[k];
+                    (
+                        f.pad_parts.as_slice(),
+                        f.finger_from_pad,
+                        Pose::from_rotation(f.hand_from_finger_open.rotation),
+                    )
+                };
+                Some(SoftPads::new(
+                    cfg.soft_pad,
+                    cfg.gel.clone(),
+                    [part(0), part(1)],
+                )?)
+            }
+        };
         let mut cell = Self {
             world,
             cfg: cfg.clone(),
@@ -597,6 +636,8 @@ impl Cell {
             hand_poses: Vec::new(),
             last_force_n: [0.0; 2],
             squeeze_n: None,
+            last_pad_normal_n: [0.0; 2],
+            soft,
         };
         let open = cell.cfg.gripper.fingers[0].travel_m * 0.0;
         cell.command_fingers(FingerCommand::Position(open));
@@ -613,6 +654,9 @@ impl Cell {
         if let Some((b, _)) = self.object.take() {
             self.world.remove_body_with_colliders(b, true);
         }
+        if let Some(soft) = &mut self.soft {
+            soft.detach();
+        }
         let body = self.world.insert_body(
             RigidBodyBuilder::dynamic()
                 .pose(world_from_object)
@@ -627,6 +671,11 @@ impl Cell {
         );
         self.object = Some((body, c));
         self.object_mass_kg = object.mass_kg;
+        if let Some(soft) = &mut self.soft {
+            // The pads' friction combines with the object's as rapier's `Multiply` rule would.
+            let mu = self.cfg.gripper.sensor.gel_friction * object.friction;
+            soft.attach(&mut self.world, self.hand, body, mu);
+        }
     }
 
     /// Sets the object's linear and angular velocity damping (1/s).
@@ -773,7 +822,23 @@ impl Cell {
                 }
             }
         }
-        self.world.step();
+        match (&mut self.soft, self.object) {
+            (Some(soft), Some(object)) => {
+                let normal = self.last_pad_normal_n;
+                let active = soft.prepare(&mut self.world, self.hand, self.fingers, object, normal);
+                let hook = PadFrictionHook {
+                    pads: self.pads,
+                    object: Some(object.1),
+                    active,
+                };
+                self.world.step_with_events(&hook, &());
+                soft.read_loads(&self.world);
+            }
+            _ => self.world.step(),
+        }
+        if self.soft.is_some() {
+            self.last_pad_normal_n = self.pad_normal_forces_n();
+        }
         self.t_s += self.cfg.dt_s;
         let f = self.read_load_cells();
         self.last_force_n = f;
@@ -855,8 +920,50 @@ impl Cell {
                 return 0.0;
             };
             let normal = hand_rot * self.cfg.gripper.fingers[k].closing_axis_in_hand;
-            (pair.total_impulse().dot(normal).abs() as f64) / dt
+            // Only the points the solver used in the last step: a manifold keeps more points
+            // than its (at most 4) solver contacts, and the others hold the impulse of an
+            // earlier step (`ContactPair::total_impulse` sums them too: a cylinder's cap read
+            // 6.9 N on one pad and 5.0 N on the other under a 5 N squeeze).
+            let mut impulse = 0.0_f64;
+            for m in pair.manifolds() {
+                let mut seen = [usize::MAX; 8];
+                for (i, sc) in m.data.solver_contacts.iter().enumerate() {
+                    let id = sc.contact_indices()[0] as usize;
+                    if seen.contains(&id) {
+                        continue;
+                    }
+                    if let Some(slot) = seen.get_mut(i) {
+                        *slot = id;
+                    }
+                    if let Some(p) = m.points.get(id) {
+                        impulse += p.data.impulse as f64 * m.data.normal.dot(normal) as f64;
+                    }
+                }
+            }
+            impulse.abs() / dt
         })
+    }
+
+    /// Pad `k`'s pressure patch in the last step (soft pad contact, pad touching the object):
+    /// the centroid, torsion lever and limits its friction was computed from.
+    pub fn pad_patch(&self, k: usize) -> Option<PressurePatch> {
+        self.soft.as_ref().and_then(|s| s.patch(k))
+    }
+
+    /// The pads' soft friction in the last step: the load the friction joint carried and its
+    /// limits, each `[along x_pad, along y_pad, twist about the gel normal]` (N, N, N·m), summed
+    /// over both pads in the left pad's axes when both touch; `None` with the rigid pad contact.
+    pub fn pad_friction(&self) -> Option<([f64; 3], [f64; 3])> {
+        self.soft.as_ref().map(SoftPads::friction)
+    }
+
+    /// The combined gel–object friction coefficient of the soft pad contact (`None` when rigid
+    /// or without an object).
+    pub fn pad_friction_coefficient(&self) -> Option<f64> {
+        self.soft
+            .as_ref()
+            .filter(|_| self.object.is_some())
+            .map(|s| s.mu())
     }
 
     /// Whether the object touches pad `k` (an active contact).

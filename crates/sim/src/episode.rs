@@ -674,14 +674,59 @@ pub fn gap_field_for(
     geometry: &regrasp_tactile::SensorGeometry,
     stride_px: usize,
 ) -> Result<GapField, regrasp_tactile::TactileError> {
+    gap_field_on_grid(
+        shape,
+        pad_from_shape,
+        geometry,
+        [0.0, 0.0],
+        stride_px,
+        GAP_MAX_M,
+    )
+}
+
+/// Ray casts a gap field at every cell of a grid (`geometry`) centred at `centre_in_pad_m`
+/// (pad link `x`, `y`) instead of the pad origin, with hits beyond `max_gap_m` counted as misses
+/// (the soft pad contact's face grid, [`crate::pad_contact::PadFace`]).
+///
+/// # Errors
+/// [`regrasp_tactile::TactileError`] for a bad geometry.
+pub fn gap_field_in_pad(
+    shape: &dyn rapier3d::parry::shape::Shape,
+    pad_from_shape: &Pose,
+    geometry: &regrasp_tactile::SensorGeometry,
+    centre_in_pad_m: [f64; 2],
+    max_gap_m: f64,
+) -> Result<GapField, regrasp_tactile::TactileError> {
+    gap_field_on_grid(
+        shape,
+        pad_from_shape,
+        geometry,
+        centre_in_pad_m,
+        1,
+        max_gap_m,
+    )
+}
+
+fn gap_field_on_grid(
+    shape: &dyn rapier3d::parry::shape::Shape,
+    pad_from_shape: &Pose,
+    geometry: &regrasp_tactile::SensorGeometry,
+    centre_in_pad_m: [f64; 2],
+    stride_px: usize,
+    max_gap_m: f64,
+) -> Result<GapField, regrasp_tactile::TactileError> {
     GapField::from_ray_casts(geometry, stride_px, |p| {
-        let origin = Vector::new(p[0] as f32, -(p[1] as f32), -(GAP_BACK_OFF_M as f32));
+        let origin = Vector::new(
+            (centre_in_pad_m[0] + p[0]) as f32,
+            (centre_in_pad_m[1] - p[1]) as f32,
+            -(GAP_BACK_OFF_M as f32),
+        );
         let ray = Ray::new(origin, Vector::Z);
         shape
             .cast_ray(
                 pad_from_shape,
                 &ray,
-                (GAP_BACK_OFF_M + GAP_MAX_M) as f32,
+                (GAP_BACK_OFF_M + max_gap_m) as f32,
                 true,
             )
             .map(|toi| toi as f64 - GAP_BACK_OFF_M)

@@ -12,7 +12,9 @@ pub mod gripper;
 pub mod label;
 pub mod log;
 pub mod objects;
+pub mod pad_contact;
 pub mod procedural;
 pub mod record;
+mod soft_pads;
 
 pub use error::SimError;
