@@ -18,6 +18,7 @@ use regrasp_sim::episode::Episode;
 use regrasp_sim::gripper::GripperSpec;
 use regrasp_sim::log::GraspFile;
 use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
+use regrasp_sim::pad_contact::PadContactModel;
 use regrasp_sim::procedural::procedural_objects;
 use regrasp_sim::record::{CellCalibration, ObjectSet};
 
@@ -121,10 +122,10 @@ pub struct NoiseArgs {
 
 /// The cell's contact-physics options shared by `collect` and `eval regrasp`: a researcher's
 /// handles on the calibration that decides where along an object grasps fail (BENCHMARKS.md,
-/// "Where the failures are"). Unset, each keeps the documented cell value. Like the noise
-/// options, they are not recorded in the collect file: keep them with the command. The
-/// earlier calibration (the default until 2026-12-17) is `--gel-friction 0.5
-/// --solver-iterations 4 --friction-model coulomb --noise-scale 1.0`.
+/// "Where the failures are"). Unset, each keeps the documented cell value. Every grasp's
+/// record names the values it was simulated with (`sim::record::CellCalibration`). The cell
+/// until 2026-12-18 is `--pad-contact rigid`; the one until 2026-12-17 `--pad-contact rigid
+/// --gel-friction 0.5 --solver-iterations 4 --friction-model coulomb --noise-scale 1.0`.
 #[derive(clap::Args, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct PhysicsArgs {
@@ -141,6 +142,42 @@ pub struct PhysicsArgs {
     /// slip at the shake's first reversal at high gel friction).
     #[arg(long, value_enum)]
     pub friction_model: Option<FrictionModelArg>,
+    /// The pads' friction: `soft` (the default): the soft-finger model from the gel's pressure
+    /// field (sliding μN and torsion μ·Σp·A·|r−c| on an ellipsoidal limit surface); `rigid`:
+    /// rapier's friction over the rigid overlap (the cell until 2026-12-18; about twice a soft
+    /// pad's torque).
+    #[arg(long, value_enum)]
+    pub pad_contact: Option<PadContactArg>,
+}
+
+/// `--pad-contact` values.
+#[derive(
+    clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum PadContactArg {
+    /// The soft-finger model (`sim::pad_contact`).
+    Soft,
+    /// rapier's rigid-overlap friction.
+    Rigid,
+}
+
+impl From<PadContactArg> for PadContactModel {
+    fn from(a: PadContactArg) -> Self {
+        match a {
+            PadContactArg::Soft => Self::Soft,
+            PadContactArg::Rigid => Self::Rigid,
+        }
+    }
+}
+
+impl From<PadContactModel> for PadContactArg {
+    fn from(m: PadContactModel) -> Self {
+        match m {
+            PadContactModel::Soft => Self::Soft,
+            PadContactModel::Rigid => Self::Rigid,
+        }
+    }
 }
 
 /// `--friction-model` values.
@@ -171,6 +208,11 @@ impl PhysicsArgs {
             Some(FrictionModelArg::Twist) => words.push("twist friction".to_string()),
             None => {}
         }
+        match self.pad_contact {
+            Some(PadContactArg::Soft) => words.push("soft pads".to_string()),
+            Some(PadContactArg::Rigid) => words.push("rigid pads".to_string()),
+            None => {}
+        }
         (!words.is_empty()).then(|| words.join(", "))
     }
 
@@ -180,6 +222,7 @@ impl PhysicsArgs {
             cfg.gripper.sensor.gel_friction,
             cfg.solver_iterations,
             cfg.coulomb_friction,
+            cfg.pad_contact,
         )
     }
 
@@ -189,11 +232,18 @@ impl PhysicsArgs {
             cell.gel_friction,
             cell.solver_iterations,
             cell.coulomb_friction,
+            cell.pad_contact,
         )
     }
 
-    fn every_field(gel_friction: f64, solver_iterations: usize, coulomb_friction: bool) -> Self {
+    fn every_field(
+        gel_friction: f64,
+        solver_iterations: usize,
+        coulomb_friction: bool,
+        pad_contact: PadContactModel,
+    ) -> Self {
         Self {
+            pad_contact: Some(pad_contact.into()),
             gel_friction: Some(gel_friction),
             solver_iterations: Some(solver_iterations),
             friction_model: Some(if coulomb_friction {
@@ -206,12 +256,14 @@ impl PhysicsArgs {
 
     /// Fills the fields a record left unset with the built-in cell's earlier calibration (gel
     /// friction 0.5, 4 solver iterations, Coulomb friction; the default until 2026-12-17):
-    /// records written until then left a field unset when the run kept that calibration.
+    /// records written until then left a field unset when the run kept that calibration. An
+    /// unset pad contact is the rigid one (records before 2026-12-18 ran with it).
     pub fn or_legacy(self) -> Self {
         Self {
             gel_friction: self.gel_friction.or(Some(0.5)),
             solver_iterations: self.solver_iterations.or(Some(4)),
             friction_model: self.friction_model.or(Some(FrictionModelArg::Coulomb)),
+            pad_contact: self.pad_contact.or(Some(PadContactArg::Rigid)),
         }
     }
 
@@ -236,6 +288,9 @@ impl PhysicsArgs {
         }
         if let Some(model) = self.friction_model {
             cfg.coulomb_friction = model == FrictionModelArg::Coulomb;
+        }
+        if let Some(pad) = self.pad_contact {
+            cfg.pad_contact = pad.into();
         }
         Ok(())
     }
@@ -318,8 +373,8 @@ fn check_resume_cell(
     if let Some(then) = info.cell.filter(|then| *then != now) {
         bail!(
             "{}: grasp {} was collected in another cell ({}), this run's is {} (different \
-             --gel-friction, --solver-iterations, --friction-model, --noise-scale, \
-             --object-noise-scale or --border-noise-mm?)",
+             --gel-friction, --solver-iterations, --friction-model, --pad-contact, \
+             --noise-scale, --object-noise-scale or --border-noise-mm?)",
             out.display(),
             info.grasp_id,
             describe_calibration(&then),

@@ -236,6 +236,7 @@ impl Episode {
             noise_fraction_of_half_extent: cfg.noise.fraction_of_half_extent,
             object_noise_scale: self.object.lateral_noise_scale,
             noise_border_spread_m: cfg.noise.border_spread_m,
+            pad_contact: cfg.pad_contact,
         }
     }
 
@@ -684,9 +685,10 @@ pub fn gap_field_for(
     )
 }
 
-/// Ray casts a gap field at every cell of a grid (`geometry`) centred at `centre_in_pad_m`
-/// (pad link `x`, `y`) instead of the pad origin, with hits beyond `max_gap_m` counted as misses
-/// (the soft pad contact's face grid, [`crate::pad_contact::PadFace`]).
+/// Ray casts a gap field on a grid (`geometry`) centred at `centre_in_pad_m` (pad link `x`,
+/// `y`) instead of the pad origin, every `stride` cells bilinearly upsampled
+/// ([`GapField::from_ray_casts`]), with hits beyond `max_gap_m` counted as misses (the soft pad
+/// contact's face grid, [`crate::pad_contact::PadFace`]).
 ///
 /// # Errors
 /// [`regrasp_tactile::TactileError`] for a bad geometry.
@@ -695,16 +697,10 @@ pub fn gap_field_in_pad(
     pad_from_shape: &Pose,
     geometry: &regrasp_tactile::SensorGeometry,
     centre_in_pad_m: [f64; 2],
+    stride: usize,
     max_gap_m: f64,
 ) -> Result<GapField, regrasp_tactile::TactileError> {
-    gap_field_on_grid(
-        shape,
-        pad_from_shape,
-        geometry,
-        centre_in_pad_m,
-        1,
-        max_gap_m,
-    )
+    gap_field_on_grid(shape, pad_from_shape, geometry, centre_in_pad_m, stride, max_gap_m)
 }
 
 fn gap_field_on_grid(

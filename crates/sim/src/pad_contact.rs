@@ -47,7 +47,16 @@ use crate::SimError;
 
 /// Which friction the pads apply to the object.
 #[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
 )]
 #[serde(rename_all = "lowercase")]
 pub enum PadContactModel {
@@ -59,6 +68,16 @@ pub enum PadContactModel {
 }
 
 impl PadContactModel {
+    /// The rigid model: what records written before the soft model existed were simulated in.
+    pub fn rigid() -> Self {
+        Self::Rigid
+    }
+
+    /// Whether this is [`PadContactModel::Rigid`].
+    pub fn is_rigid(&self) -> bool {
+        *self == Self::Rigid
+    }
+
     /// `"soft"` or `"rigid"`, as in the records and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -73,10 +92,17 @@ impl PadContactModel {
 pub struct SoftPadConfig {
     /// Side of the pressure grid's cells over the gel face, metres (default 1 mm).
     pub grid_pitch_m: f64,
-    /// The gap field is ray cast again when the object has moved relative to the pad by more
-    /// than this, metres (default 0.02 mm).
+    /// Rays are cast every this many cells and bilinearly upsampled in between
+    /// (`GapField::from_ray_casts`' stride; default 2: a ray every 2 mm, a quarter of the casts).
+    pub cast_stride_cells: usize,
+    /// The gap field is ray cast again when the object has moved across the gel face relative
+    /// to the pad by more than this, metres (default 0.1 mm; a move along the normal only
+    /// shifts every gap alike, which the layer's offset absorbs).
     pub recast_translation_m: f64,
-    /// ... or turned relative to the pad by more than this, radians (default 0.5 mrad).
+    /// ... but at most every this many steps (default 5: 10 ms at the cell's 2 ms; a sliding or
+    /// rolling object's patch lags that much).
+    pub min_steps_between_casts: usize,
+    /// ... or turned relative to the pad by more than this, radians (default 2 mrad: 36 µm of gap at the face's edge).
     pub recast_rotation_rad: f64,
     /// The pressure field is solved again when the pad's normal force changed by more than this
     /// fraction since the last solve (default 2 %); in between, the limits scale with the force.
@@ -89,8 +115,10 @@ impl Default for SoftPadConfig {
     fn default() -> Self {
         Self {
             grid_pitch_m: 0.001,
-            recast_translation_m: 2e-5,
-            recast_rotation_rad: 5e-4,
+            cast_stride_cells: 2,
+            recast_translation_m: 1e-4,
+            recast_rotation_rad: 2e-3,
+            min_steps_between_casts: 5,
             resolve_force_fraction: 0.02,
             motor_damping: 1e9,
         }
@@ -120,6 +148,12 @@ impl SoftPadConfig {
                     reason: format!("must be positive and finite, got {v}"),
                 });
             }
+        }
+        if self.cast_stride_cells == 0 || self.min_steps_between_casts == 0 {
+            return Err(SimError::InvalidParameter {
+                name: "soft_pad.cast_stride_cells / min_steps_between_casts".into(),
+                reason: "must be at least 1".into(),
+            });
         }
         Ok(())
     }

@@ -52,6 +52,7 @@
 
 use regrasp_tactile::Image;
 use schemars::JsonSchema;
+use crate::pad_contact::PadContactModel;
 use serde::{Deserialize, Serialize};
 
 /// Which part of the object library an object comes from.
@@ -159,6 +160,14 @@ pub struct CellCalibration {
     /// noise. `None` (absent from the JSON) for the uniform noise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_border_spread_m: Option<f64>,
+    /// The pads' friction model ([`crate::pad_contact`]). Absent from the JSON for the rigid
+    /// model, so that files written before the soft model (2026-12-18) read as rigid and
+    /// `--pad-contact rigid` writes the same records as they do.
+    #[serde(
+        default = "PadContactModel::rigid",
+        skip_serializing_if = "PadContactModel::is_rigid"
+    )]
+    pub pad_contact: PadContactModel,
 }
 
 /// The scalar part of a grasp: exactly the JSON body of the `/grasp` message.

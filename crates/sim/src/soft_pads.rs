@@ -45,6 +45,8 @@ struct PadState {
     gap: Option<(Pose, GapField)>,
     /// Whether the gap field changed since the last solve.
     gap_fresh: bool,
+    /// Steps since the gap field was last cast.
+    steps_since_cast: usize,
     /// The last solved patch, at its solve force.
     patch: Option<PressurePatch>,
     /// The normal force the limits were computed for, newtons.
@@ -63,6 +65,9 @@ pub(crate) struct SoftPads {
     joints: [Option<ImpulseJointHandle>; 2],
     state: [PadState; 2],
     mu: f64,
+    /// The object's surface as triangles for the ray casts, when it has one (cheaper to cast
+    /// against than its curved primitives, and what the imprint is cast against).
+    ray_mesh: Option<std::sync::Arc<TriMesh>>,
     /// Whether one joint carried both pads' friction in the last step.
     combined: bool,
     /// Each joint's friction load in the last step: in-plane `u`, `v` (N), twist (N·m).
@@ -122,6 +127,7 @@ impl SoftPads {
             joints: [None, None],
             state: Default::default(),
             mu: 0.0,
+            ray_mesh: None,
             combined: false,
             loads: [[0.0; 3]; 2],
             limits: [[0.0; 3]; 2],
@@ -142,8 +148,10 @@ impl SoftPads {
         hand: RigidBodyHandle,
         object: RigidBodyHandle,
         mu: f64,
+        ray_mesh: Option<std::sync::Arc<TriMesh>>,
     ) {
         self.mu = mu;
+        self.ray_mesh = ray_mesh;
         self.state = Default::default();
         self.loads = [[0.0; 3]; 2];
         self.limits = [[0.0; 3]; 2];
@@ -184,21 +192,34 @@ impl SoftPads {
             let collider = &world.colliders[object.1];
             let pad_from_collider = world_from_pad.inverse() * *collider.position();
             let st = &mut self.state[k];
-            let moved = st.gap.as_ref().is_none_or(|(pose, _)| {
+            // A move along the gel normal shifts every gap by the same amount, which the
+            // layer's rigid offset absorbs: the pressure field keeps its shape. Only a move
+            // across the face or a turn needs new ray casts.
+            st.steps_since_cast += 1;
+            let due = st.steps_since_cast >= self.cfg.min_steps_between_casts;
+            let moved = st.gap.is_none() || due && st.gap.as_ref().is_some_and(|(pose, _)| {
                 let rel = pose.inverse() * pad_from_collider;
-                rel.translation.length() as f64 > self.cfg.recast_translation_m
+                let t = pad_from_collider.translation - pose.translation;
+                let across = (t.x * t.x + t.y * t.y).sqrt() as f64;
+                across > self.cfg.recast_translation_m
                     || rel.rotation.to_axis_angle().1.abs() as f64 > self.cfg.recast_rotation_rad
             });
             if moved {
+                let shape: &dyn Shape = match &self.ray_mesh {
+                    Some(mesh) => mesh.as_ref(),
+                    None => collider.shape(),
+                };
                 let gap = gap_field_in_pad(
-                    collider.shape(),
+                    shape,
                     &pad_from_collider,
                     self.faces[k].geometry(),
                     self.faces[k].centre_in_pad_m(),
+                    self.cfg.cast_stride_cells,
                     self.gel.thickness_m,
                 );
                 st.gap = gap.ok().map(|g| (pad_from_collider, g));
                 st.gap_fresh = true;
+                st.steps_since_cast = 0;
             }
             let n = normal_force_n[k];
             let stale_force = st.patch.as_ref().is_none_or(|p| {
