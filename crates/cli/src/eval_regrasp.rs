@@ -36,6 +36,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
+use crate::eval_failures::{FailureDiagnostics, FailureSample, ImprintContact};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -169,6 +170,9 @@ struct GraspTrial {
     /// Ground truth: the hand's signed lateral offset from the centre of mass at the initial
     /// grasp, metres (the ideal motion is its negative).
     offset_from_com_m: Option<f64>,
+    /// What the initial imprints show (absent in folders written before 2026-12-18).
+    #[serde(default)]
+    imprint_contact: Option<ImprintContact>,
 }
 
 /// One row of the direction table: (grasps, successes) per kind of motion.
@@ -282,6 +286,7 @@ fn run_grasp(
         .with_smoothing(smoothing_m)?
         .with_contact_required(contact_required);
     let end_visible = lateral_end_visible(&grasp_view, END_MARGIN_PX).with_context(context)?;
+    let imprint_contact = Some(ImprintContact::of(&grasp_view, end_visible).with_context(context)?);
     let offset_from_com_m = first.lateral_offset_from_com_m();
     let started = Instant::now();
     let mut decisions: Vec<(Policy, HandMotion, Option<f32>)> = Vec::new();
@@ -400,6 +405,7 @@ fn run_grasp(
         plan_s,
         end_visible,
         offset_from_com_m,
+        imprint_contact,
     })
 }
 
@@ -993,6 +999,9 @@ impl Report {
             s.push_str(&format!("| {p} | {moved} / {n} |\n"));
         }
         s.push_str(&self.direction_markdown());
+        if let Some(d) = self.failure_diagnostics() {
+            s.push_str(&d.markdown());
+        }
         s.push_str("\n## Second approximation: simulated vs recorded imprint after the motion\n\nNormalised cross-correlation of background-subtracted imprints (mean of the two pads), over executed regrasps, binned by the motion's length, rounded to the nearest 6 mm. `simulated`: the planner's shift + mirror of the initial imprint; `unshifted`: the initial imprint itself (no simulation).\n\n| motion size [mm] | regrasps | NCC simulated | NCC unshifted |\n|---|---|---|---|\n");
         for (mm, n, sim, raw) in self.similarity_bins() {
             s.push_str(&format!("| {mm:.0} | {n} | {sim:.3} | {raw:.3} |\n"));
@@ -1077,6 +1086,29 @@ impl Report {
             }
         }
         rows
+    }
+
+    /// `none`'s failures by what the initial imprints show, and their repairs.
+    fn failure_diagnostics(&self) -> Option<FailureDiagnostics> {
+        let held = |g: &GraspTrial, p: Policy| {
+            g.trials
+                .iter()
+                .find(|t| t.policy == p)
+                .map(|t| is_success(t.label))
+        };
+        let samples: Vec<FailureSample> = self
+            .trials
+            .iter()
+            .filter_map(|g| {
+                Some(FailureSample {
+                    contact: g.imprint_contact,
+                    none_failed: !held(g, Policy::None)?,
+                    hindsight_held: held(g, Policy::Hindsight),
+                    tactile_held: held(g, Policy::Tactile),
+                })
+            })
+            .collect();
+        FailureDiagnostics::of(&samples)
     }
 
     fn direction_markdown(&self) -> String {
@@ -1208,6 +1240,7 @@ impl Report {
                 .collect::<serde_json::Map<String, serde_json::Value>>(),
             "similarity_by_motion": bins,
             "direction": self.direction_rows(),
+            "none_failures_by_contact": self.failure_diagnostics(),
             "grasps_evaluated": self.trials.len(),
             "failures": self.failures,
             "pairing_identical": self.trials.iter().all(|t| t.pairing_ok),

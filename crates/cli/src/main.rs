@@ -10,6 +10,7 @@ mod cam;
 mod collect;
 mod demo;
 mod eval_choice;
+mod eval_failures;
 mod eval_model;
 mod eval_quality;
 mod eval_regrasp;

@@ -150,14 +150,16 @@ impl<'a> GraspImprints<'a> {
         Ok(())
     }
 
-    fn image(&self, pad: PadSide) -> &'a Image {
+    /// Pad `pad`'s imprint.
+    pub fn image(&self, pad: PadSide) -> &'a Image {
         match pad {
             PadSide::Left => self.left,
             PadSide::Right => self.right,
         }
     }
 
-    fn background(&self, pad: PadSide) -> Option<&'a Image> {
+    /// Pad `pad`'s no-contact background, if given.
+    pub fn background(&self, pad: PadSide) -> Option<&'a Image> {
         match pad {
             PadSide::Left => self.background_left,
             PadSide::Right => self.background_right,

@@ -674,7 +674,13 @@ impl Cell {
         if let Some(soft) = &mut self.soft {
             // The pads' friction combines with the object's as rapier's `Multiply` rule would.
             let mu = self.cfg.gripper.sensor.gel_friction * object.friction;
-            soft.attach(&mut self.world, self.hand, body, mu, object.ray_mesh.clone());
+            soft.attach(
+                &mut self.world,
+                self.hand,
+                body,
+                mu,
+                object.ray_mesh.clone(),
+            );
         }
     }
 

@@ -700,7 +700,14 @@ pub fn gap_field_in_pad(
     stride: usize,
     max_gap_m: f64,
 ) -> Result<GapField, regrasp_tactile::TactileError> {
-    gap_field_on_grid(shape, pad_from_shape, geometry, centre_in_pad_m, stride, max_gap_m)
+    gap_field_on_grid(
+        shape,
+        pad_from_shape,
+        geometry,
+        centre_in_pad_m,
+        stride,
+        max_gap_m,
+    )
 }
 
 fn gap_field_on_grid(

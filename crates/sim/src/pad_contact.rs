@@ -99,11 +99,12 @@ pub struct SoftPadConfig {
     /// to the pad by more than this, metres (default 0.1 mm; a move along the normal only
     /// shifts every gap alike, which the layer's offset absorbs).
     pub recast_translation_m: f64,
-    /// ... but at most every this many steps (default 5: 10 ms at the cell's 2 ms; a sliding or
-    /// rolling object's patch lags that much).
-    pub min_steps_between_casts: usize,
-    /// ... or turned relative to the pad by more than this, radians (default 2 mrad: 36 µm of gap at the face's edge).
+    /// ... or turned relative to the pad by more than this, radians (default 2 mrad: 36 µm of
+    /// gap at the face's edge).
     pub recast_rotation_rad: f64,
+    /// Steps at least between two casts of a pad's gap field (default 5: 10 ms at the cell's
+    /// 2 ms; a sliding or rolling object's patch lags that much).
+    pub min_steps_between_casts: usize,
     /// The pressure field is solved again when the pad's normal force changed by more than this
     /// fraction since the last solve (default 2 %); in between, the limits scale with the force.
     pub resolve_force_fraction: f64,

@@ -50,9 +50,9 @@
 //! assert!(record.validate().is_ok());
 //! ```
 
+use crate::pad_contact::PadContactModel;
 use regrasp_tactile::Image;
 use schemars::JsonSchema;
-use crate::pad_contact::PadContactModel;
 use serde::{Deserialize, Serialize};
 
 /// Which part of the object library an object comes from.

@@ -197,13 +197,16 @@ impl SoftPads {
             // across the face or a turn needs new ray casts.
             st.steps_since_cast += 1;
             let due = st.steps_since_cast >= self.cfg.min_steps_between_casts;
-            let moved = st.gap.is_none() || due && st.gap.as_ref().is_some_and(|(pose, _)| {
-                let rel = pose.inverse() * pad_from_collider;
-                let t = pad_from_collider.translation - pose.translation;
-                let across = (t.x * t.x + t.y * t.y).sqrt() as f64;
-                across > self.cfg.recast_translation_m
-                    || rel.rotation.to_axis_angle().1.abs() as f64 > self.cfg.recast_rotation_rad
-            });
+            let moved = st.gap.is_none()
+                || due
+                    && st.gap.as_ref().is_some_and(|(pose, _)| {
+                        let rel = pose.inverse() * pad_from_collider;
+                        let t = pad_from_collider.translation - pose.translation;
+                        let across = (t.x * t.x + t.y * t.y).sqrt() as f64;
+                        across > self.cfg.recast_translation_m
+                            || rel.rotation.to_axis_angle().1.abs() as f64
+                                > self.cfg.recast_rotation_rad
+                    });
             if moved {
                 let shape: &dyn Shape = match &self.ray_mesh {
                     Some(mesh) => mesh.as_ref(),

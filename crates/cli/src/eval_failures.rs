@@ -1,0 +1,202 @@
+//! Where `eval regrasp`'s failures are: each initial grasp's imprints classed as blank, showing
+//! an end of the object, or in full contact, and how many of `none`'s failures of each class a
+//! regrasp repairs (`hindsight`: some candidate holds; `tactile`: the planner's choice holds).
+
+use regrasp_planner::GraspImprints;
+use regrasp_tactile::{contact_column_span, ContactMask, PadSide};
+
+/// What the initial imprints show of the object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImprintContact {
+    /// Neither pad touches the object: nothing to act on.
+    Blank,
+    /// A contact stops short of a lateral image border: the imprints show where the object ends.
+    End,
+    /// Contact that spans the pads' whole width on every touching pad.
+    Full,
+}
+
+impl ImprintContact {
+    /// Classes a grasp from its imprints (with backgrounds) and whether an end is in view
+    /// (`regrasp_planner::lateral_end_visible`).
+    ///
+    /// # Errors
+    /// Images of the wrong size or without backgrounds.
+    pub fn of(imprints: &GraspImprints<'_>, end_visible: bool) -> anyhow::Result<Self> {
+        if end_visible {
+            return Ok(Self::End);
+        }
+        let mask = ContactMask::default();
+        for pad in [PadSide::Left, PadSide::Right] {
+            let background = imprints
+                .background(pad)
+                .ok_or_else(|| anyhow::anyhow!("classing a grasp's contact needs backgrounds"))?;
+            if contact_column_span(imprints.image(pad).view(), background.view(), &mask)?.is_some()
+            {
+                return Ok(Self::Full);
+            }
+        }
+        Ok(Self::Blank)
+    }
+
+    /// The class's name in tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Blank => "blank (no contact)",
+            Self::End => "end in view",
+            Self::Full => "full contact",
+        }
+    }
+}
+
+/// One initial grasp as the diagnostics see it.
+#[derive(Clone, Copy, Debug)]
+pub struct FailureSample {
+    /// What its initial imprints show (`None` for folders written before it was recorded).
+    pub contact: Option<ImprintContact>,
+    /// `none` failed on it.
+    pub none_failed: bool,
+    /// Some candidate held (`hindsight`), if `hindsight` ran.
+    pub hindsight_held: Option<bool>,
+    /// The planner's choice held (`tactile`), if `tactile` ran.
+    pub tactile_held: Option<bool>,
+}
+
+/// `none`'s failures of one class and how many a regrasp repairs.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct FailureRow {
+    /// Failures of `none` in this class.
+    pub failures: usize,
+    /// Of them, repaired by some candidate (`hindsight`), if it ran.
+    pub repaired_by_some: Option<usize>,
+    /// Of them, repaired by the tactile policy's choice, if it ran.
+    pub repaired_by_tactile: Option<usize>,
+}
+
+/// The diagnostics: a row per class (blank, end, full) and the total.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FailureDiagnostics {
+    /// Grasps evaluated.
+    pub grasps: usize,
+    /// Per class, in the order blank, end, full.
+    pub by_contact: Vec<(ImprintContact, FailureRow)>,
+    /// All of `none`'s failures.
+    pub total: FailureRow,
+}
+
+impl FailureDiagnostics {
+    /// Counts `samples`; `None` when no sample records its contact class or `none` did not run.
+    pub fn of(samples: &[FailureSample]) -> Option<Self> {
+        if samples.iter().all(|s| s.contact.is_none()) {
+            return None;
+        }
+        let count = |class: Option<ImprintContact>| {
+            let mut row = FailureRow::default();
+            for s in samples
+                .iter()
+                .filter(|s| s.none_failed && (class.is_none() || s.contact == class))
+            {
+                row.failures += 1;
+                if let Some(h) = s.hindsight_held {
+                    *row.repaired_by_some.get_or_insert(0) += usize::from(h);
+                }
+                if let Some(t) = s.tactile_held {
+                    *row.repaired_by_tactile.get_or_insert(0) += usize::from(t);
+                }
+            }
+            row
+        };
+        let classes = [
+            ImprintContact::Blank,
+            ImprintContact::End,
+            ImprintContact::Full,
+        ];
+        Some(Self {
+            grasps: samples.len(),
+            by_contact: classes.iter().map(|&c| (c, count(Some(c)))).collect(),
+            total: count(None),
+        })
+    }
+
+    /// The Markdown section.
+    pub fn markdown(&self) -> String {
+        let pct = |k: usize, n: usize| {
+            if n == 0 {
+                "-".to_string()
+            } else {
+                format!("{k} ({:.0} %)", 100.0 * k as f64 / n as f64)
+            }
+        };
+        let mut s = format!(
+            "\n## Where `none` fails\n\n{} failures of `none` in {} grasps, by what their initial imprints show (`blank`: neither pad touches; `end in view`: a contact stops short of a lateral border; `full contact`: every contact spans the pad). `repaired by some candidate`: `hindsight`, the best of the executed candidates, holds; `repaired by tactile`: the tactile policy's choice holds.\n\n| initial imprints | failures (share) | repaired by some candidate | repaired by tactile |\n|---|---|---|---|\n",
+            self.total.failures, self.grasps
+        );
+        let opt = |r: Option<usize>, n: usize| r.map_or("-".to_string(), |k| pct(k, n));
+        for (class, row) in &self.by_contact {
+            s.push_str(&format!(
+                "| {} | {} | {} | {} |\n",
+                class.name(),
+                pct(row.failures, self.total.failures),
+                opt(row.repaired_by_some, row.failures),
+                opt(row.repaired_by_tactile, row.failures)
+            ));
+        }
+        let t = self.total;
+        s.push_str(&format!(
+            "| all | {} | {} | {} |\n",
+            t.failures,
+            opt(t.repaired_by_some, t.failures),
+            opt(t.repaired_by_tactile, t.failures)
+        ));
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(contact: ImprintContact, none_failed: bool, held: bool) -> FailureSample {
+        FailureSample {
+            contact: Some(contact),
+            none_failed,
+            hindsight_held: Some(held),
+            tactile_held: None,
+        }
+    }
+
+    #[test]
+    fn counts_failures_per_class_and_their_repairs() {
+        let samples = [
+            sample(ImprintContact::End, true, true),
+            sample(ImprintContact::End, true, false),
+            sample(ImprintContact::Blank, true, false),
+            sample(ImprintContact::Full, false, true),
+        ];
+        let d = FailureDiagnostics::of(&samples).unwrap();
+        assert_eq!(d.total.failures, 3);
+        assert_eq!(d.total.repaired_by_some, Some(1));
+        assert_eq!(d.total.repaired_by_tactile, None);
+        let end = d.by_contact[1].1;
+        assert_eq!((end.failures, end.repaired_by_some), (2, Some(1)));
+        assert_eq!(d.by_contact[2].1.failures, 0);
+        let md = d.markdown();
+        assert!(
+            md.contains("| end in view | 2 (67 %) | 1 (50 %) | - |"),
+            "{md}"
+        );
+        assert!(md.contains("| all | 3 | 1 (33 %) | - |"), "{md}");
+    }
+
+    #[test]
+    fn folders_without_the_class_give_no_section() {
+        let s = FailureSample {
+            contact: None,
+            none_failed: true,
+            hindsight_held: None,
+            tactile_held: None,
+        };
+        assert!(FailureDiagnostics::of(&[s]).is_none());
+    }
+}
