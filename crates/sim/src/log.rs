@@ -51,12 +51,17 @@
 //! # }
 //! ```
 
+mod fields;
+mod framing;
 mod reader;
 mod schema;
 mod synthetic;
 mod writer;
 
-pub use reader::{read_log, read_raw_log, GraspFile, GraspLogEvent, GraspLogReader, LogContents};
+pub use framing::{Damage, FramingGuard, CHUNK_SLACK_BYTES, MAX_CHUNK_RATIO, MAX_RECORD_BYTES};
+pub use reader::{
+    read_log, read_raw_log, GraspFile, GraspLogEvent, GraspLogReader, LogContents, MAX_READ_BYTES,
+};
 pub use schema::{LoadCellMessage, Topic};
 pub use synthetic::synthetic_record;
 pub use writer::{LogWriter, RawGrasp, RawMessage, GRASP_GAP_NS, TIME_BASE_NS};

@@ -10,10 +10,14 @@ use foxglove::Decode;
 use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
 use regrasp_tactile::Image;
 
+use super::framing::{record_length_limit, FramingGuard};
 use super::schema::{LoadCellMessage, SchemaKind, Topic};
 use super::writer::{GraspMessage, RawGrasp, RawMessage};
 use crate::record::{ForceSample, GraspInfo, GraspRecord, HandPose, HandPoseSample, ImprintPair};
 use crate::SimError;
+
+/// The most bytes a [`GraspLogEvent::ReadRequest`] asks for at once (1 MiB).
+pub const MAX_READ_BYTES: usize = 1 << 20;
 
 /// What [`GraspLogReader::next_event`] asks for or gives.
 #[derive(Debug)]
@@ -31,6 +35,13 @@ pub enum GraspLogEvent {
 /// A file that ends cleanly after its last complete grasp (a finished log, or one killed right
 /// after a flush) ends without error; messages of an unfinished grasp at the end are reported
 /// as an error after the last complete grasp.
+///
+/// No length in the file is trusted before it is checked: a [`FramingGuard`] walks the records
+/// ahead of the MCAP parser and cuts the input at the first record whose length is impossible
+/// (past the end of the file, a chunk decompressing out of proportion), so that a corrupt file
+/// (two writers interleaved, a flipped bit) ends in one error naming the byte offset and the
+/// last complete grasp, and every grasp before it is yielded as usual. Memory stays bounded
+/// by the largest sound record (at most [`MAX_RECORD_BYTES`](super::MAX_RECORD_BYTES)).
 ///
 /// ```
 /// use regrasp_sim::log::{GraspLogEvent, GraspLogReader, LogWriter, synthetic_record};
@@ -59,6 +70,13 @@ pub enum GraspLogEvent {
 /// ```
 pub struct GraspLogReader {
     inner: MessageReader,
+    guard: FramingGuard,
+    /// The caller's bytes, checked by `guard` before the parser sees them.
+    staging: Vec<u8>,
+    /// The parser was told the file ends (at its real end or before damage).
+    cut: bool,
+    /// The last complete grasp's `/grasp` message, to name it in errors.
+    last_grasp: Option<Vec<u8>>,
     source: PathBuf,
     pending: Vec<RawMessage>,
     bytes_read: u64,
@@ -70,16 +88,28 @@ pub struct GraspLogReader {
 }
 
 impl GraspLogReader {
-    /// A reader for the log named `source` (used in error messages only).
+    /// A reader for the log named `source` (used in error messages only), of unknown size:
+    /// record lengths are bounded by [`MAX_RECORD_BYTES`](super::MAX_RECORD_BYTES).
     pub fn new(source: impl Into<PathBuf>) -> Self {
+        Self::with_file_size(source, None)
+    }
+
+    /// A reader for the log named `source` whose size is `file_size` bytes (if known): no
+    /// record may then claim more bytes than the file has after it.
+    pub fn with_file_size(source: impl Into<PathBuf>, file_size: Option<u64>) -> Self {
         // The summary repeats what the data section holds: stop at the data end record.
         // Chunk CRCs are checked before a chunk's messages are yielded, so a damaged chunk never
         // yields a half-trustworthy grasp.
         let options = LinearReaderOptions::default()
             .with_skip_end_magic(true)
-            .with_prevalidate_chunk_crcs(true);
+            .with_prevalidate_chunk_crcs(true)
+            .with_record_length_limit(record_length_limit(file_size));
         Self {
             inner: MessageReader::new_with_options(options),
+            guard: FramingGuard::new(file_size),
+            staging: Vec::new(),
+            cut: false,
+            last_grasp: None,
             source: source.into(),
             pending: Vec::new(),
             bytes_read: 0,
@@ -91,16 +121,45 @@ impl GraspLogReader {
         }
     }
 
-    /// A buffer of `n` bytes to fill with the file's next bytes.
+    /// A buffer of `n` bytes to fill with the file's next bytes (the read requests ask for at
+    /// most [`MAX_READ_BYTES`]).
     pub fn insert(&mut self, n: usize) -> &mut [u8] {
-        self.inner.insert(n)
+        self.staging.resize(n, 0);
+        &mut self.staging
     }
 
     /// Reports how many bytes were written into the [`insert`](Self::insert) buffer; 0 means
     /// end of file.
+    ///
+    /// # Panics
+    /// If `n` is larger than the last [`insert`](Self::insert) buffer.
     pub fn notify_read(&mut self, n: usize) {
+        assert!(
+            n <= self.staging.len(),
+            "notify_read({n}) after insert of {}",
+            self.staging.len()
+        );
         self.bytes_read += n as u64;
-        self.inner.notify_read(n);
+        if self.cut {
+            return;
+        }
+        let sound = if n == 0 {
+            0
+        } else {
+            self.guard.feed(&self.staging[..n])
+        };
+        if sound > 0 {
+            self.inner
+                .insert(sound)
+                .copy_from_slice(&self.staging[..sound]);
+            self.inner.notify_read(sound);
+        }
+        if sound < n || n == 0 {
+            // End of file, or damage: the parser sees the file end before the damaged record.
+            self.cut = true;
+            let _ = self.inner.insert(0);
+            self.inner.notify_read(0);
+        }
     }
 
     /// Complete grasps yielded so far.
@@ -119,7 +178,7 @@ impl GraspLogReader {
         self.fatal = fatal;
         Some(Err(SimError::Format {
             path: self.source.clone(),
-            reason,
+            reason: one_line(&reason),
         }))
     }
 
@@ -135,7 +194,15 @@ impl GraspLogReader {
                 Some(Err(err)) => return self.mcap_failure(err),
             };
             let message = match event {
-                MessageReadEvent::ReadRequest(n) => return Some(Ok(GraspLogEvent::ReadRequest(n))),
+                MessageReadEvent::ReadRequest(_) if self.cut => {
+                    // Defensive: the parser was told the input ends; tell it again.
+                    let _ = self.inner.insert(0);
+                    self.inner.notify_read(0);
+                    continue;
+                }
+                MessageReadEvent::ReadRequest(n) => {
+                    return Some(Ok(GraspLogEvent::ReadRequest(n.min(MAX_READ_BYTES))))
+                }
                 MessageReadEvent::Message(m) => m,
             };
             let topic = match self.check_channel(&message.channel) {
@@ -156,6 +223,7 @@ impl GraspLogReader {
             if topic == Topic::Grasp {
                 self.grasps += 1;
                 let messages = std::mem::take(&mut self.pending);
+                self.last_grasp = messages.last().map(|m| m.data.clone());
                 return Some(Ok(GraspLogEvent::Grasp(RawGrasp { messages })));
             }
         }
@@ -173,6 +241,9 @@ impl GraspLogReader {
                     self.foreign_messages
                 ),
             );
+        }
+        if let Some(reason) = self.damage_reason() {
+            return self.fail(false, reason);
         }
         if !self.pending.is_empty() {
             let n = self.pending.len();
@@ -195,14 +266,41 @@ impl GraspLogReader {
                 true,
                 format!("not an MCAP file ({} bytes)", self.bytes_read),
             ),
+            mcap::McapError::UnexpectedEof if self.guard.damage().is_some() => {
+                let reason = self.damage_reason().unwrap_or_default();
+                self.fail(false, reason)
+            }
             other => {
-                let done = self.grasps;
+                let after = self.after_grasps();
                 self.fail(
                     false,
-                    format!("damaged or truncated after {done} complete grasps: MCAP: {other}"),
+                    format!("damaged or truncated {after}: MCAP: {other}"),
                 )
             }
         }
+    }
+
+    /// "after N complete grasps (the last: id)".
+    fn after_grasps(&self) -> String {
+        let done = self.grasps;
+        let last = self
+            .last_grasp
+            .as_deref()
+            .and_then(|data| serde_json::from_slice::<GraspMessage>(data).ok())
+            .map(|m| format!(" (the last: {})", m.info.grasp_id))
+            .unwrap_or_default();
+        format!("after {done} complete grasps{last}")
+    }
+
+    /// The error line for damage found by the guard, if any.
+    fn damage_reason(&self) -> Option<String> {
+        let damage = self.guard.damage()?;
+        let after = self.after_grasps();
+        let dropped = match self.pending.len() {
+            0 => String::new(),
+            n => format!("; {n} messages of an unfinished grasp before it dropped"),
+        };
+        Some(format!("damaged or truncated {after}: {damage}{dropped}"))
     }
 
     /// Checks a channel the first time it is seen: one of ours with the right schema, or a
@@ -263,7 +361,8 @@ impl RawGrasp {
             .last()
             .filter(|m| m.topic == Topic::Grasp)
             .ok_or_else(|| fmt("grasp without its /grasp record".into()))?;
-        serde_json::from_slice(&last.data).map_err(|e| fmt(format!("malformed /grasp record: {e}")))
+        serde_json::from_slice(&last.data)
+            .map_err(|e| fmt(one_line(&format!("malformed /grasp record: {e}"))))
     }
 
     /// Decodes every message into a [`GraspRecord`].
@@ -277,7 +376,7 @@ impl RawGrasp {
         let grasp_id = info.grasp_id.clone();
         let fmt = |reason: String| SimError::Format {
             path: source.to_path_buf(),
-            reason: format!("grasp {grasp_id}: {reason}"),
+            reason: one_line(&format!("grasp {grasp_id}: {reason}")),
         };
         let sim_time = |t_ns: u64| (t_ns.saturating_sub(log_start_ns)) as f64 * 1.0e-9;
         let mut images: HashMap<Topic, (Image, f64)> = HashMap::new();
@@ -349,6 +448,20 @@ impl RawGrasp {
     }
 }
 
+/// `text` with control characters escaped (a message from a damaged file may quote its bytes).
+fn one_line(text: &str) -> String {
+    text.chars()
+        .flat_map(|c| {
+            let escaped: Vec<char> = if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                vec![c]
+            };
+            escaped
+        })
+        .collect()
+}
+
 fn decode_image(data: &[u8]) -> Result<Image, String> {
     let msg = RawImage::decode(data).map_err(|e| e.to_string())?;
     if msg.encoding != "rgb8" {
@@ -397,13 +510,15 @@ impl GraspFile {
     /// [`SimError::Io`] naming the file if it cannot be opened.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, SimError> {
         let path = path.as_ref().to_path_buf();
-        let file = File::open(&path).map_err(|source| SimError::Io {
+        let io = |source| SimError::Io {
             path: path.clone(),
             source,
-        })?;
+        };
+        let file = File::open(&path).map_err(io)?;
+        let size = file.metadata().map_err(io)?.len();
         Ok(Self {
             file: BufReader::with_capacity(1 << 20, file),
-            core: GraspLogReader::new(&path),
+            core: GraspLogReader::with_file_size(&path, Some(size)),
             path,
         })
     }
