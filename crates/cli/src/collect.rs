@@ -468,6 +468,8 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
     }
+    // One writer per output, for the whole run (released when `_lock` drops).
+    let _lock = crate::output_lock::lock_output_file(&args.out, "collect")?;
     let plan = CollectPlan {
         objects: objects.iter().map(|o| o.name.clone()).collect(),
         grasps_per_object,

@@ -460,6 +460,7 @@ pub fn run(args: Args) -> Result<()> {
     let run_config = RunConfig::new(&args, &policies, &objects, model.path(), physics)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
+    let _lock = crate::output_lock::lock_output_dir(&args.out, "eval regrasp")?;
 
     let tasks: Vec<(&ObjectSpec, u32)> = objects
         .iter()
@@ -611,6 +612,7 @@ fn merge(args: &Args) -> Result<()> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
+    let _lock = crate::output_lock::lock_output_dir(&args.out, "eval regrasp --merge")?;
     let report = Report::new(run, parts, &trials, &failures, wall_s);
     report.publish(&args.out)
 }

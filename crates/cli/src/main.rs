@@ -14,6 +14,7 @@ mod eval_model;
 mod eval_quality;
 mod eval_regrasp;
 mod objects;
+mod output_lock;
 mod plan;
 mod python;
 mod show;

@@ -440,3 +440,81 @@ fn a_closed_stdout_pipe_is_not_a_panic() {
         .status
         .success());
 }
+
+/// Takes the lock `regrasp collect --out <path>` takes, as another writer would hold it.
+fn hold_output_lock(path: &Path) -> std::fs::File {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".lock");
+    let lock = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(name)
+        .unwrap();
+    lock.try_lock().unwrap();
+    use std::io::Write;
+    (&lock).write_all(b"pid 4242, regrasp collect\n").unwrap();
+    lock
+}
+
+#[test]
+fn a_second_writer_of_one_output_exits_2_and_touches_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let solo = collect_metal_bar(d, &[], "solo.mcap");
+    assert!(solo.status.success(), "{solo:?}");
+    let reference = std::fs::read(d.join("solo.mcap")).unwrap();
+
+    // While another writer holds it, neither a new run nor --resume touches the file.
+    std::fs::write(d.join("held.mcap"), &reference[..reference.len() / 2]).unwrap();
+    let lock = hold_output_lock(&d.join("held.mcap"));
+    for resume in [false, true] {
+        let extra: &[&str] = if resume { &["--resume"] } else { &[] };
+        let second = collect_metal_bar(d, extra, "held.mcap");
+        assert_one_line_error(&second, "held.mcap");
+        assert_one_line_error(&second, "pid 4242");
+        assert_eq!(
+            std::fs::read(d.join("held.mcap")).unwrap(),
+            &reference[..reference.len() / 2],
+            "resume {resume}"
+        );
+    }
+    drop(lock);
+    let resumed = collect_metal_bar(d, &["--resume"], "held.mcap");
+    assert!(resumed.status.success(), "{resumed:?}");
+    assert_eq!(std::fs::read(d.join("held.mcap")).unwrap(), reference);
+    assert!(
+        !d.join("held.mcap.lock").exists(),
+        "the lock file is removed"
+    );
+
+    // Two runs started together: whichever comes second while the first runs exits 2, and
+    // the file is the one a single run leaves.
+    let spawn = || {
+        Command::new(env!("CARGO_BIN_EXE_regrasp"))
+            .args([
+                "collect",
+                "--objects",
+                "metal_bar",
+                "--grasps-per-object",
+                "2",
+                "--seed",
+                "3",
+                "--out",
+                "both.mcap",
+            ])
+            .current_dir(d)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(), spawn());
+    let outs = [a.wait_with_output().unwrap(), b.wait_with_output().unwrap()];
+    assert!(outs.iter().any(|o| o.status.success()), "{outs:?}");
+    for o in outs.iter().filter(|o| !o.status.success()) {
+        assert_one_line_error(o, "both.mcap: another process (pid ");
+    }
+    assert_eq!(std::fs::read(d.join("both.mcap")).unwrap(), reference);
+}
