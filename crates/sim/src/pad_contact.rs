@@ -99,6 +99,9 @@ pub struct SoftPadConfig {
     /// to the pad by more than this, metres (default 0.1 mm; a move along the normal only
     /// shifts every gap alike, which the layer's offset absorbs).
     pub recast_translation_m: f64,
+    /// ... or along the gel normal by more than this, metres (default 0.25 mm: the cast reaches
+    /// only as far as the gel is thick, so an approaching object must be cast again).
+    pub recast_normal_m: f64,
     /// ... or turned relative to the pad by more than this, radians (default 2 mrad: 36 µm of
     /// gap at the face's edge).
     pub recast_rotation_rad: f64,
@@ -118,6 +121,7 @@ impl Default for SoftPadConfig {
             grid_pitch_m: 0.001,
             cast_stride_cells: 2,
             recast_translation_m: 1e-4,
+            recast_normal_m: 2.5e-4,
             recast_rotation_rad: 2e-3,
             min_steps_between_casts: 5,
             resolve_force_fraction: 0.02,
@@ -135,6 +139,7 @@ impl SoftPadConfig {
         let fields = [
             ("soft_pad.grid_pitch_m", self.grid_pitch_m),
             ("soft_pad.recast_translation_m", self.recast_translation_m),
+            ("soft_pad.recast_normal_m", self.recast_normal_m),
             ("soft_pad.recast_rotation_rad", self.recast_rotation_rad),
             (
                 "soft_pad.resolve_force_fraction",

@@ -192,9 +192,10 @@ impl SoftPads {
             let collider = &world.colliders[object.1];
             let pad_from_collider = world_from_pad.inverse() * *collider.position();
             let st = &mut self.state[k];
-            // A move along the gel normal shifts every gap by the same amount, which the
-            // layer's rigid offset absorbs: the pressure field keeps its shape. Only a move
-            // across the face or a turn needs new ray casts.
+            // A small move along the gel normal shifts every gap by the same amount, which the
+            // layer's rigid offset absorbs: the pressure field keeps its shape. A move across
+            // the face, a turn or an approach (cells out of the cast's reach come into it)
+            // needs new ray casts.
             st.steps_since_cast += 1;
             let due = st.steps_since_cast >= self.cfg.min_steps_between_casts;
             let moved = st.gap.is_none()
@@ -204,6 +205,7 @@ impl SoftPads {
                         let t = pad_from_collider.translation - pose.translation;
                         let across = (t.x * t.x + t.y * t.y).sqrt() as f64;
                         across > self.cfg.recast_translation_m
+                            || (t.z.abs() as f64) > self.cfg.recast_normal_m
                             || rel.rotation.to_axis_angle().1.abs() as f64
                                 > self.cfg.recast_rotation_rad
                     });

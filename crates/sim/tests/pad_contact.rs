@@ -323,3 +323,24 @@ fn sphere_in_the_cell_gets_its_torsional_friction() {
     eprintln!("sphere: slip {measured:.4}, limit {tau_max:.4} N m");
     assert_within(measured, tau_max, 0.10, "sphere in the cell");
 }
+
+#[test]
+fn an_episode_grasp_holds_the_object_by_the_soft_friction() {
+    // Regression: a gap field cast while the pads were still open (every cell out of reach) was
+    // kept through the approach, so the soft friction never engaged and rapier's stayed on.
+    let cfg = CellConfig::builtin().unwrap();
+    let library = regrasp_sim::objects::ObjectLibrary::builtin().unwrap();
+    let object = library.get("metal_bar").unwrap();
+    let mut episode = regrasp_sim::episode::Episode::new(&cfg, object, 1, 0).unwrap();
+    episode.grasp_initial().unwrap();
+    let cell = episode.cell();
+    assert!(cell.pad_patch(0).is_some() && cell.pad_patch(1).is_some());
+    let (slide, twist) = limits(cell);
+    // The limits in force: on the limit surface's scale of the full ones (the grasp's own loads
+    // use some of them), never zero, never more.
+    let (_, applied) = cell.pad_friction().unwrap();
+    for (a, full) in applied.iter().zip([slide, slide, twist]) {
+        assert!(*a > 0.04 * full && *a <= full * 1.0001, "{applied:?} vs {slide}, {twist}");
+    }
+}
+
