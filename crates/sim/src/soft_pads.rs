@@ -55,6 +55,10 @@ struct PadState {
     active: bool,
 }
 
+/// One pad as [`SoftPads::new`] sees it: its collision parts in the finger link frame, the pad
+/// frame in the finger link frame, and the finger link frame in the finger body frame.
+pub(crate) type PadParts<'a> = (&'a [(Pose, SharedShape)], Pose, Pose);
+
 /// The two pads' soft friction: faces, joints to the current object and per-pad state.
 pub(crate) struct SoftPads {
     cfg: SoftPadConfig,
@@ -91,7 +95,7 @@ impl SoftPads {
     pub(crate) fn new(
         cfg: SoftPadConfig,
         gel: GelModel,
-        pads: [(&[(Pose, SharedShape)], Pose, Pose); 2],
+        pads: [PadParts<'_>; 2],
     ) -> Result<Self, SimError> {
         cfg.validate()?;
         let mut faces = Vec::new();

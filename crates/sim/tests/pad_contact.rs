@@ -340,7 +340,9 @@ fn an_episode_grasp_holds_the_object_by_the_soft_friction() {
     // use some of them), never zero, never more.
     let (_, applied) = cell.pad_friction().unwrap();
     for (a, full) in applied.iter().zip([slide, slide, twist]) {
-        assert!(*a > 0.04 * full && *a <= full * 1.0001, "{applied:?} vs {slide}, {twist}");
+        assert!(
+            *a > 0.04 * full && *a <= full * 1.0001,
+            "{applied:?} vs {slide}, {twist}"
+        );
     }
 }
-
