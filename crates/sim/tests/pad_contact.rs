@@ -172,8 +172,41 @@ fn torque_ramp_slips_at_the_pressure_field_limit_on_a_box_and_a_cylinder() {
             let measured = slip_torque(&mut cell, tau_max, 0.0, 3.0 * tau_max);
             eprintln!("{name} at {force_n} N: slip {measured:.4} N m, limit {tau_max:.4} N m");
             assert_within(measured, tau_max, 0.10, &format!("{name} at {force_n} N"));
+            // The bar's flat face presses uniformly: the limit is the closed form of a uniform
+            // 20 mm tall rectangle as wide as the overlap (the facts note's and Drake's
+            // 0.461 N m for the full pad and 0.215 N m for 3 mm at 30 N).
+            if let Some(width_m) = bar_overlap_m(name) {
+                let uniform = 0.7 * force_n * 2.0 * mean_lever_m(width_m, 0.020);
+                assert_within(tau_max, uniform, 0.05, &format!("{name} vs uniform rectangle"));
+            }
         }
     }
+}
+
+/// The overlap of the bar's face with the pad in a named case, metres.
+fn bar_overlap_m(case: &str) -> Option<f64> {
+    if !case.starts_with("bar") {
+        return None;
+    }
+    if case.contains("full") {
+        return Some(2.0 * PAD_HALF_WIDTH_M);
+    }
+    let mm: f64 = case.split(' ').nth(1)?.parse().ok()?;
+    Some(mm * 1e-3)
+}
+
+/// Mean distance from the centre of a uniform `w × h` rectangle, by a 400 × 400 midpoint sum.
+fn mean_lever_m(w_m: f64, h_m: f64) -> f64 {
+    let n = 400;
+    let mut sum = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let x = ((i as f64 + 0.5) / n as f64 - 0.5) * w_m;
+            let y = ((j as f64 + 0.5) / n as f64 - 0.5) * h_m;
+            sum += (x * x + y * y).sqrt();
+        }
+    }
+    sum / (n * n) as f64
 }
 
 #[test]
