@@ -434,8 +434,12 @@ def _regrasp_samples(records: GraspRecords) -> list[tuple[int, tuple[float, floa
 CELL_NOT_RECORDED = "not recorded"
 """The :attr:`GraspRecords.cells` key of grasps whose file does not record their cell."""
 
-PHYSICS_FIELDS = ("gel_friction", "solver_iterations", "coulomb_friction", "dt_s")
+PHYSICS_FIELDS = ("gel_friction", "solver_iterations", "coulomb_friction", "dt_s", "pad_contact")
 """The fields of a cell calibration that are the contact physics (the rest is the noise)."""
+
+PHYSICS_DEFAULTS: dict[str, Any] = {"pad_contact": "rigid"}
+"""Values of physics fields a cell record leaves out: ``pad_contact`` is absent for the rigid
+pads (records written before the soft pad contact, 2026-12-18, and ``--pad-contact rigid``)."""
 
 
 def _merge_cells(parts: Sequence[GraspRecords]) -> dict[str, dict[str, int]]:
@@ -452,7 +456,10 @@ def physics_calibrations(cells: dict[str, dict[str, int]]) -> list[dict[str, Any
     """The distinct contact physics (:data:`PHYSICS_FIELDS`) among :attr:`GraspRecords.cells`,
     sorted; grasps whose cell is not recorded are left out."""
     distinct = {
-        json.dumps({k: json.loads(cell).get(k) for k in PHYSICS_FIELDS}, sort_keys=True)
+        json.dumps(
+            {k: json.loads(cell).get(k, PHYSICS_DEFAULTS.get(k)) for k in PHYSICS_FIELDS},
+            sort_keys=True,
+        )
         for counts in cells.values()
         for cell in counts
         if cell != CELL_NOT_RECORDED
