@@ -302,8 +302,8 @@ fn border_noise_is_recorded_and_resumes_only_into_its_own_file() {
     // Neither file takes the other's grasps, and both are left as they were.
     for (file, extra, needle) in [
         ("border.mcap", &[][..], "border noise ± 30 mm), this run's is"),
-        ("uniform.mcap", &["--border-noise-mm", "30"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, dt 2 ms, border noise"),
-        ("border.mcap", &["--border-noise-mm", "20"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, dt 2 ms, border noise ± 20 mm"),
+        ("uniform.mcap", &["--border-noise-mm", "30"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, soft pads, dt 2 ms, border noise"),
+        ("border.mcap", &["--border-noise-mm", "20"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, soft pads, dt 2 ms, border noise ± 20 mm"),
     ] {
         let before = std::fs::read(d.join(file)).unwrap();
         let out = collect_metal_bar(d, &[&["--resume"][..], extra].concat(), file);
@@ -517,4 +517,34 @@ fn a_second_writer_of_one_output_exits_2_and_touches_nothing() {
         assert_one_line_error(o, "both.mcap: another process (pid ");
     }
     assert_eq!(std::fs::read(d.join("both.mcap")).unwrap(), reference);
+}
+
+#[test]
+fn pad_contact_is_recorded_and_resumes_only_into_its_own_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert!(collect_metal_bar(d, &[], "soft.mcap").status.success());
+    assert!(
+        collect_metal_bar(d, &["--pad-contact", "rigid"], "rigid.mcap")
+            .status
+            .success()
+    );
+    let show = |file: &str| {
+        let out = regrasp(&["show", file, "--out", "k.png"], d);
+        assert!(out.status.success(), "{out:?}");
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    assert!(show("soft.mcap").contains("soft pads"));
+    assert!(show("rigid.mcap").contains("rigid pads"));
+    for (file, extra, needle) in [
+        ("soft.mcap", &["--pad-contact", "rigid"][..], "rigid pads"),
+        ("rigid.mcap", &[][..], "soft pads"),
+    ] {
+        let before = std::fs::read(d.join(file)).unwrap();
+        let out = collect_metal_bar(d, &[&["--resume"][..], extra].concat(), file);
+        assert_one_line_error(&out, needle);
+        assert_eq!(before, std::fs::read(d.join(file)).unwrap());
+    }
+    let out = collect_metal_bar(d, &["--pad-contact", "gel"], "bad.mcap");
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
 }

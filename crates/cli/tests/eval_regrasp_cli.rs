@@ -133,17 +133,20 @@ fn eval_writes_paired_tables() {
     assert_eq!(smoothed["run"]["smooth_mm"], 5.0, "{smoothed}");
     assert!(md.contains("--smooth-mm"));
     // The contact-physics calibration: the cell's by default, recorded and stated either way.
-    let assert_physics = |json: &serde_json::Value, md: &str, gel: f64, iterations: u64| {
-        assert_eq!(json["run"]["gel_friction"], gel, "{json}");
-        assert_eq!(json["run"]["solver_iterations"], iterations, "{json}");
-        assert_eq!(json["run"]["friction_model"], "twist", "{json}");
-        let line = format!(
-            "Cell physics: gel friction {gel}, {iterations} solver iterations, twist friction."
-        );
-        assert!(md.contains(&line), "{md}");
-    };
+    let assert_physics =
+        |json: &serde_json::Value, md: &str, gel: f64, iterations: u64, pads: &str| {
+            assert_eq!(json["run"]["gel_friction"], gel, "{json}");
+            assert_eq!(json["run"]["solver_iterations"], iterations, "{json}");
+            assert_eq!(json["run"]["friction_model"], "twist", "{json}");
+            assert_eq!(json["run"]["pad_contact"], pads, "{json}");
+            let line = format!(
+                "Cell physics: gel friction {gel}, {iterations} solver iterations, twist \
+                 friction, {pads} pads."
+            );
+            assert!(md.contains(&line), "{md}");
+        };
     // `md` is the smoothed run's, whose physics are the defaults as the first run's.
-    assert_physics(&report, &md, 2.0, 16);
+    assert_physics(&report, &md, 2.0, 16, "soft");
     let physics = [
         "--gel-friction",
         "1.5",
@@ -151,9 +154,11 @@ fn eval_writes_paired_tables() {
         "8",
         "--friction-model",
         "twist",
+        "--pad-contact",
+        "rigid",
     ];
     let (physical, md) = with_option("physics", &physics);
-    assert_physics(&physical, &md, 1.5, 8);
+    assert_physics(&physical, &md, 1.5, 8, "rigid");
     // Bad input: one line, exit 2.
     let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
         .args(["eval", "regrasp", "--policies", "none,greedy", "--out"])

@@ -177,7 +177,12 @@ fn torque_ramp_slips_at_the_pressure_field_limit_on_a_box_and_a_cylinder() {
             // 0.461 N m for the full pad and 0.215 N m for 3 mm at 30 N).
             if let Some(width_m) = bar_overlap_m(name) {
                 let uniform = 0.7 * force_n * 2.0 * mean_lever_m(width_m, 0.020);
-                assert_within(tau_max, uniform, 0.05, &format!("{name} vs uniform rectangle"));
+                assert_within(
+                    tau_max,
+                    uniform,
+                    0.05,
+                    &format!("{name} vs uniform rectangle"),
+                );
             }
         }
     }
@@ -378,4 +383,30 @@ fn an_episode_grasp_holds_the_object_by_the_soft_friction() {
             "{applied:?} vs {slide}, {twist}"
         );
     }
+}
+
+#[test]
+fn the_cell_record_names_the_pad_contact_and_older_records_read_as_rigid() {
+    let cfg = CellConfig::builtin().unwrap();
+    let library = regrasp_sim::objects::ObjectLibrary::builtin().unwrap();
+    let object = library.get("metal_bar").unwrap();
+    let soft = regrasp_sim::episode::Episode::new(&cfg, object, 1, 0)
+        .unwrap()
+        .cell_calibration();
+    assert_eq!(soft.pad_contact, PadContactModel::Soft);
+    let json = serde_json::to_value(&soft).unwrap();
+    assert_eq!(json["pad_contact"], "soft", "{json}");
+    // Rigid records leave the field out, as every record written before it existed.
+    let mut rigid_cfg = cfg.clone();
+    rigid_cfg.pad_contact = PadContactModel::Rigid;
+    let rigid = regrasp_sim::episode::Episode::new(&rigid_cfg, object, 1, 0)
+        .unwrap()
+        .cell_calibration();
+    let json = serde_json::to_value(&rigid).unwrap();
+    assert!(json.get("pad_contact").is_none(), "{json}");
+    let mut older = serde_json::to_value(&soft).unwrap();
+    older.as_object_mut().unwrap().remove("pad_contact");
+    let read: regrasp_sim::record::CellCalibration = serde_json::from_value(older).unwrap();
+    assert_eq!(read.pad_contact, PadContactModel::Rigid);
+    assert_eq!(read, rigid);
 }
