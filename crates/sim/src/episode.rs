@@ -675,7 +675,7 @@ pub fn gap_field_for(
     geometry: &regrasp_tactile::SensorGeometry,
     stride_px: usize,
 ) -> Result<GapField, regrasp_tactile::TactileError> {
-    gap_field_on_grid(
+    gap_field_in_pad(
         shape,
         pad_from_shape,
         geometry,
@@ -700,25 +700,7 @@ pub fn gap_field_in_pad(
     stride: usize,
     max_gap_m: f64,
 ) -> Result<GapField, regrasp_tactile::TactileError> {
-    gap_field_on_grid(
-        shape,
-        pad_from_shape,
-        geometry,
-        centre_in_pad_m,
-        stride,
-        max_gap_m,
-    )
-}
-
-fn gap_field_on_grid(
-    shape: &dyn rapier3d::parry::shape::Shape,
-    pad_from_shape: &Pose,
-    geometry: &regrasp_tactile::SensorGeometry,
-    centre_in_pad_m: [f64; 2],
-    stride_px: usize,
-    max_gap_m: f64,
-) -> Result<GapField, regrasp_tactile::TactileError> {
-    GapField::from_ray_casts(geometry, stride_px, |p| {
+    GapField::from_ray_casts(geometry, stride, |p| {
         let origin = Vector::new(
             (centre_in_pad_m[0] + p[0]) as f32,
             (centre_in_pad_m[1] - p[1]) as f32,
