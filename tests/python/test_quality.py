@@ -90,9 +90,8 @@ def test_table1_states_the_cells_and_warns_on_mixed_physics(fake_file, tmp_path,
     report = json.loads((tmp_path / "a" / "table1.json").read_text())
     assert report["cells"] == {str(one): [{"cell": cell, "grasps": 12}]}
     # A record without `pad_contact` (written before the soft pads, or with rigid ones) is rigid.
-    assert report["physics"] == [{**{k: cell[k] for k in ("coulomb_friction", "dt_s", "gel_friction",
-                                                          "solver_iterations")},
-                                  "pad_contact": "rigid"}]  # fmt: skip
+    fields = ("coulomb_friction", "dt_s", "gel_friction", "solver_iterations")
+    assert report["physics"] == [{**{k: cell[k] for k in fields}, "pad_contact": "rigid"}]
     assert (
         "Cell physics of the data: coulomb_friction False, dt_s 0.002, gel_friction 2.0"
         in (tmp_path / "a" / "table1.md").read_text()

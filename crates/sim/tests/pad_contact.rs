@@ -394,7 +394,7 @@ fn the_cell_record_names_the_pad_contact_and_older_records_read_as_rigid() {
         .unwrap()
         .cell_calibration();
     assert_eq!(soft.pad_contact, PadContactModel::Soft);
-    let json = serde_json::to_value(&soft).unwrap();
+    let json = serde_json::to_value(soft).unwrap();
     assert_eq!(json["pad_contact"], "soft", "{json}");
     // Rigid records leave the field out, as every record written before it existed.
     let mut rigid_cfg = cfg.clone();
@@ -402,9 +402,9 @@ fn the_cell_record_names_the_pad_contact_and_older_records_read_as_rigid() {
     let rigid = regrasp_sim::episode::Episode::new(&rigid_cfg, object, 1, 0)
         .unwrap()
         .cell_calibration();
-    let json = serde_json::to_value(&rigid).unwrap();
+    let json = serde_json::to_value(rigid).unwrap();
     assert!(json.get("pad_contact").is_none(), "{json}");
-    let mut older = serde_json::to_value(&soft).unwrap();
+    let mut older = serde_json::to_value(soft).unwrap();
     older.as_object_mut().unwrap().remove("pad_contact");
     let read: regrasp_sim::record::CellCalibration = serde_json::from_value(older).unwrap();
     assert_eq!(read.pad_contact, PadContactModel::Rigid);
