@@ -14,15 +14,19 @@
 //! 2. **Limits** from that field: sliding `μ·N` and torsion `μ·Σ pᵢ·Aᵢ·|rᵢ − c|` about the
 //!    pressure centroid `c` ([`PressurePatch::torsion_limit_n_m`]), coupled by an ellipsoidal limit
 //!    surface `(f/μN)² + (τ/τ_max)² ≤ 1` (Howe & Cutkosky 1996), [`limit_surface_scales`].
-//! 3. **Application**: rapier's own friction on the pad–object manifolds is set to zero in the
-//!    contact-modification hook ([`PadFrictionHook`]), and the friction is a joint between the
-//!    finger and the object at the pressure centroid whose three velocity motors (the two in-plane
-//!    translations and the twist about the pad normal) hold the relative velocity at zero with
-//!    their force limited to the soft-finger limits: Coulomb's stick–slip, solved inside rapier's
-//!    constraint solver with the contacts. The joint's frames are re-anchored at the current
-//!    centroid every step, so it never pulls back (no tangential stiffness: the gel's shear
-//!    compliance is not modelled). Unlike rapier's twist term this does not depend on how many
-//!    manifold points the contact has: a sphere's single point gets its torsional friction too.
+//! 3. **Application** (`soft_pads`, the cell's side): rapier's own friction on the pad–object
+//!    manifolds is set to zero in the contact-modification hook, and the friction is a joint
+//!    between the hand and the object at the pressure centroid (the fingers only slide along the
+//!    closing axis, so the hand takes the friction's reaction as their prismatic joints would)
+//!    whose three velocity motors (the two in-plane translations and the twist about the pad
+//!    normal) hold the relative velocity at zero with their force limited to the soft-finger
+//!    limits: Coulomb's stick–slip, solved inside rapier's constraint solver with the contacts.
+//!    When both pads touch, one joint at the midpoint of the two centroids carries both pads'
+//!    summed limits (two in parallel would share the load in the solver's order, not equally as
+//!    two like gels do). The joint's frames are re-anchored every step, so it never pulls back
+//!    (no tangential stiffness: the gel's shear compliance is not modelled). Unlike rapier's
+//!    twist term this does not depend on how many manifold points the contact has: a sphere's
+//!    single point gets its torsional friction too.
 //!
 //! A pad touching several shapes of a compound object gets one field over its whole face: the
 //! torsion limit about the centroid sums every patch's cells, which is the capacity of the rigid
