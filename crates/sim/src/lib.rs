@@ -15,6 +15,7 @@ pub mod objects;
 pub mod pad_contact;
 pub mod procedural;
 pub mod record;
+pub mod shake;
 mod soft_pads;
 
 pub use error::SimError;
