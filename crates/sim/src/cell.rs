@@ -32,6 +32,11 @@
 //!   see the object's end, i.e. at its borders, as on the paper's robot; the earlier calibration
 //!   (gel 0.5, 4 iterations, Coulomb) let long objects slip from ~30 mm off their centre of mass,
 //!   where a 32 mm pad shows nothing of it (BENCHMARKS.md, "Where the failures are").
+//! * **Pad contact** ([`CellConfig::pad_contact`], since 2026-12-18): between the pads and the
+//!   object the friction is the soft-finger model of [`crate::pad_contact`] (limits from the
+//!   gel's pressure field, applied by a friction joint; rapier's pad friction zeroed in the
+//!   contact hook), because rapier's corner points gave the pads about twice a soft pad's torque.
+//!   [`PadContactModel::Rigid`] keeps rapier's friction as described above.
 //! * **Settling**: while the dropped object settles it gets 2/s linear and angular damping
 //!   (rolling resistance; a cylinder on a rigid floor would roll for seconds); it is removed
 //!   before the grasp.
