@@ -40,18 +40,23 @@ fn assert_one_line_error(out: &Output, needle: &str) {
     assert!(stderr.contains(needle), "{stderr}");
 }
 
+/// The arguments of `regrasp collect` of two metal_bar grasps of seed 3.
+const METAL_BAR_COLLECT: [&str; 7] = [
+    "collect",
+    "--objects",
+    "metal_bar",
+    "--grasps-per-object",
+    "2",
+    "--seed",
+    "3",
+];
+
 /// `regrasp collect` of two metal_bar grasps of seed 3 into `out`, with `extra` options.
 fn collect_metal_bar(cwd: &Path, extra: &[&str], out: &str) -> Output {
-    let base = [
-        "collect",
-        "--objects",
-        "metal_bar",
-        "--grasps-per-object",
-        "2",
-        "--seed",
-        "3",
-    ];
-    regrasp(&[&base[..], extra, &["--out", out][..]].concat(), cwd)
+    regrasp(
+        &[&METAL_BAR_COLLECT[..], extra, &["--out", out][..]].concat(),
+        cwd,
+    )
 }
 
 #[test]
@@ -493,17 +498,8 @@ fn a_second_writer_of_one_output_exits_2_and_touches_nothing() {
     // the file is the one a single run leaves.
     let spawn = || {
         Command::new(env!("CARGO_BIN_EXE_regrasp"))
-            .args([
-                "collect",
-                "--objects",
-                "metal_bar",
-                "--grasps-per-object",
-                "2",
-                "--seed",
-                "3",
-                "--out",
-                "both.mcap",
-            ])
+            .args(METAL_BAR_COLLECT)
+            .args(["--out", "both.mcap"])
             .current_dir(d)
             .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())

@@ -91,13 +91,13 @@ fn pad_from_joint_rotation() -> Rotation {
 
 impl SoftPads {
     /// Faces from each pad's collision parts (`pad_parts` in the finger link frame) seen in the
-    /// pad frame: the grid spans the parts' extent across the gel normal.
+    /// pad frame: the grid spans the parts' extent across the gel normal. `cfg` is checked by
+    /// `CellConfig::validate`, which `Cell::new` runs first.
     pub(crate) fn new(
         cfg: SoftPadConfig,
         gel: GelModel,
         pads: [PadParts<'_>; 2],
     ) -> Result<Self, SimError> {
-        cfg.validate()?;
         let mut faces = Vec::new();
         let mut body_from_pad = Vec::new();
         for (parts, finger_from_pad, body_from_finger) in pads {
