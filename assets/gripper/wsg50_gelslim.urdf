@@ -45,7 +45,7 @@
     </inertial>
     <collision name="left_gel">
       <origin xyz="0 0 -0.003"/>
-      <geometry><box size="0.036 0.03 0.006"/></geometry>
+      <geometry><box size="0.032 0.024 0.006"/></geometry>
     </collision>
   </link>
   <joint name="left_pad_joint" type="fixed">
@@ -80,7 +80,7 @@
     </inertial>
     <collision name="right_gel">
       <origin xyz="0 0 -0.003"/>
-      <geometry><box size="0.036 0.03 0.006"/></geometry>
+      <geometry><box size="0.032 0.024 0.006"/></geometry>
     </collision>
   </link>
   <joint name="right_pad_joint" type="fixed">

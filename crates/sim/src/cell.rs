@@ -810,9 +810,12 @@ impl Cell {
             // Only the points the solver used in the last step: a manifold keeps more points
             // than its (at most 4) solver contacts, and the others hold the impulse of an
             // earlier step (`ContactPair::total_impulse` sums them too: a cylinder's cap read
-            // 6.9 N on one pad and 5.0 N on the other under a 5 N squeeze).
+            // 6.9 N on one pad and 5.0 N on the other under a 5 N squeeze). And the manifolds
+            // the solver saw: with several manifolds (a compound object) rapier clusters them
+            // and solves the clusters, leaving the plain manifolds without solver contacts
+            // (reading those gave 0 N on air_freshener's pads under a 30 N squeeze).
             let mut impulse = 0.0_f64;
-            for m in pair.manifolds() {
+            for m in pair.solver_manifolds() {
                 let mut seen = [usize::MAX; 8];
                 for (i, sc) in m.data.solver_contacts.iter().enumerate() {
                     let id = sc.contact_indices()[0] as usize;

@@ -213,7 +213,8 @@ fn heavy_objects_hold_40_mm_off_centre_in_the_default_cell_but_slipped_in_the_ea
     earlier.coulomb_friction = true;
     let (now, before) = (summed_labels(&default), summed_labels(&earlier));
     eprintln!("summed labels of 6 grasps 40 mm off: default {now}, earlier {before}");
-    assert!(now >= 4.5, "default cell: {now} of 6");
+    // 4.9 with the 30 × 36 mm gel face, 4.4 with the 24 × 32 mm one (less torsional lever).
+    assert!(now >= 4.0, "default cell: {now} of 6");
     assert!(before <= 2.0, "earlier calibration: {before} of 6");
 }
 

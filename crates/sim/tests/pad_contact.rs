@@ -19,8 +19,8 @@ const HAND: HandPose = HandPose {
     yaw_rad: 0.0,
 };
 
-/// Half the pad's lateral extent (the gel face is 36 mm along y_hand), metres.
-const PAD_HALF_WIDTH_M: f64 = 0.018;
+/// Half the pad's lateral extent (the gel face is 32 mm along y_hand), metres.
+const PAD_HALF_WIDTH_M: f64 = 0.016;
 
 /// Friction of the test objects; with the gel's 2.0, μ = 0.7 (metal_bar's).
 const OBJECT_FRICTION: f64 = 0.35;
@@ -274,7 +274,7 @@ fn sliding_force_slips_at_mu_n() {
 
 /// Face of the built-in pad at 0.5 mm cells.
 fn face() -> PadFace {
-    PadFace::centred([0.030, 0.036], 0.0005).unwrap()
+    PadFace::centred([0.024, 0.032], 0.0005).unwrap()
 }
 
 #[test]
@@ -282,19 +282,19 @@ fn analytic_patches_uniform_rectangle_uniform_disc_and_hertzian_disc() {
     let face = face();
     let mu = 0.7;
     let n = 30.0;
-    // Uniform band of length L = 30 mm and 2 mm width: μ N L / 4 for a thin band.
+    // Uniform band of length L = 24 mm and 2 mm width: μ N L / 4 for a thin band.
     let band: Vec<f64> = (0..face.cells())
         .map(|i| f64::from(face.cell_in_pad_m(i)[0].abs() < 0.001))
         .collect();
     let p = PressurePatch::from_pressure(&face, &band, n).unwrap();
     assert_within(
         p.torsion_limit_n_m(mu),
-        mu * n * 0.030 / 4.0,
+        mu * n * 0.024 / 4.0,
         0.01,
         "uniform band",
     );
     // Uniform disc of radius a: 2/3 μ N a; Hertzian disc: 3π/16 μ N a.
-    let a = 0.012;
+    let a = 0.010;
     let r = |i: usize| {
         let [x, y] = face.cell_in_pad_m(i);
         (x * x + y * y).sqrt()
@@ -409,4 +409,44 @@ fn the_cell_record_names_the_pad_contact_and_older_records_read_as_rigid() {
     let read: regrasp_sim::record::CellCalibration = serde_json::from_value(older).unwrap();
     assert_eq!(read.pad_contact, PadContactModel::Rigid);
     assert_eq!(read, rigid);
+}
+
+/// Regression: an object of several shapes under a pad gives the pair several manifolds, which
+/// rapier clusters and solves as clusters, leaving the plain manifolds without solver contacts.
+/// The pads' normal force read from the plain manifolds was 0 N under a 30 N squeeze (a blank
+/// imprint and no soft friction for every compound grasp, 43 % of the training objects' border
+/// failures); it must read the squeeze in both pad models, and the soft pads get their patch.
+#[test]
+fn compound_object_under_a_pad_carries_the_squeeze() {
+    let urdf = r#"<?xml version="1.0"?>
+<robot name="two_halves"><link name="two_halves">
+  <inertial><origin xyz="0 0 0"/><mass value="0.25"/>
+    <inertia ixx="2e-4" ixy="0" ixz="0" iyy="2e-4" iyz="0" izz="2e-4"/></inertial>
+  <collision><origin xyz="0 -0.05 0"/><geometry><box size="0.026 0.1 0.02"/></geometry></collision>
+  <collision><origin xyz="0 0.05 0"/><geometry><box size="0.026 0.1 0.02"/></geometry></collision>
+</link></robot>"#;
+    let halves = ObjectSpec::from_urdf_str(
+        urdf,
+        Path::new("two_halves"),
+        Path::new("."),
+        ObjectSet::User,
+        OBJECT_FRICTION,
+    )
+    .unwrap();
+    for model in [PadContactModel::Soft, PadContactModel::Rigid] {
+        // The seam between the halves under the pads' centres: both shapes touch each pad.
+        let (cell, _) = squeezed(model, &halves, 0.0, 30.0);
+        let forces_n = cell.pad_normal_forces_n();
+        eprintln!("{} pads, two halves: {forces_n:?} N", model.name());
+        for f in forces_n {
+            assert_within(f, 30.0, 0.05, &format!("{} pad force", model.name()));
+        }
+        if model == PadContactModel::Soft {
+            let (_, tau_max) = limits(&cell);
+            assert!(
+                tau_max > 0.3,
+                "soft torsion limit {tau_max} N m on the halves"
+            );
+        }
+    }
 }
