@@ -9,8 +9,13 @@ use regrasp_tactile::{contact_column_span, ContactMask, PadSide};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ImprintContact {
-    /// Neither pad touches the object: nothing to act on.
+    /// Neither pad touches the object (the cell's pad forces, privileged): a miss, nothing to
+    /// act on.
     Blank,
+    /// A pad presses on the object but neither imprint shows a contact: a flat face over the
+    /// whole gel presses it evenly, which a sensor that images the gel's surface normals hardly
+    /// sees (only a patch's edges shade). Nothing to act on either, though the grasp touches.
+    Hidden,
     /// A contact stops short of a lateral image border: the imprints show where the object ends.
     End,
     /// Contact that spans the pads' whole width on every touching pad.
@@ -18,12 +23,17 @@ pub enum ImprintContact {
 }
 
 impl ImprintContact {
-    /// Classes a grasp from its imprints (with backgrounds) and whether an end is in view
-    /// (`regrasp_planner::lateral_end_visible`).
+    /// Classes a grasp from its imprints (with backgrounds), whether an end is in view
+    /// (`regrasp_planner::lateral_end_visible`) and whether a pad carries force in the cell
+    /// (`pads_touch`, ground truth: it separates a miss from a contact the imprints hide).
     ///
     /// # Errors
     /// Images of the wrong size or without backgrounds.
-    pub fn of(imprints: &GraspImprints<'_>, end_visible: bool) -> anyhow::Result<Self> {
+    pub fn of(
+        imprints: &GraspImprints<'_>,
+        end_visible: bool,
+        pads_touch: bool,
+    ) -> anyhow::Result<Self> {
         if end_visible {
             return Ok(Self::End);
         }
@@ -37,13 +47,18 @@ impl ImprintContact {
                 return Ok(Self::Full);
             }
         }
-        Ok(Self::Blank)
+        Ok(if pads_touch {
+            Self::Hidden
+        } else {
+            Self::Blank
+        })
     }
 
     /// The class's name in tables.
     pub fn name(self) -> &'static str {
         match self {
             Self::Blank => "blank (no contact)",
+            Self::Hidden => "contact not in the imprints",
             Self::End => "end in view",
             Self::Full => "full contact",
         }
@@ -79,7 +94,7 @@ pub struct FailureRow {
 pub struct FailureDiagnostics {
     /// Grasps evaluated.
     pub grasps: usize,
-    /// Per class, in the order blank, end, full.
+    /// Per class, in the order blank, hidden, end, full.
     pub by_contact: Vec<(ImprintContact, FailureRow)>,
     /// All of `none`'s failures.
     pub total: FailureRow,
@@ -109,6 +124,7 @@ impl FailureDiagnostics {
         };
         let classes = [
             ImprintContact::Blank,
+            ImprintContact::Hidden,
             ImprintContact::End,
             ImprintContact::Full,
         ];
@@ -129,7 +145,7 @@ impl FailureDiagnostics {
             }
         };
         let mut s = format!(
-            "\n## Where `none` fails\n\n{} failures of `none` in {} grasps, by what their initial imprints show (`blank`: neither pad touches; `end in view`: a contact stops short of a lateral border; `full contact`: every contact spans the pad). `repaired by some candidate`: `hindsight`, the best of the executed candidates, holds; `repaired by tactile`: the tactile policy's choice holds.\n\n| initial imprints | failures (share) | repaired by some candidate | repaired by tactile |\n|---|---|---|---|\n",
+            "\n## Where `none` fails\n\n{} failures of `none` in {} grasps, by what their initial imprints show (`blank`: neither pad touches the object in the cell; `contact not in the imprints`: a pad presses on it but neither imprint shows contact, as a flat face over the whole gel does; `end in view`: a contact stops short of a lateral border; `full contact`: every contact spans the pad). `repaired by some candidate`: `hindsight`, the best of the executed candidates, holds; `repaired by tactile`: the tactile policy's choice holds.\n\n| initial imprints | failures (share) | repaired by some candidate | repaired by tactile |\n|---|---|---|---|\n",
             self.total.failures, self.grasps
         );
         let opt = |r: Option<usize>, n: usize| r.map_or("-".to_string(), |k| pct(k, n));
@@ -178,9 +194,10 @@ mod tests {
         assert_eq!(d.total.failures, 3);
         assert_eq!(d.total.repaired_by_some, Some(1));
         assert_eq!(d.total.repaired_by_tactile, None);
-        let end = d.by_contact[1].1;
+        let end = d.by_contact[2].1;
         assert_eq!((end.failures, end.repaired_by_some), (2, Some(1)));
-        assert_eq!(d.by_contact[2].1.failures, 0);
+        assert_eq!(d.by_contact[1].1.failures, 0);
+        assert_eq!(d.by_contact[3].1.failures, 0);
         let md = d.markdown();
         assert!(
             md.contains("| end in view | 2 (67 %) | 1 (50 %) | - |"),

@@ -286,7 +286,15 @@ fn run_grasp(
         .with_smoothing(smoothing_m)?
         .with_contact_required(contact_required);
     let end_visible = lateral_end_visible(&grasp_view, END_MARGIN_PX).with_context(context)?;
-    let imprint_contact = Some(ImprintContact::of(&grasp_view, end_visible).with_context(context)?);
+    // A pad "touches" when it carries at least a tenth of the grip force (ground truth).
+    let touch_n = 0.1 * cfg.grip_force_n;
+    let pads_touch = first
+        .cell()
+        .pad_normal_forces_n()
+        .iter()
+        .any(|&f| f > touch_n);
+    let imprint_contact =
+        Some(ImprintContact::of(&grasp_view, end_visible, pads_touch).with_context(context)?);
     let offset_from_com_m = first.lateral_offset_from_com_m();
     let started = Instant::now();
     let mut decisions: Vec<(Policy, HandMotion, Option<f32>)> = Vec::new();
