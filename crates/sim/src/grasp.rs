@@ -217,14 +217,18 @@ pub fn propose(
         let z = (top_z / 2.0)
             .max(cfg.fingertip_clearance_m - gripper.fingertip_z_m())
             .max(top_z - gripper.palm_bottom_z_m() + 0.005);
+        let hand_yaw_rad = wrap_yaw(yaw);
         let grasp = GraspProposal {
             world_from_hand: HandPose {
                 position_m: [centre.x, centre.y, z],
-                yaw_rad: wrap_yaw(yaw),
+                yaw_rad: hand_yaw_rad,
             },
             width_m: opening,
         };
-        // Lateral half extent of the whole object along l.
+        // The object's extent along the hand's y axis, which is `l` turned by the half turn
+        // `wrap_yaw` may have added (the ends were mirrored for such yaws, so border noise
+        // grasped an asymmetric object's short end where the cloud put its long one).
+        let l = Vector2::new(-hand_yaw_rad.sin(), hand_yaw_rad.cos());
         let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
         for &i in &idx {
             let p = cloud.points_m[i];
