@@ -491,7 +491,7 @@ def test_training_records_the_cells_and_warns_on_mixed_physics(tmp_path, regrasp
     records = read_records([tmp_path / "default.mcap", tmp_path / "border.mcap"])
     assert len(physics_calibrations(records.cells)) == 1  # other noise, the same physics
     assert [json.loads(c).get("noise_border_spread_m") for counts in records.cells.values()
-            for c in counts] == [None, 0.03]  # fmt: skip
+            for c in counts] == [0.02, 0.03]  # fmt: skip
     assert records.select(np.arange(1)).cells == records.cells
     env = {**os.environ, "REGRASP_PYTHON": sys.executable}
 

@@ -93,32 +93,47 @@ pub struct Args {
     pub shard: Option<Shard>,
 }
 
+/// Which lateral noise a run infuses (`--noise`).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoiseKind {
+    /// Every grasp at one of the object's two ends (the paper's "grasps at the borders").
+    Border,
+    /// A uniform offset of up to a fraction of the object's half length (the cell's noise
+    /// until 2026-12-18).
+    Uniform,
+}
+
 /// The lateral noise options shared by `collect` and `eval regrasp`.
+///
+/// Unset, the border noise ± 20 mm (chosen on the training objects, BENCHMARKS.md). Giving
+/// `--noise-scale` or `--object-noise-scale` selects the uniform noise, as it always did.
 #[derive(clap::Args, Debug, Clone)]
 pub struct NoiseArgs {
-    /// The lateral noise amplitude in half lengths: the grasp is offset along the hand's
+    /// The noise: `border` (the default: each grasp goes to one of the object's two ends along
+    /// the lateral axis, side at random, the pad's outer edge on the end, then moved uniformly
+    /// within ±W mm of `--border-noise-mm`, inward or past the end) or `uniform` (an offset of
+    /// up to `--noise-scale` half lengths). Recorded with every grasp; `collect --resume`
+    /// checks it on the file's first grasp.
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub noise: Option<NoiseKind>,
+    /// The uniform noise's amplitude in half lengths: the grasp is offset along the hand's
     /// lateral axis by up to `scale × noise_scale × half length`, `noise_scale` being the
-    /// library's per-object tailoring (1.5 is the cell's default: offsets reach past the ends;
-    /// 0 puts every grasp at the proposal). `collect --resume` checks it on the
-    /// file's first grasp.
-    #[arg(
-        long,
-        default_value_t = 1.5,
-        allow_negative_numbers = true,
-        value_name = "F"
-    )]
-    pub noise_scale: f64,
-    /// Replaces one object's tailored noise scale (`noise_scale` in the object library, 1 for
-    /// generated and user objects); repeatable, e.g. `--object-noise-scale metal_bar=0.5`.
+    /// library's per-object tailoring (default 1.5: offsets reach past the ends; 0 puts every
+    /// grasp at the proposal). Selects the uniform noise.
+    #[arg(long, allow_negative_numbers = true, value_name = "F")]
+    pub noise_scale: Option<f64>,
+    /// Replaces one object's tailored uniform-noise scale (`noise_scale` in the object library,
+    /// 1 for generated and user objects); repeatable, e.g. `--object-noise-scale
+    /// metal_bar=0.5`. Selects the uniform noise.
     #[arg(long, value_name = "NAME=F", allow_negative_numbers = true)]
     pub object_noise_scale: Vec<String>,
-    /// Border noise instead of the uniform noise (the paper's "grasps at the borders"): each
-    /// grasp goes to one of the object's two ends along the lateral axis (side at random), the
-    /// pad's outer edge on the end, then moved uniformly within ±W mm (inward or past the end);
-    /// `--noise-scale` and `--object-noise-scale` are then unused. Recorded with every grasp.
+    /// The border noise's spread W in mm (default 20).
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     pub border_noise_mm: Option<f64>,
 }
+
+/// The uniform noise's default amplitude, half lengths.
+const DEFAULT_NOISE_SCALE: f64 = 1.5;
 
 /// The cell's contact-physics options shared by `collect` and `eval regrasp`: a researcher's
 /// handles on the calibration that decides where along an object grasps fail (BENCHMARKS.md,
@@ -297,20 +312,65 @@ impl PhysicsArgs {
 }
 
 impl NoiseArgs {
-    /// Applies both options: the per-object scales to `objects`, the multiplier to `cfg`.
+    /// The noise this run infuses: `--noise` if given, else uniform when a uniform-noise
+    /// option is given, else border.
     ///
     /// # Errors
-    /// See [`apply_object_noise_scales`] and [`set_noise_scale`]; a `--border-noise-mm` that is
-    /// not a finite number ≥ 0.
+    /// Options of the other noise (`--border-noise-mm` with the uniform noise, a scale with
+    /// the border noise).
+    pub fn kind(&self) -> Result<NoiseKind> {
+        let uniform_given = self.noise_scale.is_some() || !self.object_noise_scale.is_empty();
+        let kind = self.noise.unwrap_or(if uniform_given {
+            NoiseKind::Uniform
+        } else {
+            NoiseKind::Border
+        });
+        match kind {
+            NoiseKind::Border if uniform_given => bail!(
+                "--noise-scale and --object-noise-scale set the uniform noise; drop them or \
+                 drop --noise border"
+            ),
+            NoiseKind::Uniform if self.border_noise_mm.is_some() => {
+                bail!("--border-noise-mm sets the border noise; drop it or use --noise border")
+            }
+            k => Ok(k),
+        }
+    }
+
+    /// The border noise's spread in mm, `None` for the uniform noise.
+    ///
+    /// # Errors
+    /// See [`Self::kind`].
+    pub fn border_mm(&self) -> Result<Option<f64>> {
+        Ok(match self.kind()? {
+            NoiseKind::Border => Some(
+                self.border_noise_mm
+                    .unwrap_or(regrasp_sim::grasp::DEFAULT_BORDER_SPREAD_M * 1e3),
+            ),
+            NoiseKind::Uniform => None,
+        })
+    }
+
+    /// The uniform noise's amplitude in half lengths (1.5 unless `--noise-scale`).
+    pub fn scale(&self) -> f64 {
+        self.noise_scale.unwrap_or(DEFAULT_NOISE_SCALE)
+    }
+
+    /// Applies the options: the per-object scales to `objects`, the noise to `cfg`.
+    ///
+    /// # Errors
+    /// See [`Self::kind`], [`apply_object_noise_scales`] and [`set_noise_scale`]; a
+    /// `--border-noise-mm` that is not a finite number ≥ 0.
     pub fn apply(&self, objects: &mut [ObjectSpec], cfg: &mut CellConfig) -> Result<()> {
         apply_object_noise_scales(objects, &self.object_noise_scale)?;
-        set_noise_scale(cfg, self.noise_scale)?;
-        if let Some(mm) = self.border_noise_mm {
+        set_noise_scale(cfg, self.scale())?;
+        let border_mm = self.border_mm()?;
+        if let Some(mm) = border_mm {
             if !(mm.is_finite() && mm >= 0.0) {
                 bail!("--border-noise-mm must be a finite number >= 0, got {mm}");
             }
-            cfg.noise.border_spread_m = Some(mm * 1e-3);
         }
+        cfg.noise.border_spread_m = border_mm.map(|mm| mm * 1e-3);
         Ok(())
     }
 }

@@ -296,7 +296,11 @@ fn border_noise_is_recorded_and_resumes_only_into_its_own_file() {
             .status
             .success()
     );
-    assert!(collect_metal_bar(d, &[], "uniform.mcap").status.success());
+    assert!(
+        collect_metal_bar(d, &["--noise", "uniform"], "uniform.mcap")
+            .status
+            .success()
+    );
     for grasp in ["0", "1"] {
         let border = show("border.mcap", grasp);
         assert!(border.contains("border noise ± 30 mm"), "{border}");
@@ -306,7 +310,7 @@ fn border_noise_is_recorded_and_resumes_only_into_its_own_file() {
     }
     // Neither file takes the other's grasps, and both are left as they were.
     for (file, extra, needle) in [
-        ("border.mcap", &[][..], "border noise ± 30 mm), this run's is"),
+        ("border.mcap", &["--noise", "uniform"][..], "border noise ± 30 mm), this run's is"),
         ("uniform.mcap", &["--border-noise-mm", "30"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, soft pads, dt 2 ms, border noise"),
         ("border.mcap", &["--border-noise-mm", "20"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, soft pads, dt 2 ms, border noise ± 20 mm"),
     ] {
@@ -319,7 +323,31 @@ fn border_noise_is_recorded_and_resumes_only_into_its_own_file() {
         let out = collect_metal_bar(d, &["--border-noise-mm", bad], "bad.mcap");
         assert_one_line_error(&out, "--border-noise-mm");
     }
+    // Options of the other noise are refused, and the default is the border noise ± 20 mm.
+    for (bad, needle) in [
+        (
+            &["--noise", "border", "--noise-scale", "1.0"][..],
+            "--noise-scale",
+        ),
+        (
+            &["--noise", "uniform", "--border-noise-mm", "20"][..],
+            "--border-noise-mm",
+        ),
+        (
+            &[
+                "--object-noise-scale",
+                "metal_bar=1",
+                "--border-noise-mm",
+                "20",
+            ][..],
+            "--border-noise-mm",
+        ),
+    ] {
+        assert_one_line_error(&collect_metal_bar(d, bad, "bad.mcap"), needle);
+    }
     assert!(!d.join("bad.mcap").exists());
+    assert!(collect_metal_bar(d, &[], "default.mcap").status.success());
+    assert!(show("default.mcap", "0").contains("border noise ± 20 mm"));
 }
 
 #[test]
@@ -336,8 +364,10 @@ fn physics_options_default_to_the_cell_and_change_the_outcomes() {
         "16",
         "--friction-model",
         "twist",
-        "--noise-scale",
-        "1.5",
+        "--noise",
+        "border",
+        "--border-noise-mm",
+        "20",
     ];
     assert!(run(&explicit, "explicit.mcap").status.success());
     let default = std::fs::read(d.join("default.mcap")).unwrap();

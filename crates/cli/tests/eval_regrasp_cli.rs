@@ -371,7 +371,7 @@ fn shards_merge_into_the_whole_run() {
     std::fs::write(legacy.join("trials.jsonl"), read("part1", "trials.jsonl")).unwrap();
     let border: serde_json::Value = serde_json::from_str(&read("border", "table2.json")).unwrap();
     assert_eq!(border["run"]["border_noise_mm"], 30.0);
-    assert!(report["run"].get("border_noise_mm").is_none(), "{report}");
+    assert_eq!(report["run"]["border_noise_mm"], 20.0, "{report}");
     assert!(read("border", "table2.md").contains("border noise ± 30 mm; success"));
     assert_ne!(read("border", "grasps.csv"), read("part1", "grasps.csv"));
 

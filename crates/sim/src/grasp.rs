@@ -60,7 +60,12 @@ impl Default for ProposalConfig {
     }
 }
 
-/// Lateral noise infusion.
+/// The cell's default border-noise spread, metres: ± 20 mm around the border, chosen on the
+/// training objects (BENCHMARKS.md, "The noise"): grasps reach the borders but rarely miss.
+pub const DEFAULT_BORDER_SPREAD_M: f64 = 0.02;
+
+/// Lateral noise infusion: by default the border noise ([`DEFAULT_BORDER_SPREAD_M`]); with
+/// `border_spread_m: None` the uniform noise of a fraction of the object's half size.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NoiseConfig {
     /// Noise amplitude as a fraction of the object's half size along `y_hand`, multiplied by
@@ -83,7 +88,7 @@ impl Default for NoiseConfig {
         Self {
             fraction_of_half_extent: 1.5,
             fixed_offset_m: None,
-            border_spread_m: None,
+            border_spread_m: Some(DEFAULT_BORDER_SPREAD_M),
         }
     }
 }

@@ -256,8 +256,16 @@ fn border_noise_grasps_at_the_ends_within_the_spread() {
         }
     }
     assert!(signs[0] > 0 && signs[1] > 0, "both ends: {signs:?}");
-    // The uniform noise records no border spread, and a bad spread is refused.
-    let uniform = Episode::new(&CellConfig::builtin().unwrap(), obj, 5, 0).unwrap();
+    // The cell's default is the border noise; the uniform noise records no border spread,
+    // and a bad spread is refused.
+    let default = Episode::new(&CellConfig::builtin().unwrap(), obj, 5, 0).unwrap();
+    assert_eq!(
+        default.cell_calibration().noise_border_spread_m,
+        Some(regrasp_sim::grasp::DEFAULT_BORDER_SPREAD_M)
+    );
+    let mut uniform_cfg = CellConfig::builtin().unwrap();
+    uniform_cfg.noise.border_spread_m = None;
+    let uniform = Episode::new(&uniform_cfg, obj, 5, 0).unwrap();
     assert_eq!(uniform.cell_calibration().noise_border_spread_m, None);
     for bad in [f64::NAN, -0.01, f64::INFINITY] {
         cfg.noise.border_spread_m = Some(bad);
