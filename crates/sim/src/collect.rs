@@ -38,6 +38,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Condvar, Mutex};
+use std::time::Duration;
 
 use crate::cell::CellConfig;
 use crate::episode::{explore_motions, run_episode, run_paired};
@@ -331,6 +332,9 @@ pub struct CollectSummary {
     /// With `resume`: what was wrong with the old file's tail, if anything (e.g. an unfinished
     /// grasp cut by a kill), which was dropped.
     pub resume_note: Option<String>,
+    /// Whether [`collect_until`]'s stop flag ended the run early: the file then holds the first
+    /// `resumed + collected` grasps of the run, with its summary, and `resume` continues it.
+    pub interrupted: bool,
 }
 
 /// Whether a label counts as a success (held through the whole shake).
@@ -485,6 +489,9 @@ fn describe_regrasp(regrasp_dy_m: Option<f64>, explored: usize) -> String {
     note
 }
 
+/// How often a worker waiting for the writer looks at [`collect_until`]'s stop flag.
+const STOP_POLL: Duration = Duration::from_millis(50);
+
 /// A sibling path for the resume rewrite (`run.mcap` → `run.mcap.resume-tmp`).
 fn temp_path(out: &Path) -> PathBuf {
     let mut name = out
@@ -620,7 +627,60 @@ fn copy_complete_grasps(
 pub fn collect<F, P>(
     plan: &CollectPlan,
     run_episode: F,
+    progress: P,
+) -> Result<CollectSummary, SimError>
+where
+    F: Fn(&GraspTask) -> Result<GraspRecord, SimError> + Sync,
+    P: FnMut(&Progress),
+{
+    collect_until(plan, run_episode, progress, &AtomicBool::new(false))
+}
+
+/// [`collect`] that ends early once `stop` is set (e.g. by a signal handler): no worker takes a
+/// new grasp after that, the grasps already being simulated are finished and written (those
+/// waiting for the writer to catch up are dropped), and the file is closed with its summary,
+/// complete and readable. The summary then has [`CollectSummary::interrupted`] set; the run
+/// continues with `resume`.
+///
+/// ```
+/// use std::sync::atomic::{AtomicBool, Ordering};
+/// use regrasp_sim::collect::{collect_until, CollectPlan};
+/// use regrasp_sim::log::{read_log, synthetic_record};
+/// # fn main() -> Result<(), regrasp_sim::SimError> {
+/// let dir = tempfile::tempdir().unwrap();
+/// let plan = CollectPlan {
+///     objects: vec!["mug".into()],
+///     grasps_per_object: 3,
+///     seed: 1,
+///     threads: 1,
+///     out: dir.path().join("run.mcap"),
+///     resume: false,
+///     random_regrasp: None,
+///     shard: None,
+/// };
+/// let stop = AtomicBool::new(false);
+/// let episode = |task: &regrasp_sim::collect::GraspTask| {
+///     if task.index == 1 {
+///         // As a signal handler would, while grasp 1 runs: it is finished, no other started.
+///         stop.store(true, Ordering::SeqCst);
+///     }
+///     Ok(synthetic_record(&task.object, task.index, task.seed))
+/// };
+/// let summary = collect_until(&plan, episode, |_| {}, &stop)?;
+/// assert!(summary.interrupted);
+/// assert_eq!(summary.collected, 2);
+/// assert_eq!(read_log(&plan.out)?.grasps.len(), 2);
+/// # Ok(())
+/// # }
+/// ```
+///
+/// # Errors
+/// As [`collect`].
+pub fn collect_until<F, P>(
+    plan: &CollectPlan,
+    run_episode: F,
     mut progress: P,
+    stop: &AtomicBool,
 ) -> Result<CollectSummary, SimError>
 where
     F: Fn(&GraspTask) -> Result<GraspRecord, SimError> + Sync,
@@ -651,6 +711,7 @@ where
     let (tx, rx) = mpsc::channel::<(usize, Result<GraspRecord, SimError>)>();
 
     let mut failure: Option<SimError> = None;
+    let mut next_written = resumed;
     std::thread::scope(|scope| {
         let worker_tx = tx;
         let (tasks, run_episode, next_task, written, written_changed, abort) = (
@@ -661,11 +722,12 @@ where
             &written_changed,
             &abort,
         );
+        let halted = || abort.load(Ordering::SeqCst) || stop.load(Ordering::SeqCst);
         scope.spawn(move || {
             pool.broadcast(|_| {
                 let tx = worker_tx.clone();
                 loop {
-                    if abort.load(Ordering::SeqCst) {
+                    if halted() {
                         break;
                     }
                     let i = next_task.fetch_add(1, Ordering::SeqCst);
@@ -674,11 +736,15 @@ where
                     }
                     {
                         let mut w = written.lock().unwrap_or_else(|p| p.into_inner());
-                        while i >= *w + window && !abort.load(Ordering::SeqCst) {
-                            w = written_changed.wait(w).unwrap_or_else(|p| p.into_inner());
+                        while i >= *w + window && !halted() {
+                            // `stop` is set from outside, without a notification: poll it.
+                            w = written_changed
+                                .wait_timeout(w, STOP_POLL)
+                                .unwrap_or_else(|p| p.into_inner())
+                                .0;
                         }
                     }
-                    if abort.load(Ordering::SeqCst) {
+                    if halted() {
                         break;
                     }
                     let result = run_episode(&tasks[i]);
@@ -732,6 +798,7 @@ where
                 }
                 tally.add(task.object_index, record.info.label);
                 next_write += 1;
+                next_written = next_write;
                 {
                     let mut w = written.lock().unwrap_or_else(|p| p.into_inner());
                     *w = next_write;
@@ -771,7 +838,8 @@ where
     Ok(CollectSummary {
         objects,
         resumed,
-        collected: total - resumed,
+        collected: next_written - resumed,
         resume_note,
+        interrupted: next_written < total,
     })
 }

@@ -300,3 +300,45 @@ fn sharded_collection_holds_the_whole_runs_grasps() {
         assert_eq!(twin, g);
     }
 }
+
+/// `collect_until`: a stop set mid-run ends it with a complete file (summary written) holding a
+/// prefix of the run's grasps, and `resume` then completes it to the uninterrupted bytes.
+#[test]
+fn a_stopped_run_is_complete_and_resumes_to_the_same_bytes() {
+    use regrasp_sim::collect::collect_until;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole.mcap");
+    run(&plan(&whole, 2, false));
+    let reference = std::fs::read(&whole).unwrap();
+    for threads in [1, 3] {
+        let out = dir.path().join(format!("stopped{threads}.mcap"));
+        let stop = AtomicBool::new(false);
+        // The stop comes while grasp 2 runs (as a signal would, from another thread).
+        let stopping = |task: &GraspTask| {
+            if task.sequence == 2 {
+                stop.store(true, Ordering::SeqCst);
+            }
+            episode(task)
+        };
+        let summary = collect_until(&plan(&out, threads, false), stopping, |_| {}, &stop).unwrap();
+        assert!(summary.interrupted, "{summary:?}");
+        let n = summary.collected;
+        // The grasps in flight when the stop came are finished (grasp 2 among them), none is
+        // started after it (at most one a worker, 2 + threads, but a worker preempted on a
+        // busy machine may claim one more before the stop).
+        assert!((3..9).contains(&n), "{threads} threads: {n} grasps");
+        let bytes = std::fs::read(&out).unwrap();
+        assert!(
+            mcap::Summary::read(&bytes).unwrap().is_some(),
+            "summary written"
+        );
+        let log = read_log(&out).unwrap();
+        assert!(log.tail.is_none());
+        assert_eq!(log.grasps.len(), n);
+        let (resumed, _) = run(&plan(&out, threads, true));
+        assert_eq!((resumed.resumed, resumed.collected), (n, 9 - n));
+        assert!(!resumed.interrupted);
+        assert_eq!(std::fs::read(&out).unwrap(), reference);
+    }
+}
