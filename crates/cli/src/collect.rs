@@ -13,7 +13,9 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use regrasp_sim::cell::CellConfig;
-use regrasp_sim::collect::{collect, run_task, CollectPlan, CollectSummary, RandomRegrasp, Shard};
+use regrasp_sim::collect::{
+    collect_until, run_task, CollectPlan, CollectSummary, RandomRegrasp, Shard,
+};
 use regrasp_sim::episode::Episode;
 use regrasp_sim::gripper::GripperSpec;
 use regrasp_sim::log::GraspFile;
@@ -21,6 +23,8 @@ use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
 use regrasp_sim::pad_contact::PadContactModel;
 use regrasp_sim::procedural::procedural_objects;
 use regrasp_sim::record::{CellCalibration, ObjectSet};
+
+use crate::interrupt::{resume_command, write_failure, Interrupt, Interrupted};
 
 /// Arguments of `regrasp collect`.
 #[derive(clap::Args, Debug)]
@@ -555,8 +559,27 @@ pub fn run(args: Args) -> Result<()> {
         .unwrap_or_else(|_| ProgressStyle::default_bar())
         .progress_chars("=> "),
     );
+    let out_name = args.out.display().to_string();
+    let interrupt = {
+        let (bar, out) = (bar.clone(), out_name.clone());
+        Interrupt::install(
+            move |first| {
+                bar.suspend(|| {
+                    eprintln!(
+                        "regrasp: {}: finishing the grasps in flight, then closing {out} with its \
+                         summary ({} again stops at once)",
+                        first.name, first.name
+                    );
+                });
+            },
+            format!(
+                "{out_name} keeps its complete grasps; resume with: {}",
+                resume_command()
+            ),
+        )?
+    };
     let started = Instant::now();
-    let summary = collect(
+    let summary = collect_until(
         &plan,
         |task| run_task(&cfg, &objects[task.object_index], task),
         |p| {
@@ -572,9 +595,23 @@ pub fn run(args: Args) -> Result<()> {
                 p.last.label
             ));
         },
+        interrupt.stop_flag(),
     );
     bar.finish_and_clear();
-    let summary = summary.with_context(|| format!("collect into {}", args.out.display()))?;
+    let summary = summary.map_err(|e| write_failure(e, &args.out))?;
+    if let Some(signal) = interrupt.received().filter(|_| summary.interrupted) {
+        return Err(Interrupted {
+            line: format!(
+                "interrupted by {}: {out_name} holds {} of the run's {total} grasps, complete \
+                 (summary written); resume with: {}",
+                signal.name,
+                summary.resumed + summary.collected,
+                resume_command()
+            ),
+            exit_code: signal.exit_code,
+        }
+        .into());
+    }
     print_summary(&summary, &args.out, started.elapsed().as_secs_f64());
     Ok(())
 }

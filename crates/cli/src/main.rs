@@ -1,7 +1,8 @@
 //! `regrasp`: collect tactile grasp data in simulation, train the grasp-quality network, plan
 //! regrasps and evaluate them.
 //!
-//! Every failure is reported as one line on stderr and exit code 2.
+//! Every failure is reported as one line on stderr and exit code 2; a run stopped by SIGINT or
+//! SIGTERM says on one line what it left and how to continue, and exits 130 or 143.
 
 use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
@@ -14,6 +15,7 @@ mod eval_failures;
 mod eval_model;
 mod eval_quality;
 mod eval_regrasp;
+mod interrupt;
 mod objects;
 mod output_lock;
 mod plan;
@@ -83,6 +85,11 @@ fn main() {
         Command::Demo(args) => demo::run(args),
     };
     if let Err(err) = result {
+        if let Some(stopped) = err.downcast_ref::<interrupt::Interrupted>() {
+            // A clean stop on SIGINT/SIGTERM: what is in the output, how to continue.
+            eprintln!("regrasp: {stopped}");
+            std::process::exit(stopped.exit_code);
+        }
         // One line: the chain of causes joined by ": ".
         eprintln!("regrasp: error: {err:#}");
         std::process::exit(2);
