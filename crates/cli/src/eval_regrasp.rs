@@ -29,6 +29,10 @@
 //! simulated imprint (shift + mirror of the initial one) and the imprint actually recorded after
 //! the motion, binned by |motion| (with the unshifted initial imprint as the no-simulation
 //! reference).
+//!
+//! SIGINT or SIGTERM stops a run cleanly: no new grasp is started, those in flight are finished,
+//! and the report covers the grasps evaluated; `--resume` (same arguments) then evaluates the
+//! others and writes the whole run's report (see `resume`). A second signal stops at once.
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
@@ -49,6 +53,8 @@ use regrasp_sim::collect::Shard;
 use regrasp_sim::episode::Episode;
 use regrasp_sim::objects::ObjectSpec;
 use regrasp_sim::record::ImprintPair;
+
+mod resume;
 
 /// Arguments of `regrasp eval regrasp`.
 #[derive(clap::Args, Debug)]
@@ -120,6 +126,11 @@ pub struct Args {
     /// `--shard` and hold each grasp once.
     #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with = "shard")]
     pub merge: Vec<PathBuf>,
+    /// Continue a run stopped early (SIGINT, SIGTERM) in `--out`: its evaluated grasps
+    /// (`trials.jsonl`) are kept, the others evaluated, and the report covers the whole run.
+    /// The same arguments as the stopped run; a folder without a report starts afresh.
+    #[arg(long, conflicts_with = "merge")]
+    pub resume: bool,
 }
 
 /// The paper's Table II (percent): none, tactile; and the centroid baseline where reported.
@@ -467,10 +478,22 @@ pub fn run(args: Args) -> Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
     let _lock = crate::output_lock::lock_output_dir(&args.out, "eval regrasp")?;
-
+    let earlier = if args.resume {
+        resume::earlier_trials(&args.out, &run_config, args.shard)?
+    } else {
+        resume::Earlier::default()
+    };
+    let evaluated: std::collections::BTreeSet<(&str, u32)> = earlier
+        .trials
+        .iter()
+        .map(|t| (t.object.as_str(), t.index))
+        .collect();
+    let run_grasps = objects.len() * indices.len();
+    let journal = resume::Journal::start(&args.out, &run_config, args.shard, &earlier.trials)?;
     let tasks: Vec<(&ObjectSpec, u32)> = objects
         .iter()
         .flat_map(|o| indices.clone().map(move |i| (o, i)))
+        .filter(|(o, i)| !evaluated.contains(&(o.name.as_str(), *i)))
         .collect();
     let bar = ProgressBar::new(tasks.len() as u64);
     bar.set_style(
@@ -485,11 +508,18 @@ pub fn run(args: Args) -> Result<()> {
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("cannot start the worker threads")?;
+    let out_name = args.out.display().to_string();
+    let interrupt = resume::install_interrupt(&bar, &out_name)?;
+    let stop = interrupt.stop_flag();
     let started = Instant::now();
-    let results: Vec<Result<GraspTrial>> = pool.install(|| {
+    let results: Vec<Option<Result<GraspTrial>>> = pool.install(|| {
         tasks
             .par_iter()
             .map(|&(object, index)| {
+                if stop.load(std::sync::atomic::Ordering::SeqCst) {
+                    // Stopping: hand out no new grasp.
+                    return None;
+                }
                 let r = run_grasp(
                     &cfg,
                     object,
@@ -506,6 +536,7 @@ pub fn run(args: Args) -> Result<()> {
                     args.require_contact,
                 );
                 if let Ok(trial) = &r {
+                    journal.append(trial);
                     if let Ok(mut cells) = running.lock() {
                         for t in &trial.trials {
                             let c = cells.entry(t.policy).or_default();
@@ -524,29 +555,41 @@ pub fn run(args: Args) -> Result<()> {
                     }
                 }
                 bar.inc(1);
-                r
+                Some(r)
             })
             .collect()
     });
-    let wall_s = started.elapsed().as_secs_f64();
+    let wall_s = earlier.wall_s + started.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
-    let mut trials = Vec::new();
+    let mut trials = earlier.trials;
     let mut failures = Vec::new();
+    let mut skipped = 0;
     for r in results {
         match r {
-            Ok(t) => trials.push(t),
-            Err(e) => failures.push(format!("{e:#}")),
+            Some(Ok(t)) => trials.push(t),
+            Some(Err(e)) => failures.push(format!("{e:#}")),
+            None => skipped += 1,
         }
     }
+    let signal = interrupt.received().filter(|_| skipped > 0);
     if trials.is_empty() {
+        if let Some(signal) = signal {
+            return Err(resume::stopped(signal, None, &out_name));
+        }
         bail!(
             "no grasp could be evaluated; first failure: {}",
             failures.first().map(String::as_str).unwrap_or("none")
         );
     }
+    let held = (trials.len(), run_grasps);
     let report = Report::new(run_config, vec![args.shard], &trials, &failures, wall_s);
-    report.publish(&args.out)
+    report.publish(&args.out)?;
+    journal.remove();
+    match signal {
+        Some(signal) => Err(resume::stopped(signal, Some(held), &out_name)),
+        None => Ok(()),
+    }
 }
 
 /// `--merge`: the tables of a whole run from its parts' folders (`table2.json` + `trials.jsonl`).
@@ -558,15 +601,7 @@ fn merge(args: &Args) -> Result<()> {
     let mut wall_s = 0.0;
     let mut seen = std::collections::BTreeSet::new();
     for dir in &args.merge {
-        let json_path = dir.join("table2.json");
-        let text = std::fs::read_to_string(&json_path)
-            .with_context(|| format!("{}: cannot read", json_path.display()))?;
-        let mut part: PartFile = serde_json::from_str(&text).with_context(|| {
-            format!(
-                "{}: not a part written by `regrasp eval regrasp` (or by an older one)",
-                json_path.display()
-            )
-        })?;
+        let mut part = resume::read_part(&dir.join("table2.json"))?;
         part.run.physics = part.run.physics.or_legacy();
         match &run {
             None => run = Some((part.run, dir)),
@@ -578,16 +613,7 @@ fn merge(args: &Args) -> Result<()> {
             Some(_) => {}
         }
         let trials_path = dir.join("trials.jsonl");
-        let text = std::fs::read_to_string(&trials_path)
-            .with_context(|| format!("{}: cannot read", trials_path.display()))?;
-        for (k, line) in text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty())
-        {
-            let trial: GraspTrial = serde_json::from_str(line).with_context(|| {
-                format!("{}:{}: not a grasp trial", trials_path.display(), k + 1)
-            })?;
+        for trial in resume::read_trials(&trials_path)? {
             if !seen.insert((trial.object.clone(), trial.index)) {
                 bail!(
                     "{}: grasp {}/{} is also in an earlier part",

@@ -397,3 +397,150 @@ fn shards_merge_into_the_whole_run() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("holds no grasp"), "{stderr}");
 }
+
+/// A running `sh -c "exec COMMAND"` (so that signals reach regrasp itself) whose stderr lines
+/// arrive on a channel.
+#[cfg(unix)]
+fn spawn_shell(command: &str) -> (std::process::Child, std::sync::mpsc::Receiver<String>) {
+    use std::io::BufRead;
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(format!("exec {command}"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pipe = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(pipe).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    (child, rx)
+}
+
+/// Sends `signal` to `child`.
+#[cfg(unix)]
+fn send(child: &std::process::Child, signal: i32) {
+    let pid = i32::try_from(child.id()).unwrap();
+    // SAFETY: kill(2) on our own child's pid; no memory is involved.
+    assert_eq!(unsafe { libc::kill(pid, signal) }, 0);
+}
+
+/// Waits (at most 60 s) until `file` has at least `lines` lines.
+#[cfg(unix)]
+fn wait_for_lines(file: &std::path::Path, lines: usize) {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while std::time::Instant::now() < deadline {
+        let n = std::fs::read_to_string(file).map_or(0, |t| t.lines().count());
+        if n >= lines {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    panic!("{}: not {lines} lines within 60 s", file.display());
+}
+
+/// Receives stderr lines until one contains `needle` (at most 60 s); every line received.
+#[cfg(unix)]
+fn lines_until(rx: &std::sync::mpsc::Receiver<String>, needle: &str) -> Vec<String> {
+    let mut lines = Vec::new();
+    while let Ok(line) = rx.recv_timeout(std::time::Duration::from_secs(60)) {
+        let found = line.contains(needle);
+        lines.push(line);
+        if found {
+            return lines;
+        }
+    }
+    panic!("no stderr line with {needle:?}: {lines:?}");
+}
+
+/// The trials of a folder without their timings (`plan_s`), one JSON value a grasp.
+fn trials_without_timings(dir: &std::path::Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("trials.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut().unwrap().remove("plan_s");
+            v
+        })
+        .collect()
+}
+
+/// SIGINT: the grasps in flight are finished, the report covers those evaluated, the exit code
+/// is 130 and the printed command continues the run; a second signal during that run stops at
+/// once (exit 143), its grasps kept in the journal; resuming again ends with the trials of the
+/// uninterrupted run.
+#[cfg(unix)]
+#[test]
+fn a_signal_keeps_the_report_so_far_and_resume_completes_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(model) = tiny_model(dir.path()) else {
+        return;
+    };
+    const GRASPS: usize = 8;
+    let command = |out: &str| {
+        format!(
+            "{} eval regrasp --model {} --objects metal_bar --grasps-per-object {GRASPS} \
+             --policies none,centroid --seed 3 --threads 1 --noise-scale 0.5 --out {}",
+            env!("CARGO_BIN_EXE_regrasp"),
+            model.display(),
+            dir.path().join(out).display()
+        )
+    };
+    let whole = Command::new("sh")
+        .arg("-c")
+        .arg(command("whole"))
+        .output()
+        .unwrap();
+    assert!(whole.status.success(), "{whole:?}");
+    let reference = trials_without_timings(&dir.path().join("whole"));
+    assert_eq!(reference.len(), GRASPS);
+
+    let run = dir.path().join("run");
+    let journal = run.join("trials.partial.jsonl");
+    let (mut child, rx) = spawn_shell(&command("run"));
+    wait_for_lines(&journal, 2);
+    send(&child, libc::SIGINT);
+    lines_until(&rx, "finishing the grasps in flight");
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    let lines: Vec<String> = rx.iter().collect();
+    let last = lines.last().unwrap();
+    let held: usize = last
+        .split_once("holds the report of ")
+        .and_then(|(_, r)| r.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{lines:?}"));
+    assert!((1..GRASPS).contains(&held), "{last}");
+    assert!(
+        last.contains(&format!("of the run's {GRASPS} grasps")),
+        "{last}"
+    );
+    assert_eq!(trials_without_timings(&run).len(), held);
+    assert!(run.join("table2.json").exists() && !journal.exists());
+    let resume = last.split_once("continue with: ").unwrap().1.to_string();
+    assert!(resume.ends_with(" --resume"), "{resume}");
+
+    // The resumed run, stopped at once by a second signal after one more grasp.
+    let (mut child, rx) = spawn_shell(&resume);
+    wait_for_lines(&journal, held + 2);
+    send(&child, libc::SIGINT);
+    lines_until(&rx, "finishing the grasps in flight");
+    send(&child, libc::SIGTERM);
+    assert_eq!(child.wait().unwrap().code(), Some(143));
+    let lines: Vec<String> = rx.iter().collect();
+    assert!(
+        lines
+            .last()
+            .is_some_and(|l| l.contains("SIGTERM again: stopping at once")),
+        "{lines:?}"
+    );
+    assert!(journal.exists());
+
+    let done = Command::new("sh").arg("-c").arg(&resume).output().unwrap();
+    assert!(done.status.success(), "{done:?}");
+    assert_eq!(trials_without_timings(&run), reference);
+    assert!(!journal.exists());
+}
