@@ -853,3 +853,59 @@ def test_eval_regrasp_unknown_policy(fx: Fixtures, tmp_path: Path) -> None:
     eval_regrasp_fails(
         tmp_path, ["--model", fx.model, "--policies", "none,magic"], ["magic"], "policy"
     )
+
+
+# --- the Python reader under damaged files -------------------------------------------------
+
+_MUTATION_CHILD = r"""
+import sys, warnings
+import numpy as np
+import regrasp
+
+data = open(sys.argv[1], "rb").read()
+rng = np.random.default_rng(11)
+cases = []
+for _ in range(12):  # bit flips
+    b = bytearray(data)
+    i = int(rng.integers(8, len(b)))
+    b[i] ^= 1 << int(rng.integers(0, 8))
+    cases.append(bytes(b))
+for _ in range(12):  # an 8-byte field overwritten with a huge or a negative number
+    b = bytearray(data)
+    i = int(rng.integers(8, len(b) - 8))
+    b[i : i + 8] = (2**63 - 1 if rng.random() < 0.5 else -1).to_bytes(8, "little", signed=True)
+    cases.append(bytes(b))
+for _ in range(6):  # the file's tail spliced in at another offset (two writers interleaved)
+    cut, tail = sorted(int(x) for x in rng.integers(8, len(data), 2))
+    cases.append(data[:cut] + data[tail:])
+outcomes = {"read": 0, "refused": 0}
+for k, case in enumerate(cases):
+    path = sys.argv[2] + f"/m{k}.mcap"
+    open(path, "wb").write(case)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            regrasp.read_grasps(path)
+        outcomes["read"] += 1
+    except (regrasp.RegraspInputError, ValueError) as e:
+        assert "\n" not in str(e).strip(), str(e)
+        outcomes["refused"] += 1
+print(outcomes["read"], outcomes["refused"])
+"""
+
+
+def test_python_reader_returns_or_refuses_every_mutated_file(fx: Fixtures, tmp_path: Path) -> None:
+    """Bit flips, huge and negative 8-byte fields and splices of a valid log: the binding reads
+    each or raises one clean error; an abort (the unbounded allocation of an interleaved file
+    once killed the interpreter) shows as a signal exit of the child."""
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-c", _MUTATION_CHILD, str(fx.mcap), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, (proc.returncode, proc.stderr[-2000:])
+    read, refused = (int(x) for x in proc.stdout.split())
+    assert read + refused == 30
