@@ -544,3 +544,43 @@ fn a_signal_keeps_the_report_so_far_and_resume_completes_the_run() {
     assert_eq!(trials_without_timings(&run), reference);
     assert!(!journal.exists());
 }
+
+/// One writer per output folder: while another process holds the folder's lock, `eval
+/// regrasp --out` into it is one error line naming the folder (exit 2) and writes nothing.
+#[test]
+fn a_second_writer_of_an_eval_folder_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(model) = tiny_model(dir.path()) else {
+        return;
+    };
+    let out = dir.path().join("busy");
+    std::fs::create_dir_all(&out).unwrap();
+    let holder = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(out.join(".regrasp.lock"))
+        .unwrap();
+    holder.try_lock().unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_regrasp"))
+        .args(["eval", "regrasp", "--model"])
+        .arg(&model)
+        .args(["--objects", "metal_bar", "--grasps-per-object", "1"])
+        .args(["--policies", "none", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2), "{run:?}");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("busy") && stderr.contains("one writer per output"),
+        "{stderr}"
+    );
+    let written: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(written, vec![std::ffi::OsString::from(".regrasp.lock")]);
+}
