@@ -35,7 +35,6 @@
 //! others and writes the whole run's report (see `resume`). A second signal stops at once.
 
 use std::collections::BTreeMap;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -1326,11 +1325,7 @@ impl Report {
 
     fn write(&self, out: &Path) -> Result<()> {
         let write = |name: &str, text: &str| -> Result<()> {
-            let path = out.join(name);
-            let mut f = std::fs::File::create(&path)
-                .with_context(|| format!("cannot create {}", path.display()))?;
-            f.write_all(text.as_bytes())
-                .with_context(|| format!("cannot write {}", path.display()))
+            crate::atomic_file::write_atomically(&out.join(name), text.as_bytes())
         };
         write("table2.md", &self.markdown())?;
         write("table2.csv", &self.csv())?;

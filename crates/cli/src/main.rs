@@ -7,6 +7,7 @@
 use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 
+mod atomic_file;
 mod cam;
 mod collect;
 mod demo;
