@@ -3,8 +3,12 @@
 The heavy lifting (image kernels, MCAP decoding) lives in the Rust extension ``regrasp._native``;
 learning lives in :mod:`regrasp.model` and :mod:`regrasp.train`. The kernels are re-exported
 here: :func:`shift_mirror`, :func:`preprocess`, :func:`candidate_batch`,
-:func:`contact_centroid`, :func:`pixel_shift_for_hand_motion`.
+:func:`contact_centroid`, :func:`pixel_shift_for_hand_motion`; the package's version is
+``regrasp.__version__``.
 """
+
+from importlib.metadata import PackageNotFoundError as _PackageNotFoundError
+from importlib.metadata import version as _version
 
 from regrasp._native import *  # noqa: F403
 from regrasp._native import DEFAULT_MIRROR_WIDTH_PX as DEFAULT_MIRROR_WIDTH_PX
@@ -13,6 +17,12 @@ from regrasp._native import contact_centroid as contact_centroid
 from regrasp._native import pixel_shift_for_hand_motion as pixel_shift_for_hand_motion
 from regrasp._native import preprocess as preprocess
 from regrasp._native import shift_mirror as shift_mirror
+
+try:
+    #: The installed package's version (the workspace version in Cargo.toml, via maturin).
+    __version__: str = _version("regrasp")
+except _PackageNotFoundError:  # imported from a source tree that was never installed
+    __version__ = "0+unknown"
 
 # Learning side (dataset, model, training, export): re-exported lazily so that `import regrasp`
 # (e.g. for `regrasp.read_grasps`) does not pay for importing torch.

@@ -72,6 +72,18 @@ def contact_centroid(
     dict with ``pixel_uv`` (u, v), ``in_pad_m`` (x_pad, y_pad), ``in_hand_m`` (y_hand, z_hand)
     and ``area_px``."""
 
+def contact_column_span(
+    image: npt.NDArray[np.uint8],
+    background: npt.NDArray[np.uint8],
+    *,
+    threshold: int = 12,
+    min_pixels: int = 8,
+) -> tuple[int, int] | None:
+    """The first and last image column (``u``) holding contact (largest absolute channel
+    difference from ``background`` above ``threshold``), or ``None`` with fewer than
+    ``min_pixels`` contact pixels. A span that stops short of a border shows an end of the
+    object (the planner's ``lateral_end_visible``)."""
+
 def pixel_shift_for_hand_motion(
     pad: str,
     motion_in_hand_m: tuple[float, float],
