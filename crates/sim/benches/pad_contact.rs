@@ -4,7 +4,7 @@
 //! cargo bench -p regrasp-sim --bench pad_contact
 //! ```
 //!
-//! * `solve_patch`: one pad's pressure field over the 30 × 36 mm gel face at 1 mm cells from a
+//! * `solve_patch`: one pad's pressure field over the built-in 24 × 32 mm gel face at 1 mm cells from a
 //!   cached gap field (what a step costs when the pad's normal force changed by over 2 %).
 //! * `cast_face_{box,cylinder}`: the face's gap field ray cast every 2nd cell (what a step costs
 //!   when the object moved across the face or turned).
@@ -25,7 +25,7 @@ use regrasp_tactile::render::GelModel;
 
 fn bench_pad_contact(c: &mut Criterion) {
     let gel = GelModel::default();
-    let face = PadFace::centred([0.030, 0.036], 0.001).expect("face");
+    let face = PadFace::centred([0.024, 0.032], 0.001).expect("face");
     let mut group = c.benchmark_group("pad_contact");
     // A box face pressed flat against the gel 0.1 mm deep, and a cylinder lying across it.
     let shapes = [
