@@ -620,24 +620,14 @@ pub fn run(args: Args) -> Result<()> {
         .progress_chars("=> "),
     );
     let out_name = args.out.display().to_string();
-    let interrupt = {
-        let (bar, out) = (bar.clone(), out_name.clone());
-        Interrupt::install(
-            move |first| {
-                bar.suspend(|| {
-                    eprintln!(
-                        "regrasp: {}: finishing the grasps in flight, then closing {out} with its \
-                         summary ({} again stops at once)",
-                        first.name, first.name
-                    );
-                });
-            },
-            format!(
-                "{out_name} keeps its complete grasps; resume with: {}",
-                resume_command()
-            ),
-        )?
-    };
+    let interrupt = Interrupt::install_with_progress(
+        &bar,
+        format!("closing {out_name} with its summary"),
+        format!(
+            "{out_name} keeps its complete grasps; resume with: {}",
+            resume_command()
+        ),
+    )?;
     let started = Instant::now();
     let summary = collect_until(
         &plan,

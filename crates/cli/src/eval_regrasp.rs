@@ -516,7 +516,7 @@ pub fn run(args: Args) -> Result<()> {
         .build()
         .context("cannot start the worker threads")?;
     let out_name = args.out.display().to_string();
-    let interrupt = resume::install_interrupt(&bar, &out_name)?;
+    let interrupt = resume::install_interrupt(&bar, &args.out)?;
     let stop = interrupt.stop_flag();
     let started = Instant::now();
     let results: Vec<Option<Result<GraspTrial>>> = pool.install(|| {

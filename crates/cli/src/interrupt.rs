@@ -74,6 +74,32 @@ impl Interrupt {
         Ok(Self { stop, signal })
     }
 
+    /// [`Self::install`] for a run showing `bar`: the first signal is acknowledged above the
+    /// bar as `regrasp: SIGNAL: finishing the grasps in flight, then THEN (SIGNAL again stops
+    /// at once)`.
+    ///
+    /// # Errors
+    /// As [`Self::install`].
+    pub fn install_with_progress(
+        bar: &indicatif::ProgressBar,
+        then: String,
+        second_note: String,
+    ) -> Result<Self> {
+        let bar = bar.clone();
+        Self::install(
+            move |first| {
+                bar.suspend(|| {
+                    eprintln!(
+                        "regrasp: {}: finishing the grasps in flight, then {then} ({} again \
+                         stops at once)",
+                        first.name, first.name
+                    );
+                });
+            },
+            second_note,
+        )
+    }
+
     /// The flag the run polls: set once the first signal has come.
     pub fn stop_flag(&self) -> &AtomicBool {
         &self.stop

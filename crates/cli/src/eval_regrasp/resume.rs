@@ -27,20 +27,16 @@ use crate::interrupt::{resume_command, Interrupt, Interrupted, Received};
 ///
 /// # Errors
 /// The handlers cannot be installed.
-pub(super) fn install_interrupt(bar: &indicatif::ProgressBar, out: &str) -> Result<Interrupt> {
-    let (bar, folder) = (bar.clone(), out.to_string());
-    Interrupt::install(
-        move |first| {
-            bar.suspend(|| {
-                eprintln!(
-                    "regrasp: {}: finishing the grasps in flight, then writing the report of \
-                     those evaluated into {folder} ({} again stops at once)",
-                    first.name, first.name
-                );
-            });
-        },
+pub(super) fn install_interrupt(bar: &indicatif::ProgressBar, out: &Path) -> Result<Interrupt> {
+    Interrupt::install_with_progress(
+        bar,
         format!(
-            "{out}/trials.partial.jsonl keeps the grasps evaluated so far; continue with: {}",
+            "writing the report of those evaluated into {}",
+            out.display()
+        ),
+        format!(
+            "{} keeps the grasps evaluated so far; continue with: {}",
+            journal_path(out).display(),
             resume_command()
         ),
     )
@@ -162,7 +158,6 @@ impl Journal {
         earlier: &[GraspTrial],
     ) -> Result<Self> {
         let path = journal_path(out);
-        let tmp = out.join("trials.partial.jsonl.tmp");
         let header = JournalHeader {
             run: run.clone(),
             parts: vec![shard],
@@ -173,11 +168,11 @@ impl Journal {
             text.push_str(&serde_json::to_string(t)?);
             text.push('\n');
         }
-        let cannot = || format!("{}: cannot write", tmp.display());
-        let mut file = File::create(&tmp).with_context(cannot)?;
-        file.write_all(text.as_bytes()).with_context(cannot)?;
-        std::fs::rename(&tmp, &path)
-            .with_context(|| format!("{}: cannot rename into place", path.display()))?;
+        crate::atomic_file::write_atomically(&path, text.as_bytes())?;
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .with_context(|| format!("{}: cannot open for appending", path.display()))?;
         Ok(Self {
             file: Mutex::new(file),
             path,
