@@ -1,8 +1,13 @@
-"""Figures: the Table I bar chart beside the paper's numbers, grouped bars per object for the
-model reports, and CAM overlays."""
+"""Figures: the Table I and Table II bar charts beside the paper's numbers, grouped bars per
+object for the model reports, and CAM overlays.
+
+``python -m regrasp.plots table2 TABLE2_JSON OUT_PNG`` draws the Table II chart of a
+``regrasp eval regrasp`` report (the command runs it after writing ``table2.json``)."""
 
 from __future__ import annotations
 
+import json
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -108,6 +113,88 @@ def plot_table1(report: dict[str, Any], path: str | Path) -> Path:
     return path
 
 
+#: Colours of the policies in the Table II chart.
+POLICY_COLOURS = {
+    "none": "#888888",
+    "centroid": "#e69f00",
+    "tactile": "#0072b2",
+    "oracle": "#009e73",
+    "oracle_visible": "#cc79a7",
+    "hindsight": "#d55e00",
+}
+
+#: The paper's mean success rates (Table II), for the chart's mean group.
+PAPER_TABLE2_MEAN = {"none": 0.4975, "tactile": 0.73}
+
+
+def plot_table2(report: dict[str, Any], path: str | Path) -> Path:
+    """Bar chart of Table II from ``table2.json`` of ``regrasp eval regrasp``: per object and
+    for the mean, one bar per policy (with its 95 % Wilson interval) and, where the paper reports
+    that policy, the paper's bar (hatched)."""
+    plt = _pyplot()
+    policies = report["policies"]
+    mean_row = {
+        "object": "mean",
+        "policies": {
+            p: {
+                "success_rate": report["mean"][p]["success_rate"],
+                "wilson95": None,
+                "paper_success_rate": PAPER_TABLE2_MEAN.get(p),
+            }
+            for p in policies
+        },
+    }
+    rows = report["objects"] + [mean_row]
+    objects = [o["object"] for o in rows]
+    # One bar per policy, plus the paper's bar where the paper reports that policy.
+    slots = []
+    for p in policies:
+        slots.append((p, "sim"))
+        if any(o["policies"][p].get("paper_success_rate") is not None for o in rows):
+            slots.append((p, "paper"))
+    fig, ax = plt.subplots(figsize=(max(8, 1.3 * len(objects) + 2), 4.8))
+    x = np.arange(len(objects))
+    width = 0.8 / len(slots)
+    for k, (p, source) in enumerate(slots):
+        vals: list[float] = []
+        err: list[list[float]] = [[], []]
+        for o in rows:
+            c = o["policies"][p]
+            if source == "sim":
+                v = 100 * c["success_rate"]
+                vals.append(v)
+                lo, hi = c["wilson95"] or (c["success_rate"], c["success_rate"])
+                err[0].append(v - 100 * lo)
+                err[1].append(100 * hi - v)
+            else:
+                paper = c.get("paper_success_rate")
+                vals.append(np.nan if paper is None else 100 * paper)
+        pos = x - 0.4 + (k + 0.5) * width
+        label = p.replace("_", " ") + (" (paper)" if source == "paper" else "")
+        colour = POLICY_COLOURS.get(p, "C0")
+        if source == "sim":
+            ax.bar(pos, vals, width, color=colour, label=label, yerr=err, capsize=2)
+        else:
+            ax.bar(pos, vals, width, color=colour, alpha=0.35, hatch="//", label=label)
+    ax.set_xticks(x)
+    ax.set_xticklabels([o.replace("_", " ") for o in objects], rotation=20)
+    ax.set_ylabel("grasp success [%] (label > 0.5)")
+    ax.set_ylim(0, 105)
+    ax.set_title(
+        "Table II: regrasp policies, sim (95% Wilson) vs paper; "
+        f"{report['grasps_per_object']} grasps/object",
+        pad=28,
+    )
+    ax.legend(
+        ncol=len(slots), fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0), frameon=False
+    )
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def _upsample(cam: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """Bilinear upsampling of a small h×w map to ``shape`` (rows, columns)."""
     import torch
@@ -151,3 +238,19 @@ def plot_cam(
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m regrasp.plots table2 TABLE2_JSON OUT_PNG``: draws the Table II chart."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) != 3 or args[0] != "table2":
+        print("usage: python -m regrasp.plots table2 TABLE2_JSON OUT_PNG", file=sys.stderr)
+        return 2
+    with open(args[1], encoding="utf-8") as f:
+        report = json.load(f)
+    plot_table2(report, args[2])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

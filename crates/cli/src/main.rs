@@ -7,12 +7,11 @@
 use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 
-mod atomic_file;
+mod args;
 mod cam;
 mod collect;
 mod demo;
 mod eval_choice;
-mod eval_failures;
 mod eval_model;
 mod eval_quality;
 mod eval_regrasp;

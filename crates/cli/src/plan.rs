@@ -13,9 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
-use regrasp_planner::{
-    CandidateLayout, GraspImprints, Plan, Planner, Policy, QualityModel, TorchScriptModel,
-};
+use regrasp_planner::{CandidateLayout, GraspImprints, Plan, Planner, Policy, QualityModel};
 use regrasp_tactile::Image;
 
 /// Arguments of `regrasp plan`.
@@ -195,15 +193,6 @@ fn load_grasp(args: &Args) -> anyhow::Result<LoadedGrasp> {
     })
 }
 
-/// The model of `--model`, else the default one.
-pub fn load_model(model: Option<&Path>) -> anyhow::Result<TorchScriptModel> {
-    let path = match model {
-        Some(p) => p.to_path_buf(),
-        None => regrasp_planner::default_model_path()?,
-    };
-    Ok(TorchScriptModel::load(&path)?)
-}
-
 /// The candidate rows of a strip: the recorded imprints, then each candidate's simulated ones.
 fn write_strip(
     path: &Path,
@@ -253,19 +242,11 @@ fn mm(m: f64) -> f64 {
     }
 }
 
-/// `--smooth-mm` (of `plan` and `eval regrasp`) in metres, or an error naming the flag.
-pub fn smoothing_m_from_mm(smooth_mm: f64) -> anyhow::Result<f64> {
-    if !(smooth_mm.is_finite() && smooth_mm >= 0.0) {
-        bail!("--smooth-mm must be a finite non-negative length, got {smooth_mm}");
-    }
-    Ok(smooth_mm / 1000.0)
-}
-
 /// Runs `regrasp plan`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let smoothing_m = smoothing_m_from_mm(args.smooth_mm)?;
+    let smoothing_m = crate::args::smoothing_m_from_mm(args.smooth_mm)?;
     let grasp = load_grasp(&args)?;
-    let model = load_model(args.model.as_deref())?;
+    let model = crate::args::load_model(args.model.as_deref())?;
     if grasp.backgrounds.is_none()
         && (args.policy == Policy::Centroid
             || (args.policy == Policy::Tactile

@@ -172,7 +172,7 @@ pub fn run(args: Args) -> Result<()> {
         )),
     );
     match &info.cell {
-        Some(cell) => println!("cell: {}", crate::collect::describe_calibration(cell)),
+        Some(cell) => println!("cell: {}", crate::args::describe_calibration(cell)),
         None => println!("cell: not recorded (a file written before 2026-12-17)"),
     }
     println!("wrote {}", args.out.display());

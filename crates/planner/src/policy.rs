@@ -7,7 +7,9 @@ use regrasp_tactile::{Image, PadSide, SensorGeometry};
 use crate::model::{CandidateTensor, QualityModel};
 use crate::{HandMotion, PlannerError};
 
-/// Which regrasp policy to run.
+/// Which regrasp policy to run: what a robot can run from its imprints alone. (The
+/// simulator-only references, which read the cell's ground truth, are the evaluation's:
+/// `regrasp_eval::EvalPolicy`.)
 #[derive(
     Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
 )]
@@ -24,38 +26,11 @@ pub enum Policy {
     /// [`Planner::with_smoothing`] the argmax is taken over qualities smoothed across
     /// neighbouring motions.
     Tactile,
-    /// A privileged, simulation-only reference: move toward the object's true centre of mass
-    /// (the candidate nearest to it). It needs the simulator's ground truth, so only
-    /// `regrasp eval regrasp` can run it; [`Planner::plan`] refuses it. It measures how much a
-    /// policy that knows where the centre of mass is could gain with this candidate set.
-    Oracle,
-    /// The oracle's motion, but only when an imprint shows where the object ends laterally (a
-    /// pad's contact stops short of a lateral image border, see [`lateral_end_visible`]);
-    /// otherwise keep the grasp. A privileged reference for what a policy could gain from the
-    /// lateral-position information the imprints carry.
-    OracleVisible,
-    /// A privileged bound: `regrasp eval regrasp` executes every candidate motion (each in its
-    /// own twin episode) and keeps the one whose shake ended best (highest label; ties → keep
-    /// the grasp, then the smallest motion). No policy that picks one of these candidates can
-    /// do better on the same initial grasps. [`Planner::plan`] refuses it.
-    Hindsight,
 }
 
 impl Policy {
     /// Every policy, in the order of the paper's table.
-    pub const ALL: [Self; 6] = [
-        Self::None,
-        Self::Centroid,
-        Self::Tactile,
-        Self::Oracle,
-        Self::OracleVisible,
-        Self::Hindsight,
-    ];
-
-    /// Whether the policy needs the simulator's ground truth (only `eval regrasp` runs it).
-    pub fn is_privileged(&self) -> bool {
-        matches!(self, Self::Oracle | Self::OracleVisible | Self::Hindsight)
-    }
+    pub const ALL: [Self; 3] = [Self::None, Self::Centroid, Self::Tactile];
 
     /// The command-line name.
     pub fn name(&self) -> &'static str {
@@ -63,9 +38,6 @@ impl Policy {
             Self::None => "none",
             Self::Centroid => "centroid",
             Self::Tactile => "tactile",
-            Self::Oracle => "oracle",
-            Self::OracleVisible => "oracle_visible",
-            Self::Hindsight => "hindsight",
         }
     }
 }
@@ -86,7 +58,9 @@ impl std::str::FromStr for Policy {
             .ok_or_else(|| PlannerError::InvalidParameter {
                 name: "policy",
                 reason: format!(
-                    "unknown policy {s:?} (expected none, centroid, tactile, oracle, oracle_visible or hindsight)"
+                    "unknown policy {s:?} (expected none, centroid or tactile; the \
+                     simulator-only references oracle, oracle_visible and hindsight are \
+                     `regrasp eval regrasp`'s)"
                 ),
             })
     }
@@ -441,15 +415,6 @@ impl<'m> Planner<'m> {
                     chosen,
                     ranked,
                     timing,
-                })
-            }
-            Policy::Oracle | Policy::OracleVisible | Policy::Hindsight => {
-                Err(PlannerError::InvalidParameter {
-                    name: "policy",
-                    reason: format!(
-                        "{policy} needs the simulator's ground truth; only `regrasp eval regrasp` \
-                     runs it"
-                    ),
                 })
             }
         }

@@ -286,24 +286,14 @@ fn min_gain_rejects_impossible_values() {
 }
 
 #[test]
-fn privileged_policies_are_refused_outside_the_simulator() {
-    let img = stripe(10, 4);
-    let model = FnModel::new(spec(), |_: &[f32], _: &[f32]| 0.5);
-    let planner = Planner::new(&model, CandidateLayout::Lateral11.motions()).unwrap();
-    for policy in Policy::ALL.into_iter().filter(Policy::is_privileged) {
-        let err = planner
-            .plan(policy, &GraspImprints::new(&img, &img))
-            .unwrap_err();
-        assert!(err.to_string().contains("ground truth"), "{err}");
+fn only_the_policies_a_robot_can_run_parse() {
+    for policy in Policy::ALL {
         assert_eq!(policy.name().parse::<Policy>().unwrap(), policy);
     }
-    assert_eq!(
-        Policy::ALL
-            .into_iter()
-            .filter(Policy::is_privileged)
-            .count(),
-        3
-    );
+    for privileged in ["oracle", "oracle_visible", "hindsight"] {
+        let err = privileged.parse::<Policy>().unwrap_err();
+        assert!(err.to_string().contains("eval regrasp"), "{err}");
+    }
 }
 
 /// Quality = how dark the left pad is: a model that (wrongly) prefers losing the contact.

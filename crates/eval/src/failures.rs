@@ -1,9 +1,12 @@
-//! Where `eval regrasp`'s failures are: each initial grasp's imprints classed as blank, showing
-//! an end of the object, or in full contact, and how many of `none`'s failures of each class a
-//! regrasp repairs (`hindsight`: some candidate holds; `tactile`: the planner's choice holds).
+//! Where the failures are: each initial grasp's imprints classed as blank, hidden contact,
+//! showing an end of the object, or in full contact, and how many of `none`'s failures of each
+//! class a regrasp repairs (`hindsight`: some candidate holds; `tactile`: the planner's choice
+//! holds). The report's Markdown section is [`crate::markdown`]'s.
 
-use regrasp_planner::GraspImprints;
+use regrasp_planner::{GraspImprints, PlannerError};
 use regrasp_tactile::{contact_column_span, ContactMask, PadSide};
+
+use crate::EvalError;
 
 /// What the initial imprints show of the object.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -33,17 +36,22 @@ impl ImprintContact {
         imprints: &GraspImprints<'_>,
         end_visible: bool,
         pads_touch: bool,
-    ) -> anyhow::Result<Self> {
+    ) -> Result<Self, EvalError> {
         if end_visible {
             return Ok(Self::End);
         }
         let mask = ContactMask::default();
         for pad in [PadSide::Left, PadSide::Right] {
-            let background = imprints
-                .background(pad)
-                .ok_or_else(|| anyhow::anyhow!("classing a grasp's contact needs backgrounds"))?;
-            if contact_column_span(imprints.image(pad).view(), background.view(), &mask)?.is_some()
-            {
+            let background =
+                imprints
+                    .background(pad)
+                    .ok_or_else(|| EvalError::InvalidParameter {
+                        name: "background",
+                        reason: "classing a grasp's contact needs backgrounds".into(),
+                    })?;
+            let span = contact_column_span(imprints.image(pad).view(), background.view(), &mask)
+                .map_err(PlannerError::from)?;
+            if span.is_some() {
                 return Ok(Self::Full);
             }
         }
@@ -133,87 +141,5 @@ impl FailureDiagnostics {
             by_contact: classes.iter().map(|&c| (c, count(Some(c)))).collect(),
             total: count(None),
         })
-    }
-
-    /// The Markdown section.
-    pub fn markdown(&self) -> String {
-        let pct = |k: usize, n: usize| {
-            if n == 0 {
-                "-".to_string()
-            } else {
-                format!("{k} ({:.0} %)", 100.0 * k as f64 / n as f64)
-            }
-        };
-        let mut s = format!(
-            "\n## Where `none` fails\n\n{} failures of `none` in {} grasps, by what their initial imprints show (`blank`: neither pad touches the object in the cell; `contact not in the imprints`: a pad presses on it but neither imprint shows contact, as a flat face over the whole gel does; `end in view`: a contact stops short of a lateral border; `full contact`: every contact spans the pad). `repaired by some candidate`: `hindsight`, the best of the executed candidates, holds; `repaired by tactile`: the tactile policy's choice holds.\n\n| initial imprints | failures (share) | repaired by some candidate | repaired by tactile |\n|---|---|---|---|\n",
-            self.total.failures, self.grasps
-        );
-        let opt = |r: Option<usize>, n: usize| r.map_or("-".to_string(), |k| pct(k, n));
-        for (class, row) in &self.by_contact {
-            s.push_str(&format!(
-                "| {} | {} | {} | {} |\n",
-                class.name(),
-                pct(row.failures, self.total.failures),
-                opt(row.repaired_by_some, row.failures),
-                opt(row.repaired_by_tactile, row.failures)
-            ));
-        }
-        let t = self.total;
-        s.push_str(&format!(
-            "| all | {} | {} | {} |\n",
-            t.failures,
-            opt(t.repaired_by_some, t.failures),
-            opt(t.repaired_by_tactile, t.failures)
-        ));
-        s
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn sample(contact: ImprintContact, none_failed: bool, held: bool) -> FailureSample {
-        FailureSample {
-            contact: Some(contact),
-            none_failed,
-            hindsight_held: Some(held),
-            tactile_held: None,
-        }
-    }
-
-    #[test]
-    fn counts_failures_per_class_and_their_repairs() {
-        let samples = [
-            sample(ImprintContact::End, true, true),
-            sample(ImprintContact::End, true, false),
-            sample(ImprintContact::Blank, true, false),
-            sample(ImprintContact::Full, false, true),
-        ];
-        let d = FailureDiagnostics::of(&samples).unwrap();
-        assert_eq!(d.total.failures, 3);
-        assert_eq!(d.total.repaired_by_some, Some(1));
-        assert_eq!(d.total.repaired_by_tactile, None);
-        let end = d.by_contact[2].1;
-        assert_eq!((end.failures, end.repaired_by_some), (2, Some(1)));
-        assert_eq!(d.by_contact[1].1.failures, 0);
-        assert_eq!(d.by_contact[3].1.failures, 0);
-        let md = d.markdown();
-        assert!(
-            md.contains("| end in view | 2 (67 %) | 1 (50 %) | - |"),
-            "{md}"
-        );
-        assert!(md.contains("| all | 3 | 1 (33 %) | - |"), "{md}");
-    }
-
-    #[test]
-    fn folders_without_the_class_give_no_section() {
-        let s = FailureSample {
-            contact: None,
-            none_failed: true,
-            hindsight_held: None,
-            tactile_held: None,
-        };
-        assert!(FailureDiagnostics::of(&[s]).is_none());
     }
 }

@@ -1,0 +1,110 @@
+//! `--gel-friction`, `--solver-iterations`, `--friction-model`, `--pad-contact`: the cell's
+//! contact-physics options shared by `collect` and `eval regrasp`, and the one-line description
+//! of a cell calibration.
+
+use anyhow::{bail, Result};
+use regrasp_eval::CellPhysics;
+use regrasp_sim::cell::CellConfig;
+use regrasp_sim::pad_contact::PadContactModel;
+use regrasp_sim::record::CellCalibration;
+
+/// The cell's contact-physics options shared by `collect` and `eval regrasp`: a researcher's
+/// handles on the calibration that decides where along an object grasps fail (BENCHMARKS.md,
+/// "Where the failures are"). Unset, each keeps the documented cell value. Every grasp's
+/// record names the values it was simulated with (`sim::record::CellCalibration`). The cell
+/// until 2026-12-18 is `--pad-contact rigid`; the one until 2026-12-17 `--pad-contact rigid
+/// --gel-friction 0.5 --solver-iterations 4 --friction-model coulomb --noise-scale 1.0`.
+#[derive(clap::Args, Debug, Clone, Default, PartialEq)]
+pub struct PhysicsArgs {
+    /// Friction coefficient of the gel, combined multiplicatively with each object's (default:
+    /// the gripper's sensor config, 2.0 for the built-in one).
+    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
+    pub gel_friction: Option<f64>,
+    /// Solver iterations per physics step (default 16). Friction constraints converge more
+    /// slowly than contacts: raise it with the gel friction.
+    #[arg(long, value_name = "N")]
+    pub solver_iterations: Option<usize>,
+    /// `twist` (the default): rapier's simplified model, one friction constraint per contact
+    /// manifold with a twist term; `coulomb`: a friction cone per contact point (it lets grasps
+    /// slip at the shake's first reversal at high gel friction).
+    #[arg(long, value_enum)]
+    pub friction_model: Option<FrictionModelArg>,
+    /// The pads' friction: `soft` (the default): the soft-finger model from the gel's pressure
+    /// field (sliding μN and torsion μ·Σp·A·|r−c| on an ellipsoidal limit surface); `rigid`:
+    /// rapier's friction over the rigid overlap (the cell until 2026-12-18; about twice a soft
+    /// pad's torque).
+    #[arg(long, value_enum)]
+    pub pad_contact: Option<PadContactArg>,
+}
+
+/// `--pad-contact` values.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PadContactArg {
+    /// The soft-finger model (`sim::pad_contact`).
+    Soft,
+    /// rapier's rigid-overlap friction.
+    Rigid,
+}
+
+impl From<PadContactArg> for PadContactModel {
+    fn from(a: PadContactArg) -> Self {
+        match a {
+            PadContactArg::Soft => Self::Soft,
+            PadContactArg::Rigid => Self::Rigid,
+        }
+    }
+}
+
+/// `--friction-model` values.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrictionModelArg {
+    /// Coulomb friction per contact point.
+    Coulomb,
+    /// rapier's simplified friction with a twist term.
+    Twist,
+}
+
+impl PhysicsArgs {
+    /// Applies the options that are set to `cfg`.
+    ///
+    /// # Errors
+    /// A gel friction that is not a finite number ≥ 0, or zero solver iterations.
+    pub fn apply(&self, cfg: &mut CellConfig) -> Result<()> {
+        if let Some(mu) = self.gel_friction {
+            if !(mu.is_finite() && mu >= 0.0) {
+                bail!("--gel-friction must be a finite number >= 0, got {mu}");
+            }
+            std::sync::Arc::make_mut(&mut cfg.gripper)
+                .sensor
+                .gel_friction = mu;
+        }
+        if let Some(n) = self.solver_iterations {
+            if n == 0 {
+                bail!("--solver-iterations must be at least 1, got 0");
+            }
+            cfg.solver_iterations = n;
+        }
+        if let Some(model) = self.friction_model {
+            cfg.coulomb_friction = model == FrictionModelArg::Coulomb;
+        }
+        if let Some(pad) = self.pad_contact {
+            cfg.pad_contact = pad.into();
+        }
+        Ok(())
+    }
+}
+
+/// One line for a cell calibration, e.g. `gel friction 2, 16 solver iterations, twist friction,
+/// dt 2 ms, noise scale 1.5 × 1` (the noise fraction of the half size × the object's own scale),
+/// or `…, dt 2 ms, border noise ± 30 mm` for border noise.
+pub fn describe_calibration(c: &CellCalibration) -> String {
+    let physics = CellPhysics::of_record(c).describe().unwrap_or_default();
+    let noise = match c.noise_border_spread_m {
+        Some(spread_m) => format!("border noise ± {} mm", spread_m * 1e3),
+        None => format!(
+            "noise scale {} × {}",
+            c.noise_fraction_of_half_extent, c.object_noise_scale
+        ),
+    };
+    format!("{physics}, dt {} ms, {noise}", c.dt_s * 1e3)
+}

@@ -1,0 +1,107 @@
+//! The cell's contact calibration as an evaluation records it in `table2.json`.
+
+use regrasp_sim::cell::CellConfig;
+use regrasp_sim::pad_contact::PadContactModel;
+use regrasp_sim::record::CellCalibration;
+
+/// The friction model of the physics solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrictionModel {
+    /// Coulomb friction per contact point.
+    Coulomb,
+    /// rapier's simplified friction with a twist term.
+    Twist,
+}
+
+/// The contact physics a run used (gel friction, solver iterations, friction model, pad
+/// contact). Every field is set in what a run writes; folders written until 2026-12-17 left
+/// unset the fields that kept the earlier defaults (read through [`CellPhysics::or_legacy`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct CellPhysics {
+    /// Friction coefficient of the gel, combined multiplicatively with each object's.
+    pub gel_friction: Option<f64>,
+    /// Solver iterations per physics step.
+    pub solver_iterations: Option<usize>,
+    /// The solver's friction model.
+    pub friction_model: Option<FrictionModel>,
+    /// The pads' friction model.
+    pub pad_contact: Option<PadContactModel>,
+}
+
+impl CellPhysics {
+    /// The calibration `cfg` runs with, every field set.
+    pub fn of_cell(cfg: &CellConfig) -> Self {
+        Self::every_field(
+            cfg.gripper.sensor.gel_friction,
+            cfg.solver_iterations,
+            cfg.coulomb_friction,
+            cfg.pad_contact,
+        )
+    }
+
+    /// The calibration a grasp record names, every field set.
+    pub fn of_record(cell: &CellCalibration) -> Self {
+        Self::every_field(
+            cell.gel_friction,
+            cell.solver_iterations,
+            cell.coulomb_friction,
+            cell.pad_contact,
+        )
+    }
+
+    fn every_field(
+        gel_friction: f64,
+        solver_iterations: usize,
+        coulomb_friction: bool,
+        pad_contact: PadContactModel,
+    ) -> Self {
+        Self {
+            gel_friction: Some(gel_friction),
+            solver_iterations: Some(solver_iterations),
+            friction_model: Some(if coulomb_friction {
+                FrictionModel::Coulomb
+            } else {
+                FrictionModel::Twist
+            }),
+            pad_contact: Some(pad_contact),
+        }
+    }
+
+    /// Fills the fields a record left unset with the built-in cell's earlier calibration (gel
+    /// friction 0.5, 4 solver iterations, Coulomb friction; the default until 2026-12-17):
+    /// records written until then left a field unset when the run kept that calibration. An
+    /// unset pad contact is the rigid one (records before 2026-12-18 ran with it).
+    pub fn or_legacy(self) -> Self {
+        Self {
+            gel_friction: self.gel_friction.or(Some(0.5)),
+            solver_iterations: self.solver_iterations.or(Some(4)),
+            friction_model: self.friction_model.or(Some(FrictionModel::Coulomb)),
+            pad_contact: self.pad_contact.or(Some(PadContactModel::Rigid)),
+        }
+    }
+
+    /// The fields that are set, in words (e.g. "gel friction 2, 16 solver iterations, twist
+    /// friction, soft pads"); None when none is.
+    pub fn describe(&self) -> Option<String> {
+        let mut words = Vec::new();
+        if let Some(mu) = self.gel_friction {
+            words.push(format!("gel friction {mu}"));
+        }
+        if let Some(n) = self.solver_iterations {
+            words.push(format!("{n} solver iterations"));
+        }
+        match self.friction_model {
+            Some(FrictionModel::Coulomb) => words.push("coulomb friction".to_string()),
+            Some(FrictionModel::Twist) => words.push("twist friction".to_string()),
+            None => {}
+        }
+        match self.pad_contact {
+            Some(PadContactModel::Soft) => words.push("soft pads".to_string()),
+            Some(PadContactModel::Rigid) => words.push("rigid pads".to_string()),
+            None => {}
+        }
+        (!words.is_empty()).then(|| words.join(", "))
+    }
+}
