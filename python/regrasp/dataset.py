@@ -39,6 +39,9 @@ from regrasp._cli import RegraspInputError
 
 #: The sensor's image size (rows, columns), the default model input size.
 SENSOR_SIZE_PX: tuple[int, int] = (96, 128)
+#: The largest model input height or width (``regrasp_planner::MAX_INPUT_SIDE_PX``): a model's
+#: metadata is refused beyond it rather than allocating its probe batch.
+MAX_INPUT_SIDE_PX = 2048
 
 
 @dataclass(frozen=True)
@@ -68,6 +71,10 @@ class PreprocessParams:
         h, w = self.input_hw
         if h < 1 or w < 1:
             raise RegraspInputError(f"input size must be at least 1x1 pixels, got {h}x{w}")
+        if h > MAX_INPUT_SIDE_PX or w > MAX_INPUT_SIDE_PX:
+            raise RegraspInputError(
+                f"input size must be at most {MAX_INPUT_SIDE_PX} pixels per side, got {h}x{w}"
+            )
         if len(self.mean) != 3 or len(self.std) != 3:
             raise RegraspInputError("mean and std need three values (R, G, B)")
         for s in self.std:
@@ -109,7 +116,8 @@ class PreprocessParams:
                 background=str(data["background"]),
                 mirror_width_px=int(data.get("mirror_width_px", 15)),
             )
-        except (KeyError, IndexError, TypeError, ValueError) as err:
+        except (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError) as err:
+            # OverflowError: int(Infinity), which json reads from "input_hw": [Infinity, 8].
             raise RegraspInputError(f"malformed preprocess parameters: {err!r}") from None
 
     def with_stats(self, mean: Sequence[float], std: Sequence[float]) -> PreprocessParams:

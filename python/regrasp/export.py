@@ -89,7 +89,7 @@ def export_torchscript(model: GraspQualityNet, path: str | Path, metadata: dict[
 def load_torchscript(path: str | Path) -> tuple[torch.jit.ScriptModule, dict[str, Any]]:
     """Loads an exported model (eval mode, CPU) and its metadata. Raises
     :class:`RegraspInputError` naming the file when it is missing, not TorchScript, or lacks
-    valid metadata."""
+    valid metadata (UTF-8 JSON whose ``preprocess`` section is valid)."""
     path = Path(path)
     if not path.is_file():
         raise RegraspInputError(f"{path}: model file not found")
@@ -99,18 +99,29 @@ def load_torchscript(path: str | Path) -> tuple[torch.jit.ScriptModule, dict[str
             warnings.simplefilter("ignore", FutureWarning)
             module = torch.jit.load(str(path), map_location="cpu", _extra_files=extra)
     except Exception as err:
-        raise RegraspInputError(f"{path}: not a TorchScript model: {err}") from None
+        # torch's messages span lines (the offending source, a caret): one line, cut short.
+        reason = " ".join(str(err).split())[:300]
+        raise RegraspInputError(f"{path}: not a TorchScript model: {reason}") from None
     raw = extra["metadata.json"]
-    if isinstance(raw, bytes):
-        raw = raw.decode("utf-8")
+    try:
+        if isinstance(raw, bytes):
+            raw = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise RegraspInputError(f"{path}: metadata.json is not UTF-8 text: {err}") from None
     if not raw:
         raise RegraspInputError(f"{path}: model has no metadata.json")
     try:
         metadata = json.loads(raw)
-    except json.JSONDecodeError as err:
-        raise RegraspInputError(f"{path}: metadata.json is not JSON: {err}") from None
+    except (json.JSONDecodeError, RecursionError) as err:
+        # RecursionError: JSON nested deeper than the interpreter's stack.
+        reason = "nested too deeply" if isinstance(err, RecursionError) else str(err)
+        raise RegraspInputError(f"{path}: metadata.json is not JSON: {reason}") from None
     if not isinstance(metadata, dict) or "preprocess" not in metadata:
         raise RegraspInputError(f"{path}: metadata.json lacks the 'preprocess' section")
+    try:
+        preprocess_of(metadata)
+    except RegraspInputError as err:  # checked here, so that the message names the file
+        raise RegraspInputError(f"{path}: metadata.json: {err}") from None
     module.eval()
     return module, metadata
 

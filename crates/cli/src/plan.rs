@@ -88,18 +88,10 @@ impl LoadedGrasp {
     }
 }
 
-/// Reads a PNG (any bit depth / colour type the decoder knows) as 8-bit RGB.
+/// Reads a PNG (any bit depth / colour type the decoder knows) as 8-bit RGB, within the
+/// decoding bounds of [`regrasp_tactile::png`]; the error names the file.
 pub fn read_png(path: &Path) -> anyhow::Result<Image> {
-    let decoded = image::ImageReader::open(path)
-        .with_context(|| format!("{}: cannot open", path.display()))?
-        .with_guessed_format()
-        .with_context(|| format!("{}: cannot read", path.display()))?
-        .decode()
-        .with_context(|| format!("{}: not a readable image", path.display()))?
-        .to_rgb8();
-    let (w, h) = decoded.dimensions();
-    Image::from_vec(h as usize, w as usize, 3, decoded.into_raw())
-        .with_context(|| format!("{}: bad image buffer", path.display()))
+    Ok(regrasp_tactile::png::read_png(path)?)
 }
 
 /// Writes an RGB [`Image`] as PNG.

@@ -234,6 +234,73 @@ fn bad_inputs_are_one_line_errors_with_exit_2() {
     }
 }
 
+/// PNG's CRC-32 (over a chunk's type and data).
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// Damaged imprints (the in-process suite is `crates/tactile/tests/png_mutations.rs`): a
+/// truncation, a bit flip, a chunk length of 2³² − 1, a header claiming 12,000² px (CRC fixed,
+/// within the `image` crate's default allocation limit but not the reader's) and one claiming
+/// 100,000² px: each is one error line naming the file, exit 2.
+#[test]
+fn damaged_pngs_are_one_line_errors_with_exit_2() {
+    let Some(fx) = fixture() else { return };
+    let good = std::fs::read(&fx.left).unwrap();
+    let with_size = |side: u32| {
+        let mut png = good.clone();
+        png[16..20].copy_from_slice(&side.to_be_bytes());
+        png[20..24].copy_from_slice(&side.to_be_bytes());
+        let crc = crc32(&png[12..29]);
+        png[29..33].copy_from_slice(&crc.to_be_bytes());
+        png
+    };
+    let mut flipped = good.clone();
+    flipped[19] ^= 0x10;
+    let mut long_chunk = good.clone();
+    long_chunk[33..37].copy_from_slice(&u32::MAX.to_be_bytes());
+    let cases: [(&str, Vec<u8>, &str); 5] = [
+        ("cut.png", good[..good.len() / 2].to_vec(), "png"),
+        ("flipped.png", flipped, "png"),
+        ("long_chunk.png", long_chunk, "png"),
+        ("huge.png", with_size(12_000), "limit"),
+        ("huger.png", with_size(100_000), "limit"),
+    ];
+    for (name, bytes, problem) in cases {
+        let path = fx.dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let args = [
+            "plan",
+            "--model",
+            s(&fx.model),
+            "--left",
+            s(&fx.left),
+            "--right",
+            s(&path),
+        ];
+        let out = regrasp(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{name}: {err}");
+        assert!(
+            err.contains(name) && err.to_lowercase().contains(problem),
+            "{name}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+}
+
 #[test]
 fn plan_reads_a_grasp_from_an_mcap_log() {
     let Some(fx) = fixture() else { return };

@@ -36,6 +36,7 @@ pub use candidates::{
 };
 pub use error::PlannerError;
 pub use kernel::imprint_similarity;
+pub use metadata::{MAX_INPUT_CHANNELS, MAX_INPUT_SIDE_PX};
 pub use model::{CandidateTensor, FnModel, ModelSpec, QualityModel, Scores};
 pub use policy::{
     centroid_motion, lateral_end_visible, smooth_over_motions, GraspImprints, Plan, PlanTiming,

@@ -7,8 +7,18 @@
 //! - `"sensor"` (optional, default: the tactile crate's default sensor): `{"resolution_px": [H, W],
 //!   "active_area_m": [h_m, w_m]}`, the geometry of the training imprints;
 //! - `"input_shape"` (optional): `[C, h, w]`, checked against the preprocessing if present.
+//!
+//! The model's input is bounded ([`MAX_INPUT_SIDE_PX`], [`MAX_INPUT_CHANNELS`]): the planner
+//! allocates its candidate batch from these numbers, so a damaged `input_hw` (`[40000, 40000]`)
+//! would otherwise abort the process on the first probe instead of being one error line.
 
 use crate::model::ModelSpec;
+
+/// The largest model input height or width, pixels (the shipped model takes 48 × 64).
+pub const MAX_INPUT_SIDE_PX: usize = 2048;
+
+/// The most input channels a model may take (the imprints are RGB).
+pub const MAX_INPUT_CHANNELS: usize = 4;
 
 /// Builds the spec from parsed metadata; the error is a one-line reason.
 pub(crate) fn spec_from_metadata(meta: &serde_json::Value) -> Result<ModelSpec, String> {
@@ -30,6 +40,18 @@ pub(crate) fn spec_from_metadata(meta: &serde_json::Value) -> Result<ModelSpec, 
         None => regrasp_tactile::SensorGeometry::default(),
     };
     let input_chw = preprocess.image_shape();
+    if preprocess.input_hw.iter().any(|&s| s > MAX_INPUT_SIDE_PX) {
+        return Err(format!(
+            "\"preprocess\": input_hw {:?} exceeds {MAX_INPUT_SIDE_PX} px per side",
+            preprocess.input_hw
+        ));
+    }
+    if input_chw[0] > MAX_INPUT_CHANNELS {
+        return Err(format!(
+            "\"preprocess\": {} channels (mean/std), at most {MAX_INPUT_CHANNELS}",
+            input_chw[0]
+        ));
+    }
     if let Some(v) = obj.get("input_shape") {
         let shape: Vec<usize> =
             serde_json::from_value(v.clone()).map_err(|e| format!("\"input_shape\": {e}"))?;

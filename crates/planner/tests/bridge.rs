@@ -91,6 +91,36 @@ save(OneChannel(), "one_channel")
 save(MeanDiff(), "no_metadata", None)
 save(MeanDiff(), "bad_metadata", {"preprocess": {"input_hw": [8, 12]}})
 open(f"{out}/not_torchscript.pt", "wb").write(b"this is not a zip archive")
+
+class Scalar(torch.nn.Module):
+    def forward(self, left: torch.Tensor, right: torch.Tensor) -> torch.Tensor:
+        return torch.sigmoid(left.mean())
+
+save(Scalar(), "scalar_output")
+
+# Damaged metadata (the mutation cases of `damaged_models_are_clean_errors`).
+def with_preprocess(**changes):
+    return {**meta, "preprocess": {**meta["preprocess"], **changes}}
+
+damaged = {
+    "huge_input": with_preprocess(input_hw=[40000, 40000]),
+    "absurd_input": with_preprocess(input_hw=[1000000000, 1000000000]),
+    "overflowing_input": with_preprocess(input_hw=[2**62, 2**62]),
+    "negative_input": with_preprocess(input_hw=[-8, 12]),
+    "float_input": with_preprocess(input_hw=[8.5, 1e400]),
+    "many_channels": with_preprocess(mean=[0.5] * 5000, std=[0.5] * 5000),
+    "nan_mean": with_preprocess(mean=[float("nan")] * 3),
+    "inf_std": with_preprocess(std=[float("inf")] * 3),
+    "string_preprocess": {**meta, "preprocess": "subtract"},
+    "list_metadata": [meta],
+    "huge_sensor": {**meta, "sensor": {"resolution_px": [2**63, 2**63], "active_area_m": [1e308, -1]}},
+    "huge_resolution": {**meta, "sensor": {"resolution_px": [2**40, 2**40], "active_area_m": [0.004, 0.006]}},
+}
+for name, m in damaged.items():
+    torch.jit.save(torch.jit.script(MeanDiff()), f"{out}/{name}.pt",
+                   _extra_files={"metadata.json": json.dumps(m)})
+torch.jit.save(torch.jit.script(MeanDiff()), f"{out}/binary_metadata.pt",
+               _extra_files={"metadata.json": b"\xff\xfe\x00 not utf-8"})
 "#;
 
 fn model_path(name: &str) -> Option<PathBuf> {
@@ -243,4 +273,100 @@ fn missing_file_is_a_load_error() {
     let err = TorchScriptModel::load(&path).unwrap_err();
     assert!(matches!(err, PlannerError::ModelLoad { .. }), "{err}");
     assert!(err.to_string().contains("nope.pt"));
+}
+
+/// A PNG-independent splitmix64 stream: every byte mutation below is a function of its number.
+fn splitmix(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Issue 25's mutation suite for the model bridge (a few dozen cases: torch loads are slow):
+/// damaged metadata (huge, overflowing, negative, fractional input sizes, thousands of channels,
+/// NaN / infinite statistics, wrong JSON types, bytes that are not UTF-8), a scalar output, and
+/// byte mutations of a valid archive (bit flips, truncations, 8-byte fields, a splice of two
+/// models). Each loads or is one `PlannerError` line naming the file; none panics or aborts.
+/// Before the input bound (`MAX_INPUT_SIDE_PX`) the probe sized its zero batch from `input_hw`:
+/// 40,000² px asked for 76.8 GB (`memory allocation … failed`, SIGABRT) and 10⁹ px overflowed
+/// the capacity (a panic).
+#[test]
+fn damaged_models_are_clean_errors() {
+    let Some(dir) = models() else { return };
+    let mut files: Vec<PathBuf> = [
+        "huge_input",
+        "absurd_input",
+        "overflowing_input",
+        "negative_input",
+        "float_input",
+        "many_channels",
+        "nan_mean",
+        "inf_std",
+        "string_preprocess",
+        "list_metadata",
+        "huge_sensor",
+        "huge_resolution",
+        "binary_metadata",
+        "scalar_output",
+    ]
+    .iter()
+    .map(|n| dir.join(format!("{n}.pt")))
+    .collect();
+    let good = std::fs::read(dir.join("mean_diff.pt")).unwrap();
+    let other = std::fs::read(dir.join("column.pt")).unwrap();
+    let mut state = 25u64;
+    for k in 0..20 {
+        let mut bytes = good.clone();
+        let n = bytes.len();
+        let at = (splitmix(&mut state) % n as u64) as usize;
+        match k % 4 {
+            0 => bytes[at] ^= 1 << (splitmix(&mut state) % 8),
+            1 => bytes.truncate(at),
+            2 => {
+                let at = at.min(n - 8);
+                let value = [u64::MAX, 1 << 63, splitmix(&mut state)][k % 3];
+                bytes[at..at + 8].copy_from_slice(&value.to_le_bytes());
+            }
+            _ => {
+                let from = (splitmix(&mut state) % other.len() as u64) as usize;
+                bytes = [&good[..at], &other[from..]].concat();
+            }
+        }
+        let path = dir.join(format!("mutated{k}.pt"));
+        std::fs::write(&path, bytes).unwrap();
+        files.push(path);
+    }
+    let mut refused = 0;
+    for path in &files {
+        let result = std::panic::catch_unwind(|| TorchScriptModel::load(path));
+        let name = path.file_name().unwrap().to_string_lossy();
+        match result {
+            Err(_) => panic!("{name}: the loader panicked"),
+            Ok(Ok(model)) => {
+                eprintln!("{name}: loads");
+                // It loaded: then it scores a batch like any model.
+                model
+                    .score(CandidateTensor::zeros(3, model.spec().input_chw))
+                    .unwrap();
+            }
+            Ok(Err(e)) => {
+                let line = e.to_string();
+                assert!(
+                    line.contains(path.to_str().unwrap()) && !line.contains('\n'),
+                    "{name}: {line}"
+                );
+                refused += 1;
+            }
+        }
+    }
+    // Every damaged metadata file and the scalar output are refused (`huge_resolution` may load:
+    // the sensor geometry sizes no buffer).
+    assert!(refused >= 13, "{refused} of {} refused", files.len());
+    let (_, err) = load_err("huge_input").unwrap();
+    assert!(matches!(err, PlannerError::ModelMetadata { .. }), "{err}");
+    assert!(err.to_string().contains("input_hw"), "{err}");
+    let (_, err) = load_err("scalar_output").unwrap();
+    assert!(matches!(err, PlannerError::ModelShape { .. }), "{err}");
 }

@@ -58,3 +58,9 @@ pub enum SimError {
     #[error(transparent)]
     Tactile(#[from] regrasp_tactile::TactileError),
 }
+
+/// `text` on one line: each run of whitespace (newlines included) becomes one space. For the
+/// messages of dependencies that span lines (urdf-rs's XML errors), which the CLI prints as one.
+pub(crate) fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}

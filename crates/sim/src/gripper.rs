@@ -39,8 +39,15 @@ use rapier3d::parry::shape::SharedShape;
 use regrasp_tactile::SensorGeometry;
 use serde::Deserialize;
 
-use crate::objects::{geometry_shapes, urdf_pose, v3};
+use crate::objects::{geometry_shapes, urdf_pose, v3, MAX_FRICTION, MAX_LENGTH_M, MAX_MASS_KG};
 use crate::SimError;
+
+/// The largest pad image size (`resolution_px`, per axis): every imprint the cell renders has
+/// it, so a larger one (a mistyped `1e9`) would make the first grasp allocate without bound.
+pub const MAX_RESOLUTION_PX: usize = 4096;
+
+/// The largest finger motor force (URDF `effort`) a gripper may give, newtons.
+pub const MAX_EFFORT_N: f64 = 1e6;
 
 /// Collision parts, each with its pose.
 type Parts = Vec<(Pose, SharedShape)>;
@@ -166,14 +173,29 @@ impl GripperSpec {
             reason,
         };
         let s: SensorFile = serde_json::from_str(sensor_text).map_err(|e| ferr(e.to_string()))?;
-        if s.resolution_px.contains(&0) {
-            return Err(ferr("resolution_px must be positive".into()));
+        if s.resolution_px
+            .iter()
+            .any(|&r| r == 0 || r > MAX_RESOLUTION_PX)
+        {
+            return Err(ferr(format!(
+                "resolution_px {:?} must be positive and at most {MAX_RESOLUTION_PX} per axis",
+                s.resolution_px
+            )));
         }
-        if s.active_area_m.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
-            return Err(ferr("active_area_m must be positive".into()));
+        if s.active_area_m
+            .iter()
+            .any(|a| !(*a > 0.0 && *a <= MAX_LENGTH_M))
+        {
+            return Err(ferr(format!(
+                "active_area_m {:?} must be positive and at most {MAX_LENGTH_M} m",
+                s.active_area_m
+            )));
         }
-        if !(s.gel_friction.is_finite() && s.gel_friction >= 0.0) {
-            return Err(ferr("gel_friction must be finite and >= 0".into()));
+        if !(0.0..=MAX_FRICTION).contains(&s.gel_friction) {
+            return Err(ferr(format!(
+                "gel_friction {} must be finite, >= 0 and at most {MAX_FRICTION}",
+                s.gel_friction
+            )));
         }
         let sensor = SensorConfig {
             left_pad_link: s.left_pad_link,
@@ -189,8 +211,12 @@ impl GripperSpec {
             path: urdf_label.to_path_buf(),
             reason,
         };
-        let robot = urdf_rs::read_from_string(urdf_text)
-            .map_err(|e| err(format!("malformed URDF: {e}")))?;
+        let robot = urdf_rs::read_from_string(urdf_text).map_err(|e| {
+            err(format!(
+                "malformed URDF: {}",
+                crate::error::one_line(&e.to_string())
+            ))
+        })?;
         let base = urdf_label.parent().unwrap_or(Path::new(".")).to_path_buf();
         let links: HashMap<&str, &urdf_rs::Link> =
             robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
@@ -209,7 +235,9 @@ impl GripperSpec {
         let collisions = |link: &urdf_rs::Link, frame: Pose| -> Result<Vec<_>, SimError> {
             let mut out = Vec::new();
             for c in &link.collision {
-                let f = frame * urdf_pose(&c.origin);
+                let origin =
+                    urdf_pose(&c.origin).map_err(|e| err(format!("link '{}': {e}", link.name)))?;
+                let f = frame * origin;
                 for (p, s) in geometry_shapes(&c.geometry, &base, urdf_label)? {
                     out.push((f * p, s));
                 }
@@ -231,7 +259,8 @@ impl GripperSpec {
         }
         let mut fingers = Vec::new();
         for joint in &prismatic {
-            let origin = urdf_pose(&joint.origin);
+            let origin = urdf_pose(&joint.origin)
+                .map_err(|e| err(format!("joint '{}': {e}", joint.name)))?;
             let axis_j = v3(joint.axis.xyz.0);
             if axis_j.length() <= 0.0 || !axis_j.is_finite() {
                 return Err(err(format!("joint '{}': zero axis", joint.name)));
@@ -239,16 +268,18 @@ impl GripperSpec {
             let axis = origin.rotation * axis_j.normalize();
             let lo = joint.limit.lower;
             let hi = joint.limit.upper;
-            if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+            if !(lo.abs() <= MAX_LENGTH_M && hi.abs() <= MAX_LENGTH_M && hi > lo) {
                 return Err(err(format!(
-                    "joint '{}': limits [{lo}, {hi}] must be finite with upper > lower (lower = open)",
+                    "joint '{}': limits [{lo}, {hi}] must be finite, within {MAX_LENGTH_M} m, with \
+                     upper > lower (lower = open)",
                     joint.name
                 )));
             }
             let effort = joint.limit.effort;
-            if !(effort.is_finite() && effort > 0.0) {
+            if !(effort > 0.0 && effort <= MAX_EFFORT_N) {
                 return Err(err(format!(
-                    "joint '{}': effort {effort} must be positive (the motor's force limit)",
+                    "joint '{}': effort {effort} must be positive and at most {MAX_EFFORT_N} N (the \
+                     motor's force limit)",
                     joint.name
                 )));
             }
@@ -258,13 +289,27 @@ impl GripperSpec {
             let mut body_parts = Vec::new();
             let mut pad: Option<(String, Pose, Parts)> = None;
             let mut mass_kg = 0.0;
+            let mut visited: Vec<&str> = Vec::new();
             while let Some((name, frame)) = stack.pop() {
+                if visited.contains(&name) {
+                    return Err(err(format!(
+                        "link '{name}' is reached twice below finger joint '{}': the joints form \
+                         a cycle (or the link has two parents)",
+                        joint.name
+                    )));
+                }
+                visited.push(name);
                 let link = links
                     .get(name)
                     .ok_or_else(|| err(format!("unknown link '{name}'")))?;
                 let m = link.inertial.mass.value;
                 if !m.is_finite() || m < 0.0 {
                     return Err(err(format!("link '{name}': non-positive mass {m} kg")));
+                }
+                if m > MAX_MASS_KG {
+                    return Err(err(format!(
+                        "link '{name}': mass {m} kg above the limit of {MAX_MASS_KG} kg"
+                    )));
                 }
                 mass_kg += m;
                 let parts = collisions(link, frame)?;
@@ -280,7 +325,9 @@ impl GripperSpec {
                             j.name
                         )));
                     }
-                    stack.push((j.child.link.as_str(), frame * urdf_pose(&j.origin)));
+                    let origin = urdf_pose(&j.origin)
+                        .map_err(|e| err(format!("joint '{}': {e}", j.name)))?;
+                    stack.push((j.child.link.as_str(), frame * origin));
                 }
             }
             let Some((pad_name, finger_from_pad, pad_parts)) = pad else {

@@ -11,6 +11,7 @@ pub mod grasp;
 pub mod gripper;
 pub mod label;
 pub mod log;
+pub mod mesh;
 pub mod objects;
 pub mod pad_contact;
 pub mod procedural;

@@ -42,6 +42,20 @@ use crate::SimError;
 /// Friction coefficient (against the gel) of a user's object that does not give one.
 pub const DEFAULT_FRICTION: f64 = 0.5;
 
+/// The largest length a description may give (metres: an origin's coordinate, a primitive's
+/// size, a mesh vertex, a joint limit): far beyond any gripper or graspable object, and well
+/// inside the physics' f32 (larger values, `1e39` say, became infinite or NaN shapes).
+pub const MAX_LENGTH_M: f64 = 100.0;
+
+/// The smallest size of a primitive (metres); smaller ones are zero in the physics' f32.
+pub const MIN_LENGTH_M: f64 = 1e-6;
+
+/// The largest mass of one link (kilograms).
+pub const MAX_MASS_KG: f64 = 1e4;
+
+/// The largest friction coefficient (an object's, the gel's).
+pub const MAX_FRICTION: f64 = 100.0;
+
 /// One rigid object: its collision parts, mass properties and friction.
 #[derive(Clone)]
 pub struct ObjectSpec {
@@ -127,11 +141,17 @@ impl ObjectSpec {
             path: label.to_path_buf(),
             reason,
         };
-        if !(friction.is_finite() && friction >= 0.0) {
-            return Err(err(format!("friction {friction} must be finite and >= 0")));
+        if !(0.0..=MAX_FRICTION).contains(&friction) {
+            return Err(err(format!(
+                "friction {friction} must be finite, >= 0 and at most {MAX_FRICTION}"
+            )));
         }
-        let robot =
-            urdf_rs::read_from_string(text).map_err(|e| err(format!("malformed URDF: {e}")))?;
+        let robot = urdf_rs::read_from_string(text).map_err(|e| {
+            err(format!(
+                "malformed URDF: {}",
+                crate::error::one_line(&e.to_string())
+            ))
+        })?;
         if robot.links.is_empty() {
             return Err(err("no <link> in the file".into()));
         }
@@ -149,8 +169,16 @@ impl ObjectSpec {
                     link.name
                 )));
             }
+            if m > MAX_MASS_KG {
+                return Err(err(format!(
+                    "link '{}': mass {m} kg above the limit of {MAX_MASS_KG} kg",
+                    link.name
+                )));
+            }
+            let link_err = |e: String| err(format!("link '{}': {e}", link.name));
+            let link_from_com = urdf_pose(&link.inertial.origin).map_err(link_err)?;
             for c in &link.collision {
-                let link_from_part = urdf_pose(&c.origin);
+                let link_from_part = urdf_pose(&c.origin).map_err(link_err)?;
                 let object_from_part = *pose * link_from_part;
                 for (p, s) in geometry_shapes(&c.geometry, base_dir, label)? {
                     parts.push((object_from_part * p, s));
@@ -159,7 +187,7 @@ impl ObjectSpec {
             if m > 0.0 {
                 let com_in_link = link.inertial.origin.xyz.0;
                 let com = pose.transform_point(v3(com_in_link));
-                let rot = pose.rotation * urdf_pose(&link.inertial.origin).rotation;
+                let rot = pose.rotation * link_from_com.rotation;
                 let i = &link.inertial.inertia;
                 let local = [
                     [i.ixx, i.ixy, i.ixz],
@@ -445,7 +473,19 @@ pub(crate) fn v3(a: [f64; 3]) -> Vector {
 }
 
 /// A URDF `<origin xyz rpy>` as a pose (rpy = fixed-axis roll, pitch, yaw: R = Rz·Ry·Rx).
-pub(crate) fn urdf_pose(p: &urdf_rs::Pose) -> Pose {
+///
+/// # Errors
+/// A one-line reason when a coordinate is not finite or beyond [`MAX_LENGTH_M`], or an angle is
+/// not finite (in f32).
+pub(crate) fn urdf_pose(p: &urdf_rs::Pose) -> Result<Pose, String> {
+    let within = |v: &f64| v.abs() <= MAX_LENGTH_M;
+    if !(p.xyz.0.iter().all(within) && p.rpy.0.iter().all(|a| (*a as f32).is_finite())) {
+        return Err(format!(
+            "<origin xyz=\"{:?}\" rpy=\"{:?}\">: coordinates must be finite and within \
+             {MAX_LENGTH_M} m, angles finite",
+            p.xyz.0, p.rpy.0
+        ));
+    }
     let [r, pi, y] = p.rpy.0;
     let rot = Rotation::from_euler(
         rapier3d::glamx::EulerRot::ZYX,
@@ -453,7 +493,7 @@ pub(crate) fn urdf_pose(p: &urdf_rs::Pose) -> Pose {
         pi as f32,
         r as f32,
     );
-    Pose::from_parts(v3(p.xyz.0), rot)
+    Ok(Pose::from_parts(v3(p.xyz.0), rot))
 }
 
 /// Pose of every link (in `robot.links` order) in the root link's frame, through fixed joints.
@@ -477,7 +517,8 @@ fn link_poses(robot: &urdf_rs::Robot) -> Result<Vec<Pose>, String> {
                 j.name, j.parent.link
             )
         })?;
-        parent[c] = Some((p, urdf_pose(&j.origin)));
+        let origin = urdf_pose(&j.origin).map_err(|e| format!("joint '{}': {e}", j.name))?;
+        parent[c] = Some((p, origin));
     }
     let roots: Vec<usize> = (0..robot.links.len())
         .filter(|&i| parent[i].is_none())
@@ -517,10 +558,12 @@ pub(crate) fn geometry_shapes(
         reason,
     };
     let positive = |name: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
+        if (MIN_LENGTH_M..=MAX_LENGTH_M).contains(&v) {
             Ok(v as f32)
         } else {
-            Err(err(format!("{name} must be positive, got {v}")))
+            Err(err(format!(
+                "{name} must be positive (between {MIN_LENGTH_M} and {MAX_LENGTH_M} m), got {v}"
+            )))
         }
     };
     // parry's cylinders and capsules run along y; URDF's along z.
@@ -554,112 +597,13 @@ pub(crate) fn geometry_shapes(
         )],
         urdf_rs::Geometry::Mesh { filename, scale } => {
             let scale = scale.map(|s| s.0).unwrap_or([1.0; 3]);
-            let path = resolve_mesh(filename, base_dir);
-            let (vertices, indices) = read_mesh(&path, scale).map_err(|reason| SimError::Urdf {
+            let path = crate::mesh::resolve_mesh(filename, base_dir);
+            crate::mesh::mesh_parts(&path, scale).map_err(|reason| SimError::Urdf {
                 path: label.to_path_buf(),
                 reason: format!("mesh '{}': {reason}", path.display()),
-            })?;
-            let decomposed = SharedShape::convex_decomposition(&vertices, &indices);
-            match decomposed.as_compound() {
-                Some(c) => c.shapes().to_vec(),
-                None => vec![(Pose::IDENTITY, decomposed)],
-            }
+            })?
         }
     })
-}
-
-fn resolve_mesh(filename: &str, base_dir: &Path) -> PathBuf {
-    let stripped = if let Some(rest) = filename.strip_prefix("package://") {
-        rest.split_once('/').map(|(_, p)| p).unwrap_or(rest)
-    } else if let Some(rest) = filename.strip_prefix("file://") {
-        rest
-    } else {
-        filename
-    };
-    let p = Path::new(stripped);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        base_dir.join(p)
-    }
-}
-
-type MeshData = (Vec<Vector>, Vec<[u32; 3]>);
-
-fn read_mesh(path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
-    if !path.exists() {
-        return Err("file not found".into());
-    }
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_lowercase())
-        .unwrap_or_default();
-    let s = |p: [f32; 3]| {
-        Vector::new(
-            p[0] * scale[0] as f32,
-            p[1] * scale[1] as f32,
-            p[2] * scale[2] as f32,
-        )
-    };
-    let (vertices, indices): MeshData = match ext.as_str() {
-        "obj" => {
-            let options = tobj::LoadOptions {
-                triangulate: true,
-                single_index: true,
-                ..Default::default()
-            };
-            let (models, _) = tobj::load_obj(path, &options).map_err(|e| e.to_string())?;
-            let mut vertices = Vec::new();
-            let mut indices = Vec::new();
-            for m in models {
-                let offset = vertices.len() as u32;
-                vertices.extend(
-                    m.mesh
-                        .positions
-                        .chunks_exact(3)
-                        .map(|p| s([p[0], p[1], p[2]])),
-                );
-                indices.extend(
-                    m.mesh
-                        .indices
-                        .chunks_exact(3)
-                        .map(|t| [t[0] + offset, t[1] + offset, t[2] + offset]),
-                );
-            }
-            (vertices, indices)
-        }
-        "stl" => {
-            let mut file = std::fs::File::open(path).map_err(|e| e.to_string())?;
-            let mesh = stl_io::read_stl(&mut file).map_err(|e| e.to_string())?;
-            let vertices = mesh
-                .vertices
-                .iter()
-                .map(|v| s([v[0], v[1], v[2]]))
-                .collect();
-            let indices = mesh
-                .faces
-                .iter()
-                .map(|f| f.vertices.map(|i| i as u32))
-                .collect();
-            (vertices, indices)
-        }
-        other => {
-            return Err(format!(
-                "unsupported mesh format '.{other}' (use OBJ or STL)"
-            ))
-        }
-    };
-    if indices.is_empty() || vertices.iter().any(|v| !v.is_finite()) {
-        return Err("no triangles, or non-finite vertices".into());
-    }
-    if indices
-        .iter()
-        .flatten()
-        .any(|&i| i as usize >= vertices.len())
-    {
-        return Err("a face index is out of range".into());
-    }
-    Ok((vertices, indices))
 }
 
 /// Inertia about `com` of the parts at uniform density, scaled to `mass_kg`.

@@ -20,6 +20,14 @@ pub enum TactileError {
         /// Bytes given.
         actual: usize,
     },
+    /// An image file cannot be opened or decoded (see [`crate::png`]).
+    #[error("{}: {reason}", path.display())]
+    ImageFile {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What went wrong, one line.
+        reason: String,
+    },
     /// Two images that must share a shape do not.
     #[error("image shapes differ: {0:?} vs {1:?}")]
     ShapeMismatch([usize; 3], [usize; 3]),

@@ -1,12 +1,13 @@
 //! Tactile images for regrasp planning: sensor geometry, the paper's shift + mirror
 //! transformation, the batched candidate kernel, preprocessing, contact centroids and the
-//! GelSlim-like imprint renderer. No physics lives here.
+//! GelSlim-like imprint renderer, and bounded PNG reading. No physics lives here.
 
 pub mod batch;
 pub mod contact;
 mod error;
 pub mod geometry;
 mod image;
+pub mod png;
 pub mod preprocess;
 pub mod render;
 pub mod shift;
