@@ -60,7 +60,13 @@ from regrasp.dataset import (
     read_records,
     with_simulated_regrasps,
 )
-from regrasp.export import DEFAULT_SENSOR, load_torchscript, preprocess_of
+from regrasp.export import (
+    DEFAULT_SENSOR,
+    choice_rule_of,
+    load_torchscript,
+    preprocess_of,
+    write_with_choice_rule,
+)
 from regrasp.plots import grouped_bars, model_colour
 from regrasp.train import DECISION_BOUNDARY, CandidateChoices, candidate_choices, predict
 
@@ -208,16 +214,24 @@ def evaluate(
     paths: Sequence[str | Path],
     out_dir: str | Path,
     objects: Sequence[str] | None = None,
-    min_gain: float = 0.0,
+    min_gain: float | None = None,
     max_motion_mm: float | None = None,
-    smooth_mm: float = 0.0,
+    smooth_mm: float | None = None,
+    write_rule_to: str | Path | None = None,
 ) -> dict[str, Any]:
     """Replays the planner's choice for every model on the densely explored grasps of ``paths``
     (only ``objects`` if given; ``min_gain``, ``max_motion_mm`` and ``smooth_mm`` as the
-    planner's ``--min-gain``, ``--max-motion-mm`` and ``--smooth-mm``), writes the report files
-    into ``out_dir`` and returns the report."""
+    planner's ``--min-gain``, ``--max-motion-mm`` and ``--smooth-mm``; ``min_gain`` and
+    ``smooth_mm`` default to the first model's ``choice_rule``, else the plain argmax), writes
+    the report files into ``out_dir`` and returns the report. ``write_rule_to`` also writes a
+    copy of the first model with the evaluated rule in its metadata."""
     if not models:
         raise RegraspInputError("no model given")
+    loaded = [(Path(model), *load_model(Path(model))) for model in models]
+    rule_min_gain, rule_smooth_mm = choice_rule_of(loaded[0][2])
+    rule_source = "options" if min_gain is not None or smooth_mm is not None else "model"
+    min_gain = rule_min_gain if min_gain is None else min_gain
+    smooth_mm = rule_smooth_mm if smooth_mm is None else smooth_mm
     if not (np.isfinite(min_gain) and 0.0 <= min_gain < 1.0):
         raise RegraspInputError(f"--min-gain must be in [0, 1), got {min_gain}")
     if max_motion_mm is not None and not (np.isfinite(max_motion_mm) and max_motion_mm > 0):
@@ -226,7 +240,6 @@ def evaluate(
         raise RegraspInputError(f"--smooth-mm must be a finite number >= 0, got {smooth_mm}")
     max_motion_m = math.inf if max_motion_mm is None else max_motion_mm / 1000.0
     start = time.perf_counter()
-    loaded = [(Path(model), *load_model(Path(model))) for model in models]
     records = read_records(paths)
     if records.explored_label is None:
         raise _not_dense(paths)
@@ -256,6 +269,7 @@ def evaluate(
         "min_gain": min_gain,
         "max_motion_mm": max_motion_mm,
         "smooth_mm": smooth_mm,
+        "rule_source": rule_source,
         "models": [],
     }
     for k, (choices, info) in enumerate(results):
@@ -276,6 +290,14 @@ def evaluate(
         if k > 0:
             entry["vs_first_model"] = mcnemar(choices.tactile, first.tactile)
         report["models"].append(entry)
+    if write_rule_to is not None:
+        chosen_on = (
+            f"regrasp eval choice --min-gain {min_gain:g} --smooth-mm {smooth_mm:g} on "
+            f"{', '.join(Path(p).name for p in paths)} (sha256 {report['data_sha256'][:12]}): "
+            f"{_overall_summary(report['models'][0])}"
+        )
+        write_with_choice_rule(loaded[0][0], write_rule_to, min_gain, smooth_mm, chosen_on)
+        report["rule_written_to"] = str(write_rule_to)
     report["seconds"] = time.perf_counter() - start
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -285,6 +307,16 @@ def evaluate(
     write_grasps_csv(results, out_dir / "grasps.csv")
     plot_choice(report, out_dir / "choice.png")
     return report
+
+
+def _overall_summary(entry: dict[str, Any]) -> str:
+    """Keep / choice / hindsight success over every grasp of a model's report entry (its ``all``
+    row), as one phrase."""
+    row = next(r for r in entry["rows"] if r["object"] == "all")
+    return (
+        f"keep {_pct(row['keep_success'])}, this rule {_pct(row['planner_success'])}, "
+        f"hindsight {_pct(row['hindsight_success'])} over {int(row['planner_grasps'])} grasps"
+    )
 
 
 def _pct(value: float) -> str:
@@ -305,7 +337,7 @@ def render_markdown(report: dict[str, Any]) -> str:
             f" Planner option --min-gain {report['min_gain']:g}: a grasp is kept unless the "
             "best candidate's predicted quality beats keeping it by at least that much."
             if report["min_gain"] > 0
-            else " The plain argmax (the planner's default)."
+            else " The plain argmax (the paper's rule)."
         )
         + (
             f" Candidates ranked by their predicted qualities smoothed over the motions with a "
@@ -316,6 +348,17 @@ def render_markdown(report: dict[str, Any]) -> str:
         + (
             f" Candidates: motions up to {report['max_motion_mm']:g} mm (--max-motion-mm)."
             if report.get("max_motion_mm") is not None
+            else ""
+        )
+        + (
+            " Choice rule: the first model's (its metadata's `choice_rule`)."
+            if report.get("rule_source") == "model"
+            and (report["min_gain"] > 0 or report.get("smooth_mm", 0) > 0)
+            else ""
+        )
+        + (
+            f" Written with this rule to `{report['rule_written_to']}` (--write-rule-to)."
+            if report.get("rule_written_to")
             else ""
         )
         + "\n",
@@ -434,9 +477,10 @@ def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
     p.add_argument(
         "--min-gain",
         type=fraction,
-        default=0.0,
+        default=None,
         help="as the planner's --min-gain: keep the grasp unless the best candidate's predicted "
-        "quality beats keeping it by at least this much (default 0, the plain argmax)",
+        "quality beats keeping it by at least this much (default: the first model's choice "
+        "rule, else 0, the plain argmax)",
     )
     p.add_argument(
         "--max-motion-mm",
@@ -447,9 +491,17 @@ def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
     p.add_argument(
         "--smooth-mm",
         type=non_negative_float,
-        default=0.0,
+        default=None,
         help="as the planner's --smooth-mm: rank the candidates by their predicted qualities "
-        "smoothed over the motions with a Gaussian of this standard deviation (default 0: none)",
+        "smoothed over the motions with a Gaussian of this standard deviation (default: the "
+        "first model's choice rule, else 0: none)",
+    )
+    p.add_argument(
+        "--write-rule-to",
+        default=None,
+        metavar="OUT.pt",
+        help="also write a copy of the first model with the evaluated --min-gain / --smooth-mm "
+        "as its choice rule (metadata.json 'choice_rule', used by plan and eval regrasp)",
     )
     p.add_argument("--threads", type=positive_int, default=1, help="torch threads (default 1)")
     return p
@@ -468,8 +520,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         min_gain=args.min_gain,
         max_motion_mm=args.max_motion_mm,
         smooth_mm=args.smooth_mm,
+        write_rule_to=args.write_rule_to,
     )
     files = ["choice.md", "choice.csv", "choice.json", "choice.png", "grasps.csv"]
+    if args.write_rule_to:
+        files.append(str(args.write_rule_to))
     print_report(render_markdown(report), args.out, files, report["seconds"])
 
 

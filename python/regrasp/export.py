@@ -18,8 +18,13 @@ N qualities in [0, 1]. It also exports ``features(x)`` (pre-pooling feature maps
       "backbone": "small",
       "output": "sigmoid quality in [0, 1], one per grasp",
       "training": {"data_files": [...], "data_sha256": "...", "seed": 0, "epochs": 10,
-                   "metrics": {...}, ...}
+                   "metrics": {...}, ...},
+      "choice_rule": {"min_gain": 0.05, "smooth_mm": 10, "chosen_on": "..."}   # optional
     }
+
+``choice_rule`` is the tactile policy's rule the model was validated with (``regrasp eval choice
+--write-rule-to``); the planner uses it unless ``--min-gain`` / ``--smooth-mm`` are given, and a
+model without one gets the paper's plain argmax.
 """
 
 from __future__ import annotations
@@ -129,3 +134,45 @@ def load_torchscript(path: str | Path) -> tuple[torch.jit.ScriptModule, dict[str
 def preprocess_of(metadata: dict[str, Any]) -> PreprocessParams:
     """The preprocessing parameters stored in a model's metadata."""
     return PreprocessParams.from_json(metadata["preprocess"])
+
+
+def choice_rule_of(metadata: dict[str, Any]) -> tuple[float, float]:
+    """``(min_gain, smooth_mm)`` of a model's ``choice_rule`` metadata, ``(0, 0)`` (the paper's
+    plain argmax) when it has none. Raises :class:`RegraspInputError` on malformed values (the
+    Rust planner refuses the same ones)."""
+    rule = metadata.get("choice_rule")
+    if rule is None:
+        return 0.0, 0.0
+    try:
+        min_gain = float(rule["min_gain"])
+        smooth_mm = float(rule["smooth_mm"])
+    except (TypeError, KeyError, ValueError) as err:
+        raise RegraspInputError(f"metadata.json: bad choice_rule {rule!r}: {err!r}") from None
+    if not (0.0 <= min_gain < 1.0) or not (smooth_mm >= 0.0 and smooth_mm < float("inf")):
+        raise RegraspInputError(
+            f"metadata.json: bad choice_rule {rule!r}: min_gain must be in [0, 1) and smooth_mm "
+            "finite and >= 0"
+        )
+    return min_gain, smooth_mm
+
+
+def write_with_choice_rule(
+    source: str | Path, target: str | Path, min_gain: float, smooth_mm: float, chosen_on: str
+) -> Path:
+    """Copies the exported model ``source`` to ``target`` with ``choice_rule`` set in its
+    metadata (weights and code unchanged). ``target`` is written to a temporary name first and
+    renamed into place."""
+    module, metadata = load_torchscript(source)
+    metadata["choice_rule"] = {
+        "min_gain": float(min_gain),
+        "smooth_mm": float(smooth_mm),
+        "chosen_on": chosen_on,
+    }
+    target = Path(target)
+    partial = target.with_name(target.name + ".partial")
+    text = json.dumps(metadata, indent=2, sort_keys=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        torch.jit.save(module, str(partial), _extra_files={"metadata.json": text})
+    partial.replace(target)
+    return target

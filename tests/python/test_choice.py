@@ -158,3 +158,38 @@ def test_choice_through_the_cli_on_one_object(dense_file, tmp_path, regrasp_bina
     )  # fmt: skip
     assert unknown.returncode == 2 and "teapot" in unknown.stderr
     assert "Traceback" not in unknown.stderr and not (tmp_path / "none").exists()
+
+
+def test_a_rule_written_into_a_model_is_its_default(dense_file, tmp_path):
+    ruled = tmp_path / "ruled.pt"
+    report = evaluate(
+        [MODEL], [dense_file], tmp_path / "a", min_gain=0.05, smooth_mm=10, write_rule_to=ruled
+    )
+    assert report["rule_source"] == "options" and report["rule_written_to"] == str(ruled)
+    _, metadata = load_model(ruled)
+    rule = metadata["choice_rule"]
+    assert (rule["min_gain"], rule["smooth_mm"]) == (0.05, 10.0)
+    assert "dense.mcap" in rule["chosen_on"] and "keep" in rule["chosen_on"]
+    # Without options the model's rule is used, and it chooses as the options did.
+    again = evaluate([ruled], [dense_file], tmp_path / "b")
+    assert (again["min_gain"], again["smooth_mm"], again["rule_source"]) == (0.05, 10.0, "model")
+    assert again["models"][0]["rows"] == report["models"][0]["rows"]
+    assert "the first model's" in (tmp_path / "b" / "choice.md").read_text()
+    # Options override it; 0 / 0 is the paper's plain argmax.
+    plain = evaluate([ruled], [dense_file], tmp_path / "c", min_gain=0.0, smooth_mm=0.0)
+    assert (plain["min_gain"], plain["smooth_mm"]) == (0.0, 0.0)
+
+
+def test_a_malformed_rule_is_one_clean_error(tmp_path):
+    from regrasp._cli import RegraspInputError
+    from regrasp.export import choice_rule_of
+
+    assert choice_rule_of({}) == (0.0, 0.0)
+    for bad in (
+        {"min_gain": 1.5, "smooth_mm": 0},
+        {"min_gain": 0.1},
+        "x",
+        {"min_gain": 0.1, "smooth_mm": -1},
+    ):
+        with pytest.raises(RegraspInputError, match="choice_rule"):
+            choice_rule_of({"choice_rule": bad})

@@ -49,7 +49,7 @@ use regrasp_eval::{
     earlier_trials, evaluate, is_success, model_sha256, write_report, Cell, CellPhysics, Earlier,
     EvalError, EvalPolicy, GraspTrial, Journal, Report, RunConfig, TrialConfig,
 };
-use regrasp_planner::CandidateLayout;
+use regrasp_planner::{CandidateLayout, ChoiceRule, QualityModel};
 use regrasp_sim::collect::Shard;
 use regrasp_sim::objects::ObjectSpec;
 
@@ -93,14 +93,15 @@ pub struct Args {
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub floor_clearance_mm: f64,
     /// The tactile policy moves only when the best candidate's predicted quality beats keeping
-    /// the grasp by at least this much (0: the paper's plain argmax).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub min_gain: f32,
+    /// the grasp by at least this much (default: the model's choice rule, else 0;
+    /// `--min-gain 0 --smooth-mm 0` is the paper's plain argmax).
+    #[arg(long, allow_negative_numbers = true)]
+    pub min_gain: Option<f32>,
     /// The tactile policy ranks the candidates by their predicted qualities smoothed over the
-    /// motions with a Gaussian of this standard deviation, millimetres (0: the paper's plain
-    /// argmax over the raw predictions).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub smooth_mm: f64,
+    /// motions with a Gaussian of this standard deviation, millimetres (default: the model's
+    /// choice rule, else 0: the raw predictions).
+    #[arg(long, allow_negative_numbers = true)]
+    pub smooth_mm: Option<f64>,
     /// Drop candidate motions longer than this, millimetres (default: keep the whole set). The
     /// shift + mirror images of long motions are mostly mirror fill (see the NCC table).
     #[arg(long, allow_negative_numbers = true)]
@@ -157,6 +158,7 @@ fn run_config(
     objects: &[ObjectSpec],
     model: &Path,
     physics: CellPhysics,
+    (rule, rule_source): (&ChoiceRule, crate::args::RuleSource),
 ) -> Result<RunConfig> {
     Ok(RunConfig {
         model: model.display().to_string(),
@@ -171,8 +173,9 @@ fn run_config(
         border_noise_mm: args.noise.border_mm()?,
         gripper_urdf: args.gripper_urdf.as_ref().map(|p| p.display().to_string()),
         floor_clearance_mm: args.floor_clearance_mm,
-        min_gain: args.min_gain,
-        smooth_mm: args.smooth_mm,
+        min_gain: rule.min_gain,
+        smooth_mm: rule.smoothing_m * 1000.0,
+        choice_rule_from_model: rule_source == crate::args::RuleSource::Model,
         max_motion_mm: args.max_motion_mm,
         require_contact: args.require_contact,
         physics,
@@ -199,10 +202,14 @@ pub fn run(args: Args) -> Result<()> {
             bail!("--max-motion-mm must be a non-negative number, got {mm}");
         }
     }
-    if !(args.min_gain.is_finite() && (0.0..1.0).contains(&args.min_gain)) {
-        bail!("--min-gain must be in [0, 1), got {}", args.min_gain);
+    if let Some(g) = args.min_gain {
+        if !(g.is_finite() && (0.0..1.0).contains(&g)) {
+            bail!("--min-gain must be in [0, 1), got {g}");
+        }
     }
-    crate::args::smoothing_m_from_mm(args.smooth_mm)?;
+    if let Some(mm) = args.smooth_mm {
+        crate::args::smoothing_m_from_mm(mm)?;
+    }
     let indices = match args.shard {
         Some(shard) => shard.nonempty_indices(args.grasps_per_object)?,
         None => 0..args.grasps_per_object,
@@ -213,7 +220,15 @@ pub fn run(args: Args) -> Result<()> {
     args.physics.apply(&mut cfg)?;
     let model = crate::args::load_model(args.model.as_deref())?;
     let physics = CellPhysics::of_cell(&cfg);
-    let run_config = run_config(&args, &policies, &objects, model.path(), physics)?;
+    let rule = crate::args::choice_rule(args.min_gain, args.smooth_mm, model.spec())?;
+    let run_config = run_config(
+        &args,
+        &policies,
+        &objects,
+        model.path(),
+        physics,
+        (&rule.0, rule.1),
+    )?;
     let trial_config = TrialConfig::new(cfg, &run_config);
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output folder {}", args.out.display()))?;

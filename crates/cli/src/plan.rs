@@ -44,13 +44,15 @@ pub struct Args {
     /// `regrasp eval regrasp`).
     #[arg(long, default_value = "tactile")]
     pub policy: Policy,
-    /// Tactile policy: move only when the best candidate beats keeping the grasp by this much.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub min_gain: f32,
+    /// Tactile policy: move only when the best candidate beats keeping the grasp by this much
+    /// (default: the model's choice rule, else 0; `--min-gain 0 --smooth-mm 0` is the paper's
+    /// plain argmax).
+    #[arg(long, allow_negative_numbers = true)]
+    pub min_gain: Option<f32>,
     /// Tactile policy: rank the candidates by their predicted qualities smoothed over the motions
-    /// with a Gaussian of this standard deviation (mm; 0: the paper's plain argmax).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub smooth_mm: f64,
+    /// with a Gaussian of this standard deviation (mm; default: the model's choice rule, else 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub smooth_mm: Option<f64>,
     /// Tactile policy: never pick a motion whose simulated imprints lose contact on a pad (needs
     /// backgrounds to tell contact; default: the paper's plain argmax over every candidate).
     #[arg(long)]
@@ -234,11 +236,32 @@ fn mm(m: f64) -> f64 {
     }
 }
 
+/// The tactile policy's choice rule in words, with where it came from.
+fn describe_rule(min_gain: f32, smoothing_m: f64, source: crate::args::RuleSource) -> String {
+    let values = if min_gain == 0.0 && smoothing_m == 0.0 {
+        "plain argmax (the paper's)".to_string()
+    } else {
+        format!(
+            "min gain {min_gain}, smoothing σ = {:.1} mm",
+            smoothing_m * 1000.0
+        )
+    };
+    match source {
+        crate::args::RuleSource::Model => format!("{values}, the model's (metadata choice_rule)"),
+        crate::args::RuleSource::Options => format!("{values} (--min-gain / --smooth-mm)"),
+        crate::args::RuleSource::Argmax => values,
+    }
+}
+
 /// Runs `regrasp plan`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let smoothing_m = crate::args::smoothing_m_from_mm(args.smooth_mm)?;
+    if let Some(mm) = args.smooth_mm {
+        crate::args::smoothing_m_from_mm(mm)?;
+    }
     let grasp = load_grasp(&args)?;
     let model = crate::args::load_model(args.model.as_deref())?;
+    let (rule, rule_source) =
+        crate::args::choice_rule(args.min_gain, args.smooth_mm, model.spec())?;
     if grasp.backgrounds.is_none()
         && (args.policy == Policy::Centroid
             || (args.policy == Policy::Tactile
@@ -260,8 +283,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let planner = Planner::new(&model, args.candidates.motions())?
-        .with_min_gain(args.min_gain)?
-        .with_smoothing(smoothing_m)?
+        .with_choice_rule(&rule)?
         .with_contact_required(args.require_contact);
     let imprints = grasp.view();
     let plan = planner.plan(args.policy, &imprints)?;
@@ -275,6 +297,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "candidates": args.candidates.name(),
             "policy": plan.policy,
             "smoothing_m": planner.smoothing_m(),
+            "min_gain": planner.min_gain(),
+            "choice_rule_from_model": rule_source == crate::args::RuleSource::Model,
             "chosen_motion_in_hand_m": [plan.chosen.dy_m, plan.chosen.dz_m],
             "chosen_quality": plan.chosen_quality(),
             "initial_quality": plan.initial_quality(),
@@ -312,6 +336,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         planner.candidates().len(),
         args.candidates
     );
+    if args.policy == Policy::Tactile {
+        println!(
+            "choice rule: {}",
+            describe_rule(planner.min_gain(), planner.smoothing_m(), rule_source)
+        );
+    }
     let smoothed = planner.smoothing_m() > 0.0;
     if smoothed && !plan.ranked.is_empty() {
         println!(

@@ -453,3 +453,53 @@ fn a_venv_without_torch_is_a_one_line_error() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("cannot import torch"), "{err}");
 }
+
+/// The shipped model carries the choice rule it was validated with (`choice_rule` in its
+/// metadata): `plan` uses it unless `--min-gain` / `--smooth-mm` are given.
+#[test]
+fn the_shipped_models_choice_rule_is_the_default() {
+    let Some(fx) = fixture() else { return };
+    let path = fx.dir.join("rule.mcap");
+    let mut writer = regrasp_sim::log::LogWriter::create(&path).unwrap();
+    writer
+        .write_grasp(&regrasp_sim::log::synthetic_record("box", 0, 7))
+        .unwrap();
+    writer.finish().unwrap();
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/models/default.pt"
+    );
+    let plan = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "plan",
+            "--model",
+            shipped,
+            "--data",
+            s(&path),
+            "--grasp",
+            "0",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let out = regrasp(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let v = plan(&[]);
+    assert_eq!(v["choice_rule_from_model"], true, "{v}");
+    assert!((v["min_gain"].as_f64().unwrap() - 0.05).abs() < 1e-6, "{v}");
+    assert!(
+        (v["smoothing_m"].as_f64().unwrap() - 0.010).abs() < 1e-9,
+        "{v}"
+    );
+    let v = plan(&["--min-gain", "0", "--smooth-mm", "0"]);
+    assert_eq!(v["choice_rule_from_model"], false, "{v}");
+    assert_eq!(
+        (v["min_gain"].as_f64(), v["smoothing_m"].as_f64()),
+        (Some(0.0), Some(0.0))
+    );
+}

@@ -126,6 +126,9 @@ fn tactile_options(run: &RunConfig) -> String {
     if let Some(mm) = run.max_motion_mm {
         words.push(format!("motions up to {mm} mm (`--max-motion-mm`)"));
     }
+    if run.choice_rule_from_model {
+        words.push("the model's own choice rule (its metadata's `choice_rule`)".to_string());
+    }
     words.join("; ")
 }
 

@@ -43,6 +43,10 @@ pub struct RunConfig {
     /// before the option existed).
     #[serde(default)]
     pub smooth_mm: f64,
+    /// Whether `min_gain` and `smooth_mm` are the model's own choice rule (its metadata's
+    /// `choice_rule`) rather than options (false in folders written before models had one).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub choice_rule_from_model: bool,
     /// Candidate motions longer than this are dropped, mm (None: keep the whole set).
     pub max_motion_mm: Option<f64>,
     /// Whether the tactile policy may only pick motions that keep contact on both pads.

@@ -25,6 +25,7 @@ fn run(policies: &[EvalPolicy]) -> RunConfig {
         floor_clearance_mm: 2.0,
         min_gain: 0.0,
         smooth_mm: 0.0,
+        choice_rule_from_model: false,
         max_motion_mm: None,
         require_contact: false,
         physics: CellPhysics::default().or_legacy(),

@@ -22,6 +22,7 @@
 //! ```
 
 mod candidates;
+mod choice_rule;
 mod error;
 mod kernel;
 mod metadata;
@@ -34,6 +35,7 @@ pub use candidates::{
     grid_candidates, lateral_candidates, retain_feasible, CandidateLayout, HandMotion,
     PAPER_HALF_RANGE_M, VERTICAL_HALF_RANGE_M,
 };
+pub use choice_rule::ChoiceRule;
 pub use error::PlannerError;
 pub use kernel::imprint_similarity;
 pub use metadata::{MAX_INPUT_CHANNELS, MAX_INPUT_SIDE_PX};

@@ -6,7 +6,8 @@
 //!   (`input_hw`, `mean`, `std`, `background`, `mirror_width_px`), validated on reading;
 //! - `"sensor"` (optional, default: the tactile crate's default sensor): `{"resolution_px": [H, W],
 //!   "active_area_m": [h_m, w_m]}`, the geometry of the training imprints;
-//! - `"input_shape"` (optional): `[C, h, w]`, checked against the preprocessing if present.
+//! - `"input_shape"` (optional): `[C, h, w]`, checked against the preprocessing if present;
+//! - `"choice_rule"` (optional): the [`ChoiceRule`](crate::ChoiceRule) the model was validated with.
 //!
 //! The model's input is bounded ([`MAX_INPUT_SIDE_PX`], [`MAX_INPUT_CHANNELS`]): the planner
 //! allocates its candidate batch from these numbers, so a damaged `input_hw` (`[40000, 40000]`)
@@ -61,9 +62,14 @@ pub(crate) fn spec_from_metadata(meta: &serde_json::Value) -> Result<ModelSpec, 
             ));
         }
     }
+    let choice_rule = obj
+        .get("choice_rule")
+        .map(crate::ChoiceRule::from_metadata)
+        .transpose()?;
     Ok(ModelSpec {
         input_chw,
         preprocess,
         sensor,
+        choice_rule,
     })
 }

@@ -109,6 +109,9 @@ pub struct ModelSpec {
     /// Sensor geometry (resolution and active area) of the training imprints. The planner uses its
     /// active area with the resolution of the imprints it is given.
     pub sensor: regrasp_tactile::SensorGeometry,
+    /// The choice rule the model was validated with (`"choice_rule"` in its metadata), if it
+    /// states one; the planner's callers use it unless told otherwise.
+    pub choice_rule: Option<crate::ChoiceRule>,
 }
 
 impl ModelSpec {
@@ -130,6 +133,7 @@ impl ModelSpec {
             input_chw: preprocess.image_shape(),
             preprocess,
             sensor,
+            choice_rule: None,
         }
     }
 

@@ -317,6 +317,26 @@ impl<'m> Planner<'m> {
         Ok(self)
     }
 
+    /// Applies a whole [`ChoiceRule`](crate::ChoiceRule): its minimum gain
+    /// ([`Planner::with_min_gain`]) and its smoothing ([`Planner::with_smoothing`]).
+    ///
+    /// ```
+    /// # use regrasp_planner::{CandidateLayout, ChoiceRule, FnModel, ModelSpec, Planner};
+    /// # use regrasp_tactile::{Preprocess, SensorGeometry};
+    /// # let spec = ModelSpec::new(Preprocess::identity([96, 128], 3).unwrap(), SensorGeometry::default());
+    /// # let model = FnModel::new(spec, |_l: &[f32], _r: &[f32]| 0.5);
+    /// let rule = ChoiceRule::new(0.05, 0.010).unwrap();
+    /// let planner = Planner::new(&model, CandidateLayout::Lateral11.motions())
+    ///     .unwrap()
+    ///     .with_choice_rule(&rule)
+    ///     .unwrap();
+    /// assert_eq!(planner.min_gain(), 0.05);
+    /// ```
+    pub fn with_choice_rule(self, rule: &crate::ChoiceRule) -> Result<Self, PlannerError> {
+        self.with_min_gain(rule.min_gain)?
+            .with_smoothing(rule.smoothing_m)
+    }
+
     /// The tactile policy's minimum predicted gain before it moves.
     pub fn min_gain(&self) -> f32 {
         self.min_gain
