@@ -19,7 +19,7 @@ import math
 # staples box 158 g) hold even with the fingers at their ends, so their noise reaches past the
 # ends (partial and empty grasps at the borders); the heavy, long tennis container fails at
 # most offsets, so its noise stays nearer the middle. Chosen on 60-grasp samples so that each
-# object has at least 15 % of each outcome (BENCHMARKS.md, "Simulated cell").
+# object has at least 15 % of each outcome (docs/notebook/2026-12-13-to-15-simulated-cell.md).
 NOISE_SCALE = {"conair_brush": 1.4, "dawn_soap": 1.3, "staples_box": 1.15, "tennis_container": 0.8}
 
 # name -> (set, mass_kg, friction, com_xyz, parts). Parts: (kind, dims, xyz, rpy).

@@ -202,7 +202,7 @@ class TrainConfig:
     #: :data:`OFFSET_SCALE_M`) with a smooth-L1 loss, so that the backbone learns where along the
     #: object the pads closed from the sim's privileged knowledge of it. Training-only: the extra
     #: layer is dropped, the exported model is the usual one. An addition to the paper's recipe;
-    #: measured in BENCHMARKS.md (it does not raise the accuracy).
+    #: measured in docs/notebook/ (it does not raise the accuracy).
     offset_weight: float = 0.0
 
     def check(self) -> None:

@@ -31,7 +31,7 @@
 //!   selects a cone per contact point instead). With this calibration a grasp fails where the pads
 //!   see the object's end, i.e. at its borders, as on the paper's robot; the earlier calibration
 //!   (gel 0.5, 4 iterations, Coulomb) let long objects slip from ~30 mm off their centre of mass,
-//!   where a 32 mm pad shows nothing of it (BENCHMARKS.md, "Where the failures are").
+//!   where a 32 mm pad shows nothing of it (docs/notebook/2026-12-17-session-13-friction-calibration.md).
 //! * **Pad contact** ([`CellConfig::pad_contact`], since 2026-12-18): between the pads and the
 //!   object the friction is the soft-finger model of [`crate::pad_contact`] (limits from the
 //!   gel's pressure field, applied by a friction joint; rapier's pad friction zeroed in the
@@ -45,7 +45,7 @@
 //!
 //! The outcome of a shake depends on where the fingers hold the object only in a band of shake
 //! intensity and friction (see `dependency-facts.md`); the defaults here and in
-//! [`ShakeProfile`] are the tuned, documented values (BENCHMARKS.md, "Simulated cell").
+//! [`ShakeProfile`] are the tuned, documented values (docs/notebook/2026-12-13-to-15-simulated-cell.md).
 
 use std::sync::Arc;
 

@@ -61,7 +61,7 @@ impl Default for ProposalConfig {
 }
 
 /// The cell's default border-noise spread, metres: ± 20 mm around the border, chosen on the
-/// training objects (BENCHMARKS.md, "The noise"): grasps reach the borders but rarely miss.
+/// training objects (BENCHMARKS.md, "The noise, chosen on the training objects"): grasps reach the borders but rarely miss.
 pub const DEFAULT_BORDER_SPREAD_M: f64 = 0.02;
 
 /// Lateral noise infusion: by default the border noise ([`DEFAULT_BORDER_SPREAD_M`]); with
