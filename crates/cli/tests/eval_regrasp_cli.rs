@@ -520,6 +520,12 @@ fn a_signal_keeps_the_report_so_far_and_resume_completes_the_run() {
     );
     assert_eq!(trials_without_timings(&run).len(), held);
     assert!(run.join("table2.json").exists() && !journal.exists());
+    // The stopped run's report says it is incomplete; the finished one will not.
+    let md = std::fs::read_to_string(run.join("table2.md")).unwrap();
+    assert!(
+        md.contains(&format!("**Incomplete: {held} of the {GRASPS} grasps")),
+        "{md}"
+    );
     let resume = last.split_once("continue with: ").unwrap().1.to_string();
     assert!(resume.ends_with(" --resume"), "{resume}");
 
@@ -543,6 +549,8 @@ fn a_signal_keeps_the_report_so_far_and_resume_completes_the_run() {
     assert!(done.status.success(), "{done:?}");
     assert_eq!(trials_without_timings(&run), reference);
     assert!(!journal.exists());
+    let md = std::fs::read_to_string(run.join("table2.md")).unwrap();
+    assert!(!md.contains("Incomplete"), "{md}");
 }
 
 /// One writer per output folder: while another process holds the folder's lock, `eval

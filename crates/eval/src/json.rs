@@ -75,6 +75,8 @@ pub fn table2(report: &Report) -> Value {
         "direction": report.direction_rows(),
         "none_failures_by_contact": report.failure_diagnostics(),
         "grasps_evaluated": report.trials.len(),
+        "grasps_expected": report.expected_grasps(),
+        "complete": report.incomplete().is_none(),
         "failures": report.failures,
         "pairing_identical": report.trials.iter().all(|t| t.pairing_ok),
         "wall_s": report.wall_s,

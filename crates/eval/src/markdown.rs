@@ -21,6 +21,11 @@ pub fn table2(report: &Report) -> String {
             None => format!("noise scale {}", run.noise_scale),
         }
     ));
+    if let Some((held, expected)) = report.incomplete() {
+        s.push_str(&format!(
+            "**Incomplete: {held} of the {expected} grasps asked for are evaluated** (a run stopped early, grasps that failed, or a merge of some of the parts; `eval regrasp --resume` with the same arguments continues a stopped run). Every figure below is over the evaluated grasps only.\n\n"
+        ));
+    }
     match run.border_noise_mm {
         Some(mm) => s.push_str(&format!(
             "Border noise (`--border-noise-mm {mm}`): every grasp at one of the object's ends, the pad's outer edge on the end ± {mm} mm; the noise scales are unused.\n\n"

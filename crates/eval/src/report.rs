@@ -149,6 +149,28 @@ impl Report {
         }
     }
 
+    /// Grasps the report's parts ask for: every object's indices of each part (the whole run for
+    /// `None`).
+    pub fn expected_grasps(&self) -> usize {
+        let per_object: usize = self
+            .parts
+            .iter()
+            .map(|part| match part {
+                Some(shard) => shard.indices(self.run.grasps_per_object).len(),
+                None => self.run.grasps_per_object as usize,
+            })
+            .sum();
+        self.run.objects.len() * per_object
+    }
+
+    /// `(grasps evaluated, grasps asked for)` when the report does not hold every grasp its parts
+    /// ask for (a run stopped early, failed grasps, a merge of some of the parts); None when it
+    /// is complete.
+    pub fn incomplete(&self) -> Option<(usize, usize)> {
+        let expected = self.expected_grasps();
+        (self.trials.len() < expected).then_some((self.trials.len(), expected))
+    }
+
     /// The counts of `policy` on `object` (empty if it never ran there).
     pub fn cell(&self, object: &str, policy: EvalPolicy) -> Cell {
         self.cells

@@ -197,6 +197,37 @@ fn report_aggregates_and_renders_the_trials() {
 }
 
 #[test]
+fn a_report_short_of_its_grasps_says_so() {
+    let policies = [EvalPolicy::NONE, EvalPolicy::TACTILE];
+    let complete = Report::new(run(&policies), vec![None], &[trial(0), trial(1)], &[], 1.0);
+    assert_eq!(complete.incomplete(), None);
+    assert!(!markdown::table2(&complete).contains("Incomplete"));
+    assert_eq!(regrasp_eval::json::table2(&complete)["complete"], true);
+    // A stopped run: one of the two grasps evaluated.
+    let stopped = Report::new(run(&policies), vec![None], &[trial(0)], &[], 1.0);
+    assert_eq!(stopped.incomplete(), Some((1, 2)));
+    let md = markdown::table2(&stopped);
+    assert!(
+        md.contains("**Incomplete: 1 of the 2 grasps asked for are evaluated**"),
+        "{md}"
+    );
+    let json = regrasp_eval::json::table2(&stopped);
+    assert_eq!(
+        (json["complete"].as_bool(), json["grasps_expected"].as_u64()),
+        (Some(false), Some(2))
+    );
+    // A part asks only for its own indices: part 1 of 2 of two grasps is grasp 1 alone.
+    let part = Report::new(
+        run(&policies),
+        vec![Some(Shard { index: 1, count: 2 })],
+        &[trial(1)],
+        &[],
+        1.0,
+    );
+    assert_eq!((part.expected_grasps(), part.incomplete()), (1, None));
+}
+
+#[test]
 fn parts_merge_from_their_folders_and_refuse_grasps_given_twice() {
     let dir = tempfile::tempdir().unwrap();
     let policies = [EvalPolicy::NONE, EvalPolicy::TACTILE];
