@@ -43,7 +43,11 @@ pub struct Args {
     #[arg(long, value_name = "SEED", requires = "procedural")]
     pub procedural_seed: Option<u64>,
     /// Gripper URDF (its sensor config is `<stem>.sensor.json` beside it). Default: built-in.
-    #[arg(long = "gripper-urdf", value_name = "PATH")]
+    #[arg(
+        long = "gripper-urdf",
+        value_name = "PATH",
+        help_heading = "Cell calibration (research)"
+    )]
     pub gripper_urdf: Option<PathBuf>,
     /// Grasps per object.
     #[arg(long, default_value_t = 250)]
@@ -58,20 +62,21 @@ pub struct Args {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Continue an interrupted run in `--out` (same objects, grasps per object and seed).
-    #[arg(long)]
+    #[arg(long, help_heading = "Splitting and resuming")]
     pub resume: bool,
     /// Exploration data: after the imprints, regrasp every grasp by a random lateral motion of
     /// up to this many millimetres (multiples of `--random-regrasp-step-mm`, drawn from
     /// (seed, object, index) alone) and shake both the grasp and its regrasped twin (twice the
     /// time). Training can then score shifted imprints against the executed regrasps.
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", help_heading = "Exploration data")]
     pub random_regrasp_mm: Option<f64>,
     /// Step of the exploration motions, millimetres.
     #[arg(
         long,
         value_name = "MM",
         default_value_t = 6.0,
-        requires = "random_regrasp_mm"
+        requires = "random_regrasp_mm",
+        help_heading = "Exploration data"
     )]
     pub random_regrasp_step_mm: f64,
     /// Dense exploration: also execute every other non-zero motion of the exploration grid
@@ -79,7 +84,11 @@ pub struct Args {
     /// (`explored`; the imprints after those motions are not kept). Every grasp then labels the
     /// planner's whole candidate line; `regrasp train --regrasp-samples simulated` uses them all.
     /// About `2·max/step + 1` episodes per grasp (11 with the defaults) instead of 2.
-    #[arg(long, requires = "random_regrasp_mm")]
+    #[arg(
+        long,
+        requires = "random_regrasp_mm",
+        help_heading = "Exploration data"
+    )]
     pub explore_every_motion: bool,
     /// Lateral noise options.
     #[command(flatten)]
@@ -90,7 +99,7 @@ pub struct Args {
     /// Collect only part K of N (0-based) of the run: grasp indices ⌊K·G/N⌋ to ⌊(K+1)·G/N⌋ − 1
     /// of every object (G = `--grasps-per-object`). The N files hold exactly the grasps of the
     /// whole run, each as the whole run would collect it (train on all of them).
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", help_heading = "Splitting and resuming")]
     pub shard: Option<Shard>,
 }
 

@@ -74,7 +74,7 @@ pub struct Args {
     pub policies: String,
     /// Candidate set of the tactile policy (and range of the centroid one): lateral, grid5,
     /// grid11.
-    #[arg(long, default_value = "lateral")]
+    #[arg(long, default_value = "lateral", help_heading = "Tactile policy")]
     pub candidates: CandidateLayout,
     /// Run seed: grasp (object, index) depends on (seed, object, index) alone.
     #[arg(long, default_value_t = 1)]
@@ -86,29 +86,38 @@ pub struct Args {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Gripper URDF (default: built-in).
-    #[arg(long = "gripper-urdf", value_name = "PATH")]
+    #[arg(
+        long = "gripper-urdf",
+        value_name = "PATH",
+        help_heading = "Cell calibration (research)"
+    )]
     pub gripper_urdf: Option<PathBuf>,
     /// Minimum fingertip clearance above the bin floor for a candidate motion, millimetres:
     /// motions that would bring the fingertips lower are dropped (the collision check).
-    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        allow_negative_numbers = true,
+        help_heading = "Tactile policy"
+    )]
     pub floor_clearance_mm: f64,
     /// The tactile policy moves only when the best candidate's predicted quality beats keeping
     /// the grasp by at least this much (default: the model's choice rule, else 0;
     /// `--min-gain 0 --smooth-mm 0` is the paper's plain argmax).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Tactile policy")]
     pub min_gain: Option<f32>,
     /// The tactile policy ranks the candidates by their predicted qualities smoothed over the
     /// motions with a Gaussian of this standard deviation, millimetres (default: the model's
     /// choice rule, else 0: the raw predictions).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Tactile policy")]
     pub smooth_mm: Option<f64>,
     /// Drop candidate motions longer than this, millimetres (default: keep the whole set). The
     /// shift + mirror images of long motions are mostly mirror fill (see the NCC table).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Tactile policy")]
     pub max_motion_mm: Option<f64>,
     /// Never let the tactile policy pick a motion whose simulated imprints lose contact on a pad
     /// (default: the paper's plain argmax over every candidate).
-    #[arg(long)]
+    #[arg(long, help_heading = "Tactile policy")]
     pub require_contact: bool,
     /// Lateral noise options.
     #[command(flatten)]
@@ -119,17 +128,21 @@ pub struct Args {
     /// Evaluate only part K of N (0-based): grasp indices ⌊K·G/N⌋ to ⌊(K+1)·G/N⌋ − 1 of every
     /// object (G = `--grasps-per-object`). Each grasp is a function of (seed, object, index)
     /// alone, so the parts can run on different machines; `--merge` joins their folders.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", help_heading = "Splitting and resuming")]
     pub shard: Option<Shard>,
     /// Join the output folders of the parts of one run (`--shard`) into the tables of the whole
     /// run in `--out`, without simulating anything. The parts must agree on everything but
     /// `--shard` and hold each grasp once.
-    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with = "shard")]
+    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with = "shard", help_heading = "Splitting and resuming")]
     pub merge: Vec<PathBuf>,
     /// Continue a run stopped early (SIGINT, SIGTERM) in `--out`: its evaluated grasps
     /// (`trials.jsonl`) are kept, the others evaluated, and the report covers the whole run.
     /// The same arguments as the stopped run; a folder without a report starts afresh.
-    #[arg(long, conflicts_with = "merge")]
+    #[arg(
+        long,
+        conflicts_with = "merge",
+        help_heading = "Splitting and resuming"
+    )]
     pub resume: bool,
 }
 

@@ -34,6 +34,10 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Collect self-labelled grasps in the simulated cell into an MCAP file.
+    #[command(after_long_help = "Examples:\n  \
+        regrasp collect --objects train --grasps-per-object 250 --seed 1 --out data/train.mcap\n  \
+        regrasp collect --objects train --grasps-per-object 250 --seed 4 --random-regrasp-mm 30 --out data/explore.mcap   # + one regrasp per grasp (the shipped model's data)\n  \
+        regrasp collect --objects train --seed 1 --shard 0/4 --out part0.mcap   # part 0 of 4")]
     Collect(collect::Args),
     /// List the object library (name, set, mass, size).
     Objects(objects::Args),
@@ -58,6 +62,10 @@ enum EvalCommand {
     /// Grasp-quality accuracy on known and unknown objects (the paper's Table I).
     Quality(eval_quality::Args),
     /// Closed-loop regrasp success per policy (the paper's Table II).
+    #[command(after_long_help = "Examples:\n  \
+        regrasp eval regrasp --objects test --grasps-per-object 100 --policies none,centroid,tactile --seed 1 --out results/table2   # the paper's Table II\n  \
+        regrasp eval regrasp --policies none,tactile,hindsight --grasps-per-object 50 --out r/   # + the best of the 11 candidates executed (simulation only)\n  \
+        regrasp eval regrasp --min-gain 0 --smooth-mm 0 --out r/   # the paper's plain argmax instead of the model's choice rule")]
     Regrasp(Box<eval_regrasp::Args>),
     /// The planner's choice replayed on densely explored grasps (an offline Table II proxy).
     Choice(eval_choice::Args),

@@ -20,6 +20,7 @@ pub enum NoiseKind {
 /// Unset, the border noise ± 20 mm (chosen on the training objects, BENCHMARKS.md). Giving
 /// `--noise-scale` or `--object-noise-scale` selects the uniform noise, as it always did.
 #[derive(clap::Args, Debug, Clone)]
+#[command(next_help_heading = "Lateral noise")]
 pub struct NoiseArgs {
     /// The noise: `border` (the default: each grasp goes to one of the object's two ends along
     /// the lateral axis, side at random, the pad's outer edge on the end, then moved uniformly

@@ -9,12 +9,13 @@ use regrasp_sim::pad_contact::PadContactModel;
 use regrasp_sim::record::CellCalibration;
 
 /// The cell's contact-physics options shared by `collect` and `eval regrasp`: a researcher's
-/// handles on the calibration that decides where along an object grasps fail (BENCHMARKS.md,
-/// "Where the failures are"). Unset, each keeps the documented cell value. Every grasp's
-/// record names the values it was simulated with (`sim::record::CellCalibration`). The cell
+/// handles on the calibration that decides where along an object grasps fail
+/// (`docs/notebook/2026-12-17-session-13-friction-calibration.md`). Unset, each keeps the
+/// documented cell value. Every grasp's record names the values it was simulated with (`sim::record::CellCalibration`). The cell
 /// until 2026-12-18 is `--pad-contact rigid`; the one until 2026-12-17 `--pad-contact rigid
 /// --gel-friction 0.5 --solver-iterations 4 --friction-model coulomb --noise-scale 1.0`.
 #[derive(clap::Args, Debug, Clone, Default, PartialEq)]
+#[command(next_help_heading = "Cell calibration (research)")]
 pub struct PhysicsArgs {
     /// Friction coefficient of the gel, combined multiplicatively with each object's (default:
     /// the gripper's sensor config, 2.0 for the built-in one).
