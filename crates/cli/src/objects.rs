@@ -62,7 +62,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     for path in &args.object_urdf {
-        rows.push(ObjectSpec::from_urdf_file(path)?);
+        let spec = ObjectSpec::from_urdf_file(path)?;
+        for warning in &spec.warnings {
+            eprintln!("regrasp: warning: {warning}");
+        }
+        rows.push(spec);
     }
     println!(
         "{:<18} {:<10} {:>8} {:>18} {:>8} {:>6}",

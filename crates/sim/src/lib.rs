@@ -9,6 +9,7 @@ pub mod episode;
 mod error;
 pub mod grasp;
 pub mod gripper;
+mod inertia;
 pub mod label;
 pub mod log;
 pub mod mesh;

@@ -11,8 +11,11 @@
 //!   convex parts with parry's VHACD.
 //! * `<inertial>`: the mass (must be positive in total, never negative), the centre of mass (the
 //!   `<origin>`, which is where the object really has it: off-centre masses make off-centre grasps
-//!   fail) and the inertia about the centre of mass. An all-zero inertia is replaced by the one of
-//!   the collision shapes at uniform density scaled to the mass.
+//!   fail) and the inertia about the centre of mass. A missing (all-zero) or non-physical inertia
+//!   (a principal moment not positive, or one larger than the sum of the other two, as in
+//!   PyBullet's `ixx=1 iyy=1 izz=0`) is replaced by the one of the collision shapes at uniform
+//!   density scaled to the mass, as PyBullet and MuJoCo (`inertiafromgeom`) do, with a remark in
+//!   [`ObjectSpec::warnings`].
 //! * Friction is not part of standard URDF. The built-in objects carry it in
 //!   `assets/objects/library.json`; for a user's URDF a `<lateral_friction value="μ"/>` element
 //!   (e.g. inside a `<contact>` tag of the link, the PyBullet convention) is read, else
@@ -36,6 +39,7 @@ use rapier3d::parry::mass_properties::MassProperties;
 use rapier3d::parry::shape::{SharedShape, TriMesh};
 use serde::Deserialize;
 
+use crate::inertia::{physical_inertia, shape_inertia};
 use crate::record::ObjectSet;
 use crate::SimError;
 
@@ -84,6 +88,9 @@ pub struct ObjectSpec {
     /// A fine triangle mesh of the parts (object frame) for the tactile gap-field ray casts,
     /// which are ~10× faster against triangles than against implicit cylinders.
     pub ray_mesh: Option<Arc<TriMesh>>,
+    /// What the loader replaced in the description, one line each naming the file (e.g. a
+    /// non-physical inertia computed from the collision geometry); callers print them.
+    pub warnings: Vec<String>,
 }
 
 impl std::fmt::Debug for ObjectSpec {
@@ -242,12 +249,18 @@ impl ObjectSpec {
         let own_inertia_zero = links_inertia
             .iter()
             .all(|(_, _, i)| i.iter().flatten().all(|x| *x == 0.0));
+        let mut warnings = Vec::new();
         if own_inertia_zero {
             inertia = shape_inertia(&parts, mass_kg, com);
+        } else if let Err(why) = physical_inertia(&inertia) {
+            warnings.push(format!(
+                "{}: {why}: inertia computed from the collision geometry and the mass instead",
+                label.display()
+            ));
+            inertia = shape_inertia(&parts, mass_kg, com);
         }
-        if inertia.iter().flatten().any(|x| !x.is_finite()) || (0..3).any(|k| inertia[k][k] <= 0.0)
-        {
-            return Err(err("inertia must be finite with positive diagonal".into()));
+        if let Err(why) = physical_inertia(&inertia) {
+            return Err(err(format!("inertia of the collision geometry: {why}")));
         }
         let ray_mesh = ray_mesh(&parts).map(Arc::new);
         Ok(Self {
@@ -259,6 +272,7 @@ impl ObjectSpec {
             inertia_kg_m2: inertia,
             friction,
             lateral_noise_scale: 1.0,
+            warnings,
             parts,
             source: label.display().to_string(),
         })
@@ -607,31 +621,6 @@ pub(crate) fn geometry_shapes(
 }
 
 /// Inertia about `com` of the parts at uniform density, scaled to `mass_kg`.
-fn shape_inertia(parts: &[(Pose, SharedShape)], mass_kg: f64, com: [f64; 3]) -> [[f64; 3]; 3] {
-    let mut total = MassProperties::default();
-    for (pose, shape) in parts {
-        total += shape.mass_properties(1.0).transform_by(pose);
-    }
-    if total.mass() <= 0.0 {
-        return [[0.0; 3]; 3];
-    }
-    let scale = mass_kg / total.mass() as f64;
-    let m = total.reconstruct_inertia_matrix();
-    let c = total.local_com;
-    let d = [
-        c.x as f64 - com[0],
-        c.y as f64 - com[1],
-        c.z as f64 - com[2],
-    ];
-    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    std::array::from_fn(|a| {
-        std::array::from_fn(|b| {
-            let delta = if a == b { 1.0 } else { 0.0 };
-            m.col(b)[a] as f64 * scale + mass_kg * (d2 * delta - d[a] * d[b])
-        })
-    })
-}
-
 /// One triangle mesh of all parts (cylinders with 96 sides: < 25 µm from the true surface at
 /// 40 mm radius). `None` if a part has no triangulation or the mesh is degenerate.
 fn ray_mesh(parts: &[(Pose, SharedShape)]) -> Option<TriMesh> {

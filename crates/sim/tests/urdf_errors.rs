@@ -227,3 +227,71 @@ fn library_noise_scale_is_read_defaults_to_one_and_must_be_valid() {
     let builtin = ObjectLibrary::builtin().unwrap();
     assert!(builtin.get("conair_brush").unwrap().lateral_noise_scale > 1.0);
 }
+
+/// PyBullet's object collection writes inertias no rigid body has (`random_urdfs/008/008.urdf`:
+/// `ixx=1 iyy=1 izz=0`) and expects the simulator to compute them from the collision geometry:
+/// the object loads with the geometry's inertia and one warning line naming the file.
+#[test]
+fn non_physical_inertia_is_computed_from_the_geometry_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = |inertia: &str| {
+        format!(
+            r#"<robot name="pyb"><link name="base">
+  <contact><lateral_friction value="0.8"/></contact>
+  <inertial><origin xyz="0 0 0"/><mass value="0.2"/><inertia {inertia}/></inertial>
+  <collision><geometry><box size="0.04 0.10 0.03"/></geometry></collision>
+</link></robot>"#
+        )
+    };
+    let p = write(
+        dir.path(),
+        "008.urdf",
+        &urdf(r#"ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0""#),
+    );
+    let spec = ObjectSpec::from_urdf_file(&p).unwrap();
+    assert_eq!(spec.warnings.len(), 1, "{:?}", spec.warnings);
+    let w = &spec.warnings[0];
+    assert!(
+        w.contains("008.urdf") && w.contains("non-physical inertia"),
+        "{w}"
+    );
+    assert!(!w.contains('\n'), "{w}");
+    // The box's own inertia at 0.2 kg: m (b² + c²) / 12 about x.
+    let ixx = 0.2 * (0.10f64.powi(2) + 0.03f64.powi(2)) / 12.0;
+    assert!(
+        (spec.inertia_kg_m2[0][0] - ixx).abs() < 1e-6 * ixx.max(1.0),
+        "{:?}",
+        spec.inertia_kg_m2
+    );
+    assert!((spec.friction - 0.8).abs() < 1e-12);
+    // The triangle inequality broken (a rod cannot have izz > ixx + iyy) is replaced too; a
+    // physical inertia is kept, silently.
+    let p = write(
+        dir.path(),
+        "rod.urdf",
+        &urdf(r#"ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="5e-4""#),
+    );
+    let spec = ObjectSpec::from_urdf_file(&p).unwrap();
+    assert!(
+        spec.warnings[0].contains("exceeds the sum"),
+        "{:?}",
+        spec.warnings
+    );
+    let p = write(
+        dir.path(),
+        "ok.urdf",
+        &urdf(r#"ixx="2e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="2e-4""#),
+    );
+    let spec = ObjectSpec::from_urdf_file(&p).unwrap();
+    assert!(spec.warnings.is_empty(), "{:?}", spec.warnings);
+    assert!((spec.inertia_kg_m2[0][0] - 2e-4).abs() < 1e-12);
+}
+
+/// The built-in library loads without remarks.
+#[test]
+fn the_library_loads_without_warnings() {
+    let library = regrasp_sim::objects::ObjectLibrary::builtin().unwrap();
+    for o in library.objects() {
+        assert!(o.warnings.is_empty(), "{}: {:?}", o.name, o.warnings);
+    }
+}

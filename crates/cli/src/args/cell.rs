@@ -66,6 +66,9 @@ pub fn resolve_objects(
     for path in urdfs {
         let spec = ObjectSpec::from_urdf_file(path)
             .with_context(|| format!("--object-urdf {}", path.display()))?;
+        for warning in &spec.warnings {
+            eprintln!("regrasp: warning: {warning}");
+        }
         out.push(spec);
     }
     for (i, o) in out.iter().enumerate() {
