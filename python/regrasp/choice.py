@@ -444,7 +444,7 @@ def plot_choice(report: dict[str, Any], path: Path) -> Path:
         path,
         [row["object"] for row in models[0]["rows"]],
         series,
-        ylabel="success (%)",
+        ylabel="grasp success [%]",
         title="Planner's choice on densely explored grasps (offline)",
         legend_columns=len(series),
     )

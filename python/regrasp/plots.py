@@ -40,9 +40,10 @@ def grouped_bars(
     ylabel: str,
     title: str,
     legend_columns: int,
+    xlabel: str = "object",
 ) -> Path:
-    """Writes a grouped bar chart to ``path``: one group per name, one bar per
-    ``(label, fractions, colour)`` series (fractions in [0, 1], drawn as %)."""
+    """Writes a grouped bar chart to ``path``: one group per name (the x axis, ``xlabel``), one
+    bar per ``(label, fractions, colour)`` series (fractions in [0, 1], drawn as %)."""
     plt = _pyplot()
     x = np.arange(len(names))
     width = 0.8 / len(series)
@@ -51,6 +52,7 @@ def grouped_bars(
         offset = (k - (len(series) - 1) / 2) * width
         ax.bar(x + offset, 100 * np.asarray(values), width, label=label, color=colour)
     ax.set_xticks(x, list(names), rotation=45, ha="right")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_ylim(0, 112)
     ax.set_yticks(range(0, 101, 20))
@@ -178,6 +180,7 @@ def plot_table2(report: dict[str, Any], path: str | Path) -> Path:
             ax.bar(pos, vals, width, color=colour, alpha=0.35, hatch="//", label=label)
     ax.set_xticks(x)
     ax.set_xticklabels([o.replace("_", " ") for o in objects], rotation=20)
+    ax.set_xlabel("object (mean: over the objects)")
     ax.set_ylabel("grasp success [%] (label > 0.5)")
     ax.set_ylim(0, 105)
     ax.set_title(
@@ -224,13 +227,18 @@ def plot_cam(
         ((left_rgb, maps[0], "left"), (right_rgb, maps[1], "right"))
     ):
         axes[0, col].imshow(img)
-        axes[0, col].set_title(f"{name} imprint")
+        axes[0, col].set_title(f"{name} pad: imprint")
         axes[1, col].imshow(img)
         im = axes[1, col].imshow(cam, cmap="RdBu_r", vmin=-limit, vmax=limit, alpha=0.6)
-        axes[1, col].set_title(f"{name} CAM")
+        axes[1, col].set_title(f"{name} pad: CAM")
         for row in (0, 1):
             axes[row, col].axis("off")
-    fig.colorbar(im, ax=axes[1, :].tolist(), shrink=0.8, label="Σ w_k·feature_k")
+    fig.colorbar(
+        im,
+        ax=axes[1, :].tolist(),
+        shrink=0.8,
+        label="CAM Σ w_k·feature_k\n(red: evidence for success)",
+    )
     if title:
         fig.suptitle(title)
     path = Path(path)

@@ -15,6 +15,7 @@ mod eval_choice;
 mod eval_model;
 mod eval_quality;
 mod eval_regrasp;
+mod figure;
 mod interrupt;
 mod objects;
 mod output_lock;

@@ -64,7 +64,8 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Write the initial and simulated imprints side by side to this PNG (one row per candidate,
-    /// best first; the top row is the grasp as recorded).
+    /// best first, labelled with its motion and predicted quality, the chosen one framed in red;
+    /// the top row is the grasp as recorded; columns headed left pad / right pad).
     #[arg(long)]
     pub strip: Option<PathBuf>,
 }
@@ -94,22 +95,6 @@ impl LoadedGrasp {
 /// decoding bounds of [`regrasp_tactile::png`]; the error names the file.
 pub fn read_png(path: &Path) -> anyhow::Result<Image> {
     Ok(regrasp_tactile::png::read_png(path)?)
-}
-
-/// Writes an RGB [`Image`] as PNG.
-pub fn write_png(path: &Path, img: &Image) -> anyhow::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    let buffer = image::RgbImage::from_raw(
-        img.width_px() as u32,
-        img.height_px() as u32,
-        img.as_bytes().to_vec(),
-    )
-    .context("image buffer does not match its size")?;
-    buffer
-        .save(path)
-        .with_context(|| format!("{}: cannot write PNG", path.display()))
 }
 
 fn load_grasp(args: &Args) -> anyhow::Result<LoadedGrasp> {
@@ -187,43 +172,159 @@ fn load_grasp(args: &Args) -> anyhow::Result<LoadedGrasp> {
     })
 }
 
-/// The candidate rows of a strip: the recorded imprints, then each candidate's simulated ones.
+/// Width of the strip's row-label column, pixels.
+const STRIP_LABEL_W_PX: usize = 230;
+/// Height of the strip's title and column-header band, pixels.
+const STRIP_HEADER_H_PX: usize = 44;
+/// Gap between the strip's tiles, pixels.
+const STRIP_GAP_PX: usize = 4;
+/// Font size and line pitch of the strip's row labels, pixels.
+const STRIP_TEXT_PX: u32 = 13;
+const STRIP_LINE_PX: usize = 16;
+
+/// One row of a strip: its label lines, the two imprints, and whether it is the chosen motion.
+struct StripRow {
+    label: Vec<String>,
+    pair: [Image; 2],
+    chosen: bool,
+}
+
+/// The strip: a title and the column headers (left pad / right pad), then the recorded
+/// imprints and one row per candidate with its simulated imprints (best first), each row
+/// labelled with the motion (dy, dz in mm) and the predicted quality; the chosen motion's row is
+/// framed in red and says so.
 fn write_strip(
     path: &Path,
     planner: &Planner<'_>,
     grasp: &GraspImprints<'_>,
     plan: &Plan,
 ) -> anyhow::Result<()> {
-    let motions: Vec<_> = if plan.ranked.is_empty() {
-        vec![plan.chosen]
-    } else {
-        plan.ranked.iter().map(|r| r.motion).collect()
+    use crate::figure::signed_mm;
+    let motion_line = |m: regrasp_planner::HandMotion| {
+        format!(
+            "dy = {} mm, dz = {} mm",
+            signed_mm(m.dy_m),
+            signed_mm(m.dz_m)
+        )
     };
-    let mut rows: Vec<[Image; 2]> = vec![[grasp.left.clone(), grasp.right.clone()]];
-    for m in motions {
-        rows.push(planner.simulated_imprints(grasp, m)?);
+    let mut rows = vec![StripRow {
+        label: vec!["recorded grasp".into(), "(the imprints as captured)".into()],
+        pair: [grasp.left.clone(), grasp.right.clone()],
+        chosen: false,
+    }];
+    if plan.ranked.is_empty() {
+        rows.push(StripRow {
+            label: vec![
+                motion_line(plan.chosen),
+                format!("chosen by the {} policy", plan.policy),
+            ],
+            pair: planner.simulated_imprints(grasp, plan.chosen)?,
+            chosen: true,
+        });
     }
-    write_png(path, &tile(&rows, 4))
+    for r in &plan.ranked {
+        let chosen = r.motion == plan.chosen;
+        let mut label = vec![
+            motion_line(r.motion),
+            format!("predicted quality {:.3}", r.quality),
+        ];
+        if (r.score - r.quality).abs() > 5e-4 {
+            label.push(format!("smoothed over motions {:.3}", r.score));
+        }
+        if !r.in_contact {
+            label.push("(loses contact on a pad)".into());
+        }
+        if chosen {
+            label.push("◀ chosen".into());
+        }
+        rows.push(StripRow {
+            label,
+            pair: planner.simulated_imprints(grasp, r.motion)?,
+            chosen,
+        });
+    }
+    let title = format!(
+        "{} policy: recorded grasp, then {} (simulated)",
+        plan.policy,
+        if plan.ranked.is_empty() {
+            "the chosen motion"
+        } else {
+            "the candidates, best first"
+        }
+    );
+    let canvas = strip_canvas(&title, &rows)?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    canvas
+        .save(path)
+        .with_context(|| format!("{}: cannot write PNG", path.display()))
 }
 
-/// Tiles image pairs into one image: one row per pair, `gap_px` white pixels between tiles.
-pub fn tile(rows: &[[Image; 2]], gap_px: usize) -> Image {
-    let (h, w) = (rows[0][0].height_px(), rows[0][0].width_px());
-    let total_w = 2 * w + 3 * gap_px;
-    let total_h = rows.len() * (h + gap_px) + gap_px;
-    let mut out = vec![255u8; total_w * total_h * 3];
-    for (r, pair) in rows.iter().enumerate() {
-        for (c, img) in pair.iter().enumerate() {
-            let (y0, x0) = (gap_px + r * (h + gap_px), gap_px + c * (w + gap_px));
-            for v in 0..h.min(img.height_px()) {
-                let src = &img.as_bytes()[v * img.width_px() * 3..][..w.min(img.width_px()) * 3];
-                let start = ((y0 + v) * total_w + x0) * 3;
-                out[start..start + src.len()].copy_from_slice(src);
-            }
+/// Lays the strip out: the label column, then the two pads' tiles of each row at 1:1 pixels.
+fn strip_canvas(title: &str, rows: &[StripRow]) -> anyhow::Result<image::RgbImage> {
+    use crate::figure::{outline, style, write_lines, Anchor};
+    use plotters::style::{BLACK, RED};
+    let (h, w) = (rows[0].pair[0].height_px(), rows[0].pair[0].width_px());
+    let gap = STRIP_GAP_PX;
+    let row_h = h.max(3 * STRIP_LINE_PX);
+    let total_w = STRIP_LABEL_W_PX + 2 * w + 3 * gap;
+    let total_h = STRIP_HEADER_H_PX + rows.len() * (row_h + gap) + gap;
+    let mut canvas =
+        image::RgbImage::from_pixel(total_w as u32, total_h as u32, image::Rgb([255, 255, 255]));
+    write_lines(
+        &mut canvas,
+        &[(title.to_string(), style(STRIP_TEXT_PX, BLACK))],
+        (gap as i32, 4),
+        0,
+        Anchor::TopLeft,
+    )?;
+    let x_tile = |c: usize| STRIP_LABEL_W_PX + gap + c * (w + gap);
+    for (c, name) in ["left pad", "right pad"].into_iter().enumerate() {
+        write_lines(
+            &mut canvas,
+            &[(name.to_string(), style(STRIP_TEXT_PX + 1, BLACK))],
+            ((x_tile(c) + w / 2) as i32, (STRIP_HEADER_H_PX - 20) as i32),
+            0,
+            Anchor::TopCentre,
+        )?;
+    }
+    for (r, row) in rows.iter().enumerate() {
+        let y0 = STRIP_HEADER_H_PX + r * (row_h + gap);
+        for (c, img) in row.pair.iter().enumerate() {
+            let tile = image::RgbImage::from_raw(
+                img.width_px() as u32,
+                img.height_px() as u32,
+                img.as_bytes().to_vec(),
+            )
+            .context("imprint is not an RGB image")?;
+            image::imageops::replace(&mut canvas, &tile, x_tile(c) as i64, y0 as i64);
+        }
+        let colour = if row.chosen { RED } else { BLACK };
+        let lines: Vec<_> = row
+            .label
+            .iter()
+            .map(|t| (t.clone(), style(STRIP_TEXT_PX, colour)))
+            .collect();
+        let text_h = lines.len() * STRIP_LINE_PX;
+        write_lines(
+            &mut canvas,
+            &lines,
+            (gap as i32, (y0 + row_h.saturating_sub(text_h) / 2) as i32),
+            STRIP_LINE_PX as i32,
+            Anchor::TopLeft,
+        )?;
+        if row.chosen {
+            let (x, width) = (x_tile(0) as i64, (2 * w + gap) as i64);
+            outline(
+                &mut canvas,
+                (x, y0 as i64, width, h as i64),
+                2,
+                [220, 30, 30],
+            );
         }
     }
-    // The buffer matches its shape by construction.
-    Image::from_vec(total_h, total_w, 3, out).unwrap_or_else(|_| Image::zeros(1, 1, 3))
+    Ok(canvas)
 }
 
 fn mm(m: f64) -> f64 {

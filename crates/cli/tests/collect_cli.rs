@@ -101,6 +101,17 @@ fn collect_is_deterministic_and_resumes_after_a_kill() {
     assert!(show.status.success(), "{show:?}");
     let png = std::fs::read(d.join("k.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    // Two 3× imprints of 96 × 128 side by side (8 px gaps); a two-line title (62 px), the pad
+    // labels (22 px), the imprints (288 px), the load-cell plot with its axes and legend (330 px).
+    let (w, h) = image::image_dimensions(d.join("k.png")).unwrap();
+    assert_eq!((w, h), (2 * 384 + 3 * 8, 62 + 22 + 288 + 8 + 330 + 8));
+    // Text: the title band holds dark pixels (the figure draws them in its embedded font).
+    let img = image::open(d.join("k.png")).unwrap().to_rgb8();
+    let dark = (0..w)
+        .flat_map(|x| (0..50).map(move |y| (x, y)))
+        .filter(|&(x, y)| img.get_pixel(x, y).0[0] < 100)
+        .count();
+    assert!(dark > 200, "no title: {dark} dark pixels");
 }
 
 #[test]

@@ -134,9 +134,26 @@ fn plan_on_pngs_ranks_all_candidates_and_writes_a_strip() {
     assert!(qualities.windows(2).all(|w| w[0] >= w[1]));
     assert!(v["initial_quality"].as_f64().unwrap() < qualities[0]);
     assert!(ranked.iter().all(|r| r["in_contact"].is_boolean()), "{v}");
-    // The strip: recorded row + 11 candidate rows of two 96 × 128 tiles, 4 px gaps.
+    // The strip: a 230 px column of row labels (motion, predicted quality, the chosen one) and
+    // a 44 px band for the title and the column headers (left pad / right pad), then the
+    // recorded row + 11 candidate rows of two 96 × 128 tiles at 1:1, 4 px gaps.
     let (w, h) = image::image_dimensions(&strip).unwrap();
-    assert_eq!((w, h), (2 * 128 + 3 * 4, 12 * (96 + 4) + 4));
+    assert_eq!((w, h), (230 + 2 * 128 + 3 * 4, 44 + 12 * (96 + 4) + 4));
+    // The tiles are the imprints' pixels: the recorded left pad (bright on its right half)
+    // at the first row's left tile.
+    let png = image::open(&strip).unwrap().to_rgb8();
+    let (x0, y0) = (230 + 4, 44);
+    assert_eq!(png.get_pixel(x0 + 100, y0 + 50).0, [230, 230, 230]);
+    assert_eq!(png.get_pixel(x0 + 10, y0 + 50).0, [10, 10, 10]);
+    // Text in the label column and the header band.
+    let dark = |x0: u32, x1: u32, y0: u32, y1: u32| {
+        (x0..x1)
+            .flat_map(|x| (y0..y1).map(move |y| (x, y)))
+            .filter(|&(x, y)| png.get_pixel(x, y).0[0] < 100)
+            .count()
+    };
+    assert!(dark(0, 230, 44, 44 + 96) > 50, "no row label");
+    assert!(dark(230, 230 + 128, 20, 44) > 30, "no column header");
 }
 
 #[test]
