@@ -104,9 +104,13 @@ def plot_table1(report: dict[str, Any], path: str | Path) -> Path:
         label="majority baseline",
     )
     ax.set_xticks(x, names, rotation=45, ha="right")
-    ax.set_ylabel("accuracy (%)")
+    ax.set_ylabel("accuracy of the success prediction [%]")
+    ax.set_xlabel("object")
     ax.set_ylim(0, 100)
-    ax.set_title(f"Grasp-quality accuracy (backbone {report['config']['backbone']})")
+    ax.set_title(
+        f"Table I: grasp-quality accuracy per object, sim vs paper "
+        f"(backbone {report['config']['backbone']})"
+    )
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     path = Path(path)

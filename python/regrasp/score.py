@@ -243,8 +243,8 @@ def plot_score(report: dict[str, Any], path: Path) -> Path:
         path,
         [row["object"] for row in models[0]["rows"]],
         series,
-        ylabel="accuracy (%)",
-        title="Grasp-quality accuracy on collected grasps",
+        ylabel="accuracy of the success prediction [%]",
+        title="Grasp-quality accuracy on collected grasps (boundary 0.5)",
         legend_columns=min(len(series), 3),
     )
 
