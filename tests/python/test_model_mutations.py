@@ -112,7 +112,10 @@ for k in range(4):  # an 8-byte field set to a huge or a negative number
 for k in range(2):  # two models spliced
     cut, tail = int(rng.integers(0, len(data))), int(rng.integers(0, len(second)))
     cases[f"splice_{k}"] = data[:cut] + second[tail:]
+import resource
+
 loaded, refused = [], []
+rss_before_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 for name, case in cases.items():
     path = case if isinstance(case, Path) else out / f"{name}.pt"
     if not isinstance(case, Path):
@@ -126,6 +129,7 @@ for name, case in cases.items():
         refused.append(name)
 print(" ".join(loaded))
 print(" ".join(refused))
+print(rss_before_kb, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 """
 
 #: Damaged files that must be refused (the byte mutations may load: a flipped weight is a
@@ -149,7 +153,8 @@ MUST_REFUSE = {
 
 @pytest.fixture(scope="module")
 def damaged(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, set[str], set[str]]:
-    """Writes and loads every case in a child interpreter: (folder, loaded, refused)."""
+    """Writes and loads every case in a child interpreter: (folder, loaded, refused). The child's
+    peak resident memory may grow by at most 1 GiB over the cases (the issue's bound)."""
     folder = tmp_path_factory.mktemp("model_mutations")
     # A script file rather than ``-c``: torch.jit.script reads the classes' source.
     script = folder / "write_and_load.py"
@@ -162,7 +167,10 @@ def damaged(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, set[str], s
         check=False,
     )
     assert proc.returncode == 0, (proc.returncode, proc.stderr[-3000:])
-    loaded, refused = (set(line.split()) for line in proc.stdout.split("\n")[:2])
+    lines = proc.stdout.split("\n")
+    loaded, refused = (set(line.split()) for line in lines[:2])
+    before_kb, peak_kb = (int(v) for v in lines[2].split())
+    assert peak_kb - before_kb < 1024 * 1024, (before_kb, peak_kb)
     return folder, loaded, refused
 
 
