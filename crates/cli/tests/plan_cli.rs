@@ -251,22 +251,6 @@ fn bad_inputs_are_one_line_errors_with_exit_2() {
     }
 }
 
-/// PNG's CRC-32 (over a chunk's type and data).
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            crc = if crc & 1 == 1 {
-                (crc >> 1) ^ 0xEDB8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
-
 /// Damaged imprints (the in-process suite is `crates/tactile/tests/png_mutations.rs`): a
 /// truncation, a bit flip, a chunk length of 2³² − 1, a header claiming 12,000² px (CRC fixed,
 /// within the `image` crate's default allocation limit but not the reader's) and one claiming
@@ -279,7 +263,7 @@ fn damaged_pngs_are_one_line_errors_with_exit_2() {
         let mut png = good.clone();
         png[16..20].copy_from_slice(&side.to_be_bytes());
         png[20..24].copy_from_slice(&side.to_be_bytes());
-        let crc = crc32(&png[12..29]);
+        let crc = crc32fast::hash(&png[12..29]);
         png[29..33].copy_from_slice(&crc.to_be_bytes());
         png
     };

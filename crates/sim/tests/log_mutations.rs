@@ -7,13 +7,12 @@
 //! `ten_thousand_mutations`) runs more, with a summary line on stderr;
 //! `REGRASP_MUTATION_CASE=k` runs case `k` alone, printing what each reader allocated.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::io::Cursor;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::Instant;
+
+use regrasp_testkit::{case_stream, peak_growth, reset_peak, serial, CountingAllocator, SplitMix};
 
 use regrasp_sim::log::{
     read_log, read_raw_log, synthetic_record, GraspLogEvent, GraspLogReader, LogWriter,
@@ -25,61 +24,8 @@ const DEFAULT_CASES: usize = 300;
 /// What one case may allocate beyond what was live before it, bytes.
 const MEMORY_BOUND: usize = 1 << 30;
 
-/// The system allocator, counting live bytes and their peak.
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to `System`, only counting sizes.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            let now = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        if !p.is_null() {
-            if new_size >= layout.size() {
-                let now = LIVE.fetch_add(new_size - layout.size(), Ordering::Relaxed)
-                    + (new_size - layout.size());
-                PEAK.fetch_max(now, Ordering::Relaxed);
-            } else {
-                LIVE.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
-            }
-        }
-        p
-    }
-}
-
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-/// The memory counters are process-wide: one mutation run at a time.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// A valid log: its bytes, the file length after each grasp's flush, the top-level record
 /// starts (opcode offsets) and the grasps' infos.
@@ -165,7 +111,7 @@ fn mutate(a: &Base, b: &Base, rng: &mut SplitMix) -> Case {
             .min(n - 8);
             let value = match rng.below(3) {
                 0 => HUGE[rng.below(HUGE.len())],
-                1 => rng.next(),
+                1 => rng.next_u64(),
                 _ => (n as u64)
                     .wrapping_add(rng.below(64) as u64)
                     .wrapping_sub(32),
@@ -226,7 +172,7 @@ fn mutate(a: &Base, b: &Base, rng: &mut SplitMix) -> Case {
             let at = rng.below(n);
             let k = (1 + rng.below(64)).min(n - at);
             for byte in &mut bytes[at..at + k] {
-                *byte = rng.next() as u8;
+                *byte = rng.next_u64() as u8;
             }
             format!("{k} random bytes at {at}")
         }
@@ -288,12 +234,11 @@ fn check_case(k: usize, case: &Case, a: &Base, dir: &Path, outcome: &mut Outcome
     let path = dir.join(format!("case{k}.mcap"));
     std::fs::write(&path, &case.bytes).unwrap();
     let name = path.file_name().unwrap().to_string_lossy().to_string();
-    let before = LIVE.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
+    let before = reset_peak();
     let result = catch_unwind(AssertUnwindSafe(|| {
         let mark = |what: &str| {
             if std::env::var_os("REGRASP_MUTATION_CASE").is_some() {
-                let peak = PEAK.load(Ordering::Relaxed).saturating_sub(before);
+                let peak = peak_growth(before);
                 eprintln!("case {k}: {what}: peak {peak} bytes");
             }
         };
@@ -306,7 +251,7 @@ fn check_case(k: usize, case: &Case, a: &Base, dir: &Path, outcome: &mut Outcome
         mark("sans-IO");
         (decoded, raw, sans_io)
     }));
-    let peak = PEAK.load(Ordering::Relaxed).saturating_sub(before);
+    let peak = peak_growth(before);
     outcome.peak_bytes = outcome.peak_bytes.max(peak);
     if std::env::var_os("REGRASP_MUTATION_CASE").is_some() {
         let kept = std::env::temp_dir().join(format!("regrasp_mutation_case{k}.mcap"));
@@ -369,7 +314,7 @@ fn check_case(k: usize, case: &Case, a: &Base, dir: &Path, outcome: &mut Outcome
 }
 
 fn run(cases: usize) -> Outcome {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _serial = serial();
     let a = base(11, &["bar", "mug", "bar", "mug"]);
     let b = base(12, &["mug", "bar", "mug"]);
     assert!(a.records.len() > 8, "{:?}", a.records);
@@ -383,7 +328,7 @@ fn run(cases: usize) -> Outcome {
         .ok()
         .and_then(|v| v.parse().ok());
     for k in (0..cases).filter(|k| only.is_none_or(|o| o == *k)) {
-        let mut rng = SplitMix(0x5EED ^ (k as u64).wrapping_mul(0x2545_F491_4F6C_DD1D));
+        let mut rng = case_stream(0x5EED, k);
         let case = mutate(&a, &b, &mut rng);
         let checked = catch_unwind(AssertUnwindSafe(|| {
             check_case(k, &case, &a, dir.path(), &mut outcome)
@@ -427,7 +372,7 @@ fn ten_thousand_mutations() {
 /// The case: a chunk length from another writer (a garbage u64) in the middle of a log.
 #[test]
 fn a_garbage_chunk_length_is_one_error_after_the_grasps_before_it() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _serial = serial();
     let a = base(11, &["bar", "mug", "bar"]);
     // The first record at or after the second grasp's end: the third grasp's first chunk.
     let at = *a.records.iter().find(|&&r| r >= a.ends[1]).unwrap();
@@ -436,10 +381,9 @@ fn a_garbage_chunk_length_is_one_error_after_the_grasps_before_it() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("garbage.mcap");
     std::fs::write(&path, &bytes).unwrap();
-    let before = LIVE.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
+    let before = reset_peak();
     let log = read_log(&path).unwrap();
-    assert!(PEAK.load(Ordering::Relaxed) - before < 64 << 20);
+    assert!(peak_growth(before) < 64 << 20);
     assert_eq!(log.grasps.len(), 2);
     let tail = log.tail.expect("the damage is reported").to_string();
     assert!(
@@ -455,7 +399,7 @@ fn a_garbage_chunk_length_is_one_error_after_the_grasps_before_it() {
 /// from where it was when the second started.
 #[test]
 fn a_log_interleaved_by_two_writers_reads_up_to_the_interleaving() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _serial = serial();
     let a = base(11, &["bar", "mug", "bar"]);
     let b = base(12, &["mug", "bar", "mug", "bar"]);
     // Writer a is mid-way through its third grasp when b's file overtakes it.

@@ -8,12 +8,11 @@
 //! `ten_thousand_mutations_per_target`) runs more, with a summary line per target on stderr;
 //! `REGRASP_MUTATION_CASE=k` runs case `k` alone and prints what it was.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
+
+use regrasp_testkit::{case_stream, peak_growth, reset_peak, serial, CountingAllocator, SplitMix};
 
 use regrasp_sim::gripper::GripperSpec;
 use regrasp_sim::objects::ObjectSpec;
@@ -25,61 +24,8 @@ const MEMORY_BOUND: usize = 1 << 30;
 /// How long one case may take.
 const TIME_BOUND: Duration = Duration::from_secs(10);
 
-/// The system allocator, counting live bytes and their peak.
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to `System`, only counting sizes.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            let now = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        if !p.is_null() {
-            if new_size >= layout.size() {
-                let now = LIVE.fetch_add(new_size - layout.size(), Ordering::Relaxed)
-                    + (new_size - layout.size());
-                PEAK.fetch_max(now, Ordering::Relaxed);
-            } else {
-                LIVE.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
-            }
-        }
-        p
-    }
-}
-
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-/// The memory counters are process-wide: one mutation run at a time.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// Numbers written over a number of the file.
 const NUMBERS: [&str; 18] = [
@@ -256,7 +202,7 @@ fn mutate_text(a: &[u8], b: &[u8], rng: &mut SplitMix) -> (String, Vec<u8>) {
             let at = rng.below(n);
             let k = (1 + rng.below(16)).min(n - at);
             for byte in &mut bytes[at..at + k] {
-                *byte = rng.next() as u8;
+                *byte = rng.next_u64() as u8;
             }
             format!("{k} random bytes at {at}")
         }
@@ -566,12 +512,11 @@ fn check_case(k: usize, target: Target, case: &Case, dir: &Path, outcome: &mut O
     if verbose {
         eprintln!("case {k} ({target:?}): {}", case.what);
     }
-    let before = LIVE.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
+    let before = reset_peak();
     let start = Instant::now();
     let result = catch_unwind(AssertUnwindSafe(|| load(target, &case_dir)));
     let elapsed = start.elapsed();
-    let peak = PEAK.load(Ordering::Relaxed).saturating_sub(before);
+    let peak = peak_growth(before);
     outcome.peak_bytes = outcome.peak_bytes.max(peak);
     outcome.slowest = outcome.slowest.max(elapsed);
     if verbose {
@@ -602,7 +547,7 @@ fn check_case(k: usize, target: Target, case: &Case, dir: &Path, outcome: &mut O
 }
 
 fn run(target: Target, cases: usize) -> Outcome {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _serial = serial();
     let bases = bases();
     let dir = tempfile::tempdir().unwrap();
     let mut outcome = Outcome::default();
@@ -615,7 +560,7 @@ fn run(target: Target, cases: usize) -> Outcome {
         .and_then(|v| v.parse().ok());
     let salt = target as u64 + 1;
     for k in (0..cases).filter(|k| only.is_none_or(|o| o == *k)) {
-        let mut rng = SplitMix((0x0DF5 * salt) ^ (k as u64).wrapping_mul(0x2545_F491_4F6C_DD1D));
+        let mut rng = case_stream(0x0DF5 * salt, k);
         let checked = catch_unwind(AssertUnwindSafe(|| {
             let case = make_case(target, &bases, &mut rng);
             check_case(k, target, &case, dir.path(), &mut outcome)
@@ -678,7 +623,7 @@ fn ten_thousand_mutations_per_target() {
 /// The valid bases load: the mutations start from files the loaders accept.
 #[test]
 fn the_unmutated_files_load() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _serial = serial();
     let bases = bases();
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("block.obj"), &bases.obj).unwrap();

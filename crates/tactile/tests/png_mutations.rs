@@ -7,12 +7,11 @@
 //! `ten_thousand_mutations`) runs more, with a summary line on stderr;
 //! `REGRASP_MUTATION_CASE=k` runs case `k` alone and keeps its file.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
+
+use regrasp_testkit::{case_stream, peak_growth, reset_peak, serial, CountingAllocator, SplitMix};
 
 use regrasp_tactile::png::{read_png, MAX_DECODE_BYTES, MAX_SIDE_PX};
 
@@ -23,85 +22,8 @@ const MEMORY_BOUND: usize = 1 << 30;
 /// How long one case may take.
 const TIME_BOUND: Duration = Duration::from_secs(10);
 
-/// The system allocator, counting live bytes and their peak.
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to `System`, only counting sizes.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            let now = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc_zeroed(layout) };
-        if !p.is_null() {
-            let now = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) };
-        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        if !p.is_null() {
-            if new_size >= layout.size() {
-                let now = LIVE.fetch_add(new_size - layout.size(), Ordering::Relaxed)
-                    + (new_size - layout.size());
-                PEAK.fetch_max(now, Ordering::Relaxed);
-            } else {
-                LIVE.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
-            }
-        }
-        p
-    }
-}
-
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-/// The memory counters are process-wide: one mutation run at a time.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
-
-/// PNG's CRC-32 (ISO 3309, over the chunk type and data).
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            crc = if crc & 1 == 1 {
-                (crc >> 1) ^ 0xEDB8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// One chunk: where it starts (its length field) and its data length.
 #[derive(Clone, Copy, Debug)]
@@ -125,7 +47,7 @@ fn chunks(png: &[u8]) -> Vec<Chunk> {
 fn fix_crc(png: &mut [u8], c: Chunk) {
     let end = c.at + 8 + c.len;
     if end + 4 <= png.len() {
-        let crc = crc32(&png[c.at + 4..end]);
+        let crc = crc32fast::hash(&png[c.at + 4..end]);
         png[end..end + 4].copy_from_slice(&crc.to_be_bytes());
     }
 }
@@ -187,7 +109,7 @@ const SIDES: [u32; 10] = [
 fn length_value(rng: &mut SplitMix, len: usize, file_len: usize) -> u32 {
     match rng.below(6) {
         0 => [u32::MAX, 0x8000_0000, 0x7FFF_FFFF, 1 << 30][rng.below(4)],
-        1 => rng.next() as u32,
+        1 => rng.next_u64() as u32,
         2 => (len as u32).wrapping_add(1),
         3 => (len as u32).wrapping_sub(1),
         4 => 0,
@@ -253,7 +175,7 @@ fn mutate(bases: &[Vec<u8>], rng: &mut SplitMix) -> (String, Vec<u8>) {
                 let at = c.at + 8 + rng.below(c.len);
                 let k = (1 + rng.below(8)).min(c.at + 8 + c.len - at);
                 for byte in &mut bytes[at..at + k] {
-                    *byte = rng.next() as u8;
+                    *byte = rng.next_u64() as u8;
                 }
                 fix_crc(&mut bytes, c);
                 format!("{k} random bytes at {at}, CRC fixed")
@@ -277,7 +199,7 @@ fn mutate(bases: &[Vec<u8>], rng: &mut SplitMix) -> (String, Vec<u8>) {
             let at = rng.below(n);
             let k = (1 + rng.below(32)).min(n - at);
             for byte in &mut bytes[at..at + k] {
-                *byte = rng.next() as u8;
+                *byte = rng.next_u64() as u8;
             }
             format!("{k} random bytes at {at}")
         }
@@ -306,12 +228,11 @@ fn check_case(k: usize, what: &str, bytes: &[u8], dir: &Path, outcome: &mut Outc
     let name = format!("case{k}.png");
     let path = dir.join(&name);
     std::fs::write(&path, bytes).unwrap();
-    let before = LIVE.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
+    let before = reset_peak();
     let start = Instant::now();
     let result = catch_unwind(AssertUnwindSafe(|| read_png(&path)));
     let elapsed = start.elapsed();
-    let peak = PEAK.load(Ordering::Relaxed).saturating_sub(before);
+    let peak = peak_growth(before);
     outcome.peak_bytes = outcome.peak_bytes.max(peak);
     outcome.slowest = outcome.slowest.max(elapsed);
     let ctx = format!("case {k} ({what})");
@@ -352,7 +273,7 @@ fn check_case(k: usize, what: &str, bytes: &[u8], dir: &Path, outcome: &mut Outc
 }
 
 fn run(cases: usize) -> Outcome {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _serial = serial();
     let bases = bases();
     let dir = tempfile::tempdir().unwrap();
     let mut outcome = Outcome::default();
@@ -364,7 +285,7 @@ fn run(cases: usize) -> Outcome {
         .ok()
         .and_then(|v| v.parse().ok());
     for k in (0..cases).filter(|k| only.is_none_or(|o| o == *k)) {
-        let mut rng = SplitMix(0x0916 ^ (k as u64).wrapping_mul(0x2545_F491_4F6C_DD1D));
+        let mut rng = case_stream(0x0916, k);
         let checked = catch_unwind(AssertUnwindSafe(|| {
             let (what, bytes) = mutate(&bases, &mut rng);
             check_case(k, &what, &bytes, dir.path(), &mut outcome)
@@ -412,7 +333,7 @@ fn ten_thousand_mutations() {
 /// The valid bases decode to what was encoded (the RGB one pixel for pixel).
 #[test]
 fn the_unmutated_pngs_read() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
     for (k, png) in bases().iter().enumerate() {
         let path = dir.path().join(format!("base{k}.png"));
@@ -434,7 +355,7 @@ fn the_unmutated_pngs_read() {
 /// before the decoder allocates the image.
 #[test]
 fn a_small_file_claiming_a_huge_image_is_refused_before_allocating() {
-    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _serial = serial();
     let mut png = encode(4, 4, image::ExtendedColorType::Rgb8);
     png[16..20].copy_from_slice(&12_000u32.to_be_bytes());
     png[20..24].copy_from_slice(&12_000u32.to_be_bytes());
@@ -443,10 +364,9 @@ fn a_small_file_claiming_a_huge_image_is_refused_before_allocating() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("huge.png");
     std::fs::write(&path, &png).unwrap();
-    let before = LIVE.load(Ordering::Relaxed);
-    PEAK.store(before, Ordering::Relaxed);
+    let before = reset_peak();
     let msg = read_png(&path).unwrap_err().to_string();
-    let peak = PEAK.load(Ordering::Relaxed) - before;
+    let peak = peak_growth(before);
     assert!(peak < 16 << 20, "{peak} bytes allocated");
     assert!(
         msg.contains("huge.png") && msg.contains("limit") && !msg.contains('\n'),
@@ -461,11 +381,8 @@ fn a_small_file_claiming_a_huge_image_is_refused_before_allocating() {
     let ihdr = chunks(&png)[0];
     fix_crc(&mut png, ihdr);
     std::fs::write(&path, &png).unwrap();
-    PEAK.store(LIVE.load(Ordering::Relaxed), Ordering::Relaxed);
+    reset_peak();
     let msg = read_png(&path).unwrap_err().to_string();
-    assert!(
-        (PEAK.load(Ordering::Relaxed) - before) < MAX_DECODE_BYTES as usize,
-        "{msg}"
-    );
+    assert!((peak_growth(before)) < MAX_DECODE_BYTES as usize, "{msg}");
     assert!(msg.contains("huge.png") && msg.contains("limit"), "{msg}");
 }
