@@ -12,7 +12,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::time::Instant;
 
-use regrasp_testkit::{case_stream, peak_growth, reset_peak, serial, CountingAllocator, SplitMix};
+use regrasp_testkit::{
+    case_stream, cases_from_env, panic_text, peak_growth, reset_peak, serial, CountingAllocator,
+    SplitMix,
+};
 
 use regrasp_sim::log::{
     read_log, read_raw_log, synthetic_record, GraspLogEvent, GraspLogReader, LogWriter,
@@ -216,13 +219,6 @@ fn read_sans_io(bytes: &[u8], piece: usize) -> (Vec<GraspInfo>, Option<String>) 
     (infos, None)
 }
 
-fn payload_text(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<String>()
-        .cloned()
-        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-        .unwrap_or_default()
-}
-
 /// What one case did.
 #[derive(Debug, Default)]
 struct Outcome {
@@ -262,7 +258,7 @@ fn check_case(k: usize, case: &Case, a: &Base, dir: &Path, outcome: &mut Outcome
     let (decoded, raw, (infos, sans_io_err)) = match result {
         Ok(r) => r,
         Err(p) => {
-            let msg = payload_text(p.as_ref());
+            let msg = panic_text(p.as_ref());
             outcome
                 .panics
                 .push(format!("case {k} ({}): {msg}", case.what));
@@ -336,7 +332,7 @@ fn run(cases: usize) -> Outcome {
         if let Err(p) = checked {
             // A failed assertion of the check itself (not a reader panic): report it.
             std::panic::set_hook(hook);
-            panic!("{}", payload_text(p.as_ref()));
+            panic!("{}", panic_text(p.as_ref()));
         }
     }
     std::panic::set_hook(hook);
@@ -347,13 +343,6 @@ fn run(cases: usize) -> Outcome {
         outcome.peak_bytes as f64 / (1u64 << 20) as f64
     );
     outcome
-}
-
-fn cases_from_env(default: usize) -> usize {
-    std::env::var("REGRASP_MUTATIONS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
 }
 
 #[test]

@@ -12,7 +12,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use regrasp_testkit::{case_stream, peak_growth, reset_peak, serial, CountingAllocator, SplitMix};
+use regrasp_testkit::{
+    case_stream, cases_from_env, panic_text, peak_growth, reset_peak, serial, CountingAllocator,
+    SplitMix,
+};
 
 use regrasp_sim::gripper::GripperSpec;
 use regrasp_sim::objects::ObjectSpec;
@@ -485,13 +488,6 @@ fn load(target: Target, dir: &Path) -> Option<String> {
     }
 }
 
-fn payload_text(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<String>()
-        .cloned()
-        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-        .unwrap_or_default()
-}
-
 /// What a run did.
 #[derive(Debug, Default)]
 struct Outcome {
@@ -530,7 +526,7 @@ fn check_case(k: usize, target: Target, case: &Case, dir: &Path, outcome: &mut O
     match result {
         Err(p) => outcome
             .panics
-            .push(format!("{ctx}: {}", payload_text(p.as_ref()))),
+            .push(format!("{ctx}: {}", panic_text(p.as_ref()))),
         Ok(None) => outcome.loaded += 1,
         Ok(Some(line)) => {
             assert!(!line.contains('\n'), "{ctx}: not one line: {line}");
@@ -568,7 +564,7 @@ fn run(target: Target, cases: usize) -> Outcome {
         if let Err(p) = checked {
             // A failed assertion of the check itself, or a bad mutation (not a loader panic).
             std::panic::set_hook(hook);
-            panic!("{}", payload_text(p.as_ref()));
+            panic!("{}", panic_text(p.as_ref()));
         }
     }
     std::panic::set_hook(hook);
@@ -583,13 +579,6 @@ fn run(target: Target, cases: usize) -> Outcome {
         outcome.peak_bytes as f64 / (1u64 << 20) as f64
     );
     outcome
-}
-
-fn cases_from_env(default: usize) -> usize {
-    std::env::var("REGRASP_MUTATIONS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
 }
 
 #[test]

@@ -11,7 +11,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use regrasp_testkit::{case_stream, peak_growth, reset_peak, serial, CountingAllocator, SplitMix};
+use regrasp_testkit::{
+    case_stream, cases_from_env, panic_text, peak_growth, reset_peak, serial, CountingAllocator,
+    SplitMix,
+};
 
 use regrasp_tactile::png::{read_png, MAX_DECODE_BYTES, MAX_SIDE_PX};
 
@@ -207,13 +210,6 @@ fn mutate(bases: &[Vec<u8>], rng: &mut SplitMix) -> (String, Vec<u8>) {
     (what, bytes)
 }
 
-fn payload_text(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<String>()
-        .cloned()
-        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-        .unwrap_or_default()
-}
-
 /// What a run did.
 #[derive(Debug, Default)]
 struct Outcome {
@@ -251,7 +247,7 @@ fn check_case(k: usize, what: &str, bytes: &[u8], dir: &Path, outcome: &mut Outc
     match result {
         Err(p) => outcome
             .panics
-            .push(format!("{ctx}: {}", payload_text(p.as_ref()))),
+            .push(format!("{ctx}: {}", panic_text(p.as_ref()))),
         Ok(Ok(image)) => {
             let [h, w, c] = image.shape();
             assert!(
@@ -293,7 +289,7 @@ fn run(cases: usize) -> Outcome {
         if let Err(p) = checked {
             // A failed assertion of the check itself, or a bad mutation (not a reader panic).
             std::panic::set_hook(hook);
-            panic!("{}", payload_text(p.as_ref()));
+            panic!("{}", panic_text(p.as_ref()));
         }
     }
     std::panic::set_hook(hook);
@@ -308,13 +304,6 @@ fn run(cases: usize) -> Outcome {
         outcome.peak_bytes as f64 / (1u64 << 20) as f64
     );
     outcome
-}
-
-fn cases_from_env(default: usize) -> usize {
-    std::env::var("REGRASP_MUTATIONS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
 }
 
 #[test]

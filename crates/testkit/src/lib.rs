@@ -1,7 +1,8 @@
 //! Support shared by the workspace's mutation test suites (`crates/sim/tests/log_mutations.rs`,
 //! `urdf_mutations.rs`, `crates/tactile/tests/png_mutations.rs`): a global allocator that counts
-//! live bytes and their peak, so that a suite can bound what one case allocates, and the
-//! case-numbered random stream that makes every case reproducible from its number.
+//! live bytes and their peak, so that a suite can bound what one case allocates, the
+//! case-numbered random stream that makes every case reproducible from its number, the case
+//! count from `REGRASP_MUTATIONS` and a caught panic's message.
 //!
 //! A test binary installs the allocator once:
 //!
@@ -20,7 +21,9 @@
 //! A dev-dependency only; nothing here is part of the tool.
 
 mod alloc;
+mod cases;
 mod rng;
 
 pub use alloc::{live_bytes, peak_bytes, peak_growth, reset_peak, serial, CountingAllocator};
+pub use cases::{cases_from_env, panic_text};
 pub use rng::{case_stream, SplitMix};
