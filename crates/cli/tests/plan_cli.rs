@@ -302,18 +302,22 @@ fn damaged_pngs_are_one_line_errors_with_exit_2() {
     }
 }
 
+/// A log of `grasps` synthetic grasps of a box (no physics) at `path`.
+fn synthetic_log(path: &Path, grasps: u32) -> PathBuf {
+    let mut writer = regrasp_sim::log::LogWriter::create(path).unwrap();
+    for i in 0..grasps {
+        writer
+            .write_grasp(&regrasp_sim::log::synthetic_record("box", i, 7))
+            .unwrap();
+    }
+    writer.finish().unwrap();
+    path.to_path_buf()
+}
+
 #[test]
 fn plan_reads_a_grasp_from_an_mcap_log() {
     let Some(fx) = fixture() else { return };
-    let path = fx.dir.join("run.mcap");
-    let mut writer = regrasp_sim::log::LogWriter::create(&path).unwrap();
-    let records: Vec<_> = (0..2)
-        .map(|i| regrasp_sim::log::synthetic_record("box", i, 7))
-        .collect();
-    for r in &records {
-        writer.write_grasp(r).unwrap();
-    }
-    writer.finish().unwrap();
+    let path = synthetic_log(&fx.dir.join("run.mcap"), 2);
     for which in ["1", "box/1"] {
         let out = regrasp(&[
             "plan",
@@ -460,12 +464,7 @@ fn a_venv_without_torch_is_a_one_line_error() {
 #[test]
 fn the_shipped_models_choice_rule_is_the_default() {
     let Some(fx) = fixture() else { return };
-    let path = fx.dir.join("rule.mcap");
-    let mut writer = regrasp_sim::log::LogWriter::create(&path).unwrap();
-    writer
-        .write_grasp(&regrasp_sim::log::synthetic_record("box", 0, 7))
-        .unwrap();
-    writer.finish().unwrap();
+    let path = synthetic_log(&fx.dir.join("rule.mcap"), 1);
     let shipped = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../assets/models/default.pt"
