@@ -112,6 +112,8 @@ fn tactile_options(run: &RunConfig) -> String {
         "argmax over the candidates whose simulated imprints keep contact on both pads \
          (`--require-contact`)"
             .to_string()
+    } else if run.min_gain > 0.0 || run.smooth_mm > 0.0 {
+        "argmax over every candidate".to_string()
     } else {
         "plain argmax over every candidate (the paper's)".to_string()
     }];
