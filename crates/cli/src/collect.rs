@@ -50,8 +50,8 @@ pub struct Args {
     )]
     pub gripper_urdf: Option<PathBuf>,
     /// Grasps per object.
-    #[arg(long, default_value_t = 250)]
-    pub grasps_per_object: i64,
+    #[arg(long, default_value_t = 250, allow_negative_numbers = true)]
+    pub grasps_per_object: u32,
     /// Run seed: grasp (object, index) depends on (seed, object, index) alone.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -158,18 +158,10 @@ fn check_resume_cell(
 
 /// Runs `regrasp collect`.
 pub fn run(args: Args) -> Result<()> {
-    if args.grasps_per_object <= 0 {
-        bail!(
-            "--grasps-per-object must be positive, got {}",
-            args.grasps_per_object
-        );
+    if args.grasps_per_object == 0 {
+        bail!("--grasps-per-object must be positive, got 0");
     }
-    let grasps_per_object = u32::try_from(args.grasps_per_object).with_context(|| {
-        format!(
-            "--grasps-per-object {} is too large",
-            args.grasps_per_object
-        )
-    })?;
+    let grasps_per_object = args.grasps_per_object;
     let threads = match args.threads {
         Some(0) => bail!("--threads must be at least 1"),
         Some(n) => n,

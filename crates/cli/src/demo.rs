@@ -18,10 +18,10 @@ pub struct Args {
     pub out: PathBuf,
     /// Grasps per training object in the small collected set.
     #[arg(long, default_value_t = 12)]
-    pub train_grasps_per_object: usize,
+    pub train_grasps_per_object: u32,
     /// Grasps per test object in the closed-loop evaluation.
     #[arg(long, default_value_t = 10)]
-    pub eval_grasps_per_object: usize,
+    pub eval_grasps_per_object: u32,
     /// Training epochs of the demo's own model (the evaluation uses the shipped default model).
     #[arg(long, default_value_t = 2)]
     pub epochs: usize,
