@@ -103,6 +103,7 @@ pub struct Args {
     pub floor_clearance_mm: f64,
     /// The tactile policy moves only when the best candidate's predicted quality beats keeping
     /// the grasp by at least this much (default: the model's choice rule, else 0;
+    /// either option replaces the model's whole rule, the other then 0;
     /// `--min-gain 0 --smooth-mm 0` is the paper's plain argmax).
     #[arg(long, allow_negative_numbers = true, help_heading = "Tactile policy")]
     pub min_gain: Option<f32>,
