@@ -45,9 +45,8 @@ pub struct Args {
     #[arg(long, default_value = "tactile")]
     pub policy: Policy,
     /// Tactile policy: move only when the best candidate beats keeping the grasp by this much
-    /// (default: the model's choice rule, else 0; either option replaces the model's whole rule, the other then 0;
-    /// `--min-gain 0 --smooth-mm 0` is the paper's
-    /// plain argmax).
+    /// (default: the model's choice rule, else 0; either option replaces the model's whole
+    /// rule, the other then 0; `--min-gain 0 --smooth-mm 0` is the paper's plain argmax).
     #[arg(long, allow_negative_numbers = true)]
     pub min_gain: Option<f32>,
     /// Tactile policy: rank the candidates by their predicted qualities smoothed over the motions
