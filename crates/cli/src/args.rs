@@ -9,6 +9,6 @@ mod noise;
 mod physics;
 
 pub use cell::{cell_config, resolve_objects};
-pub use model::{choice_rule, load_model, smoothing_m_from_mm, RuleSource};
+pub use model::{choice_rule, load_model, rule_options, RuleSource};
 pub use noise::NoiseArgs;
 pub use physics::{describe_calibration, PhysicsArgs};

@@ -216,14 +216,7 @@ pub fn run(args: Args) -> Result<()> {
             bail!("--max-motion-mm must be a non-negative number, got {mm}");
         }
     }
-    if let Some(g) = args.min_gain {
-        if !(g.is_finite() && (0.0..1.0).contains(&g)) {
-            bail!("--min-gain must be in [0, 1), got {g}");
-        }
-    }
-    if let Some(mm) = args.smooth_mm {
-        crate::args::smoothing_m_from_mm(mm)?;
-    }
+    crate::args::rule_options(args.min_gain, args.smooth_mm)?;
     let indices = match args.shard {
         Some(shard) => shard.nonempty_indices(args.grasps_per_object)?,
         None => 0..args.grasps_per_object,

@@ -13,7 +13,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
-use regrasp_planner::{CandidateLayout, GraspImprints, Plan, Planner, Policy, QualityModel};
+use regrasp_planner::{
+    CandidateLayout, ChoiceRule, GraspImprints, Plan, Planner, Policy, QualityModel,
+};
 use regrasp_tactile::Image;
 
 /// Arguments of `regrasp plan`.
@@ -338,13 +340,14 @@ fn mm(m: f64) -> f64 {
 }
 
 /// The tactile policy's choice rule in words, with where it came from.
-fn describe_rule(min_gain: f32, smoothing_m: f64, source: crate::args::RuleSource) -> String {
-    let values = if min_gain == 0.0 && smoothing_m == 0.0 {
+fn describe_rule(rule: &ChoiceRule, source: crate::args::RuleSource) -> String {
+    let values = if rule.is_argmax() {
         "plain argmax (the paper's)".to_string()
     } else {
         format!(
-            "min gain {min_gain}, smoothing σ = {:.1} mm",
-            smoothing_m * 1000.0
+            "min gain {}, smoothing σ = {:.1} mm",
+            rule.min_gain,
+            rule.smoothing_m * 1000.0
         )
     };
     match source {
@@ -356,9 +359,7 @@ fn describe_rule(min_gain: f32, smoothing_m: f64, source: crate::args::RuleSourc
 
 /// Runs `regrasp plan`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if let Some(mm) = args.smooth_mm {
-        crate::args::smoothing_m_from_mm(mm)?;
-    }
+    crate::args::rule_options(args.min_gain, args.smooth_mm)?;
     let grasp = load_grasp(&args)?;
     let model = crate::args::load_model(args.model.as_deref())?;
     let (rule, rule_source) =
@@ -438,10 +439,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.candidates
     );
     if args.policy == Policy::Tactile {
-        println!(
-            "choice rule: {}",
-            describe_rule(planner.min_gain(), planner.smoothing_m(), rule_source)
-        );
+        println!("choice rule: {}", describe_rule(&rule, rule_source));
     }
     let smoothed = planner.smoothing_m() > 0.0;
     if smoothed && !plan.ranked.is_empty() {

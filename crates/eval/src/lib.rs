@@ -14,16 +14,20 @@
 //! from its [`Journal`] and report ([`earlier_trials`]).
 //!
 //! ```no_run
-//! use regrasp_eval::{evaluate, EvalPolicy, TrialConfig};
-//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! # let (run, model): (regrasp_eval::RunConfig, regrasp_planner::TorchScriptModel) = todo!();
-//! let config = TrialConfig::new(regrasp_sim::cell::CellConfig::builtin()?, &run);
-//! let library = regrasp_sim::objects::ObjectLibrary::builtin()?;
-//! let bar = library.get("metal_bar")?;
-//! let tasks = [(bar, 0), (bar, 1)];
-//! let stop = std::sync::atomic::AtomicBool::new(false);
-//! let results = evaluate(&config, &model, &tasks, None, &stop, &|_| {})?;
-//! # Ok(()) }
+//! use regrasp_eval::{evaluate, RunConfig, TrialConfig};
+//! use regrasp_planner::TorchScriptModel;
+//!
+//! /// Grasps 0 and 1 of metal_bar under the options of `run`, scored with `model`.
+//! fn two_grasps(run: &RunConfig, model: &TorchScriptModel) -> Result<(), Box<dyn std::error::Error>> {
+//!     let config = TrialConfig::new(regrasp_sim::cell::CellConfig::builtin()?, run);
+//!     let library = regrasp_sim::objects::ObjectLibrary::builtin()?;
+//!     let bar = library.get("metal_bar")?;
+//!     let tasks = [(bar, 0), (bar, 1)];
+//!     let stop = std::sync::atomic::AtomicBool::new(false);
+//!     let results = evaluate(&config, model, &tasks, None, &stop, &|_| {})?;
+//!     assert_eq!(results.len(), 2);
+//!     Ok(())
+//! }
 //! ```
 
 mod atomic;

@@ -16,7 +16,7 @@ pub fn load_model(model: Option<&Path>) -> anyhow::Result<TorchScriptModel> {
 }
 
 /// `--smooth-mm` (of `plan` and `eval regrasp`) in metres, or an error naming the flag.
-pub fn smoothing_m_from_mm(smooth_mm: f64) -> anyhow::Result<f64> {
+fn smoothing_m_from_mm(smooth_mm: f64) -> anyhow::Result<f64> {
     if !(smooth_mm.is_finite() && smooth_mm >= 0.0) {
         bail!("--smooth-mm must be a finite non-negative length, got {smooth_mm}");
     }
@@ -34,27 +34,40 @@ pub enum RuleSource {
     Argmax,
 }
 
-/// The tactile policy's choice rule: `--min-gain` / `--smooth-mm` when either is given (the
-/// other then 0), else the rule the model states in its metadata, else the paper's plain
-/// argmax; an impossible value is an error naming the flag.
-pub fn choice_rule(
+/// The rule `--min-gain` / `--smooth-mm` give (either one; the other then 0), None when neither
+/// is given; an impossible value is an error naming the flag. Cheap: commands call it before
+/// loading anything, to fail fast.
+pub fn rule_options(
     min_gain: Option<f32>,
     smooth_mm: Option<f64>,
-    spec: &ModelSpec,
-) -> anyhow::Result<(ChoiceRule, RuleSource)> {
+) -> anyhow::Result<Option<ChoiceRule>> {
     if min_gain.is_none() && smooth_mm.is_none() {
-        return Ok(match &spec.choice_rule {
-            Some(rule) => (rule.clone(), RuleSource::Model),
-            None => (ChoiceRule::ARGMAX, RuleSource::Argmax),
-        });
+        return Ok(None);
     }
     let min_gain = min_gain.unwrap_or(0.0);
     if !(min_gain.is_finite() && (0.0..1.0).contains(&min_gain)) {
         bail!("--min-gain must be in [0, 1), got {min_gain}");
     }
     let smoothing_m = smoothing_m_from_mm(smooth_mm.unwrap_or(0.0))?;
-    let rule = ChoiceRule::new(min_gain, smoothing_m).map_err(anyhow::Error::msg)?;
-    Ok((rule, RuleSource::Options))
+    Ok(Some(
+        ChoiceRule::new(min_gain, smoothing_m).map_err(anyhow::Error::msg)?,
+    ))
+}
+
+/// The tactile policy's choice rule: the options' ([`rule_options`]) when either is given,
+/// else the rule the model states in its metadata, else the paper's plain argmax.
+pub fn choice_rule(
+    min_gain: Option<f32>,
+    smooth_mm: Option<f64>,
+    spec: &ModelSpec,
+) -> anyhow::Result<(ChoiceRule, RuleSource)> {
+    Ok(
+        match (rule_options(min_gain, smooth_mm)?, &spec.choice_rule) {
+            (Some(rule), _) => (rule, RuleSource::Options),
+            (None, Some(rule)) => (rule.clone(), RuleSource::Model),
+            (None, None) => (ChoiceRule::ARGMAX, RuleSource::Argmax),
+        },
+    )
 }
 
 #[cfg(test)]
