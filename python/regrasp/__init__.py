@@ -10,6 +10,7 @@ here: :func:`shift_mirror`, :func:`preprocess`, :func:`candidate_batch`,
 from importlib.metadata import PackageNotFoundError as _PackageNotFoundError
 from importlib.metadata import version as _version
 
+from regrasp import _gym_hook
 from regrasp._native import *  # noqa: F403
 from regrasp._native import DEFAULT_MIRROR_WIDTH_PX as DEFAULT_MIRROR_WIDTH_PX
 from regrasp._native import candidate_batch as candidate_batch
@@ -23,6 +24,10 @@ try:
     __version__: str = _version("regrasp")
 except _PackageNotFoundError:  # imported from a source tree that was never installed
     __version__ = "0+unknown"
+
+# The Gymnasium environment `regrasp/TactileRegrasp-v0` (regrasp.env), registered without
+# importing gymnasium here (regrasp._gym_hook).
+_gym_hook.install()
 
 # Learning side (dataset, model, training, export): re-exported lazily so that `import regrasp`
 # (e.g. for `regrasp.read_grasps`) does not pay for importing torch.

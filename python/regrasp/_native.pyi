@@ -107,3 +107,71 @@ def _write_synthetic_dataset(
     truncate_tail: bool = False,
 ) -> None:
     """Test helper: writes ``n`` synthetic grasps into an MCAP grasp log at ``path``."""
+
+# The simulated cell step by step (python/native/src/sim.rs; the documented API is regrasp.sim).
+class SimInputError(ValueError):
+    """Bad input to the simulated cell: an unknown object or option, a non-finite motion, a
+    motion outside the regrasp stroke."""
+
+class EpisodeStateError(RuntimeError):
+    """An episode method called in the wrong state (e.g. a regrasp after the shake)."""
+
+class NoGraspError(RuntimeError):
+    """No drop of the object gave a grasp proposal for this (object, seed, index)."""
+
+REGRASP_STROKE_M: tuple[float, float]
+
+def candidate_motions(layout: str = "lateral") -> npt.NDArray[np.float64]:
+    """The planner's candidate motions of ``layout`` (``lateral``, ``grid5``, ``grid11``) as a
+    float64 ``(N, 2)`` array of ``(dy, dz)`` in metres."""
+
+class Cell:
+    """The simulated cell (``regrasp.sim.Cell`` documents the options)."""
+
+    def __init__(
+        self,
+        config: dict[str, Any] | None = None,
+        gripper_urdf: str | os.PathLike[str] | None = None,
+    ) -> None: ...
+    @property
+    def sensor(self) -> dict[str, Any]:
+        """``resolution_px`` (rows, columns), ``active_area_m`` (rows, columns),
+        ``gel_friction``."""
+    def objects(self, set: str = "all") -> list[str]:
+        """The library's object names of ``set`` (``train``, ``test``, ``all``)."""
+    def object_info(self, name: str) -> dict[str, Any]:
+        """``name``, ``set``, ``mass_kg``, ``size_m``, ``friction`` of an object."""
+    def episode(self, object: str, seed: int, index: int) -> Episode:
+        """Reset + initial grasp of ``(object, seed, index)``, the GIL released."""
+
+class Episode:
+    """One grasp episode (``regrasp.sim.Episode`` documents it)."""
+
+    @property
+    def object(self) -> str: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def index(self) -> int: ...
+    @property
+    def state(self) -> str:
+        """``"grasped"`` or ``"shaken"``."""
+    @property
+    def regrasps(self) -> list[tuple[float, float]]: ...
+    @property
+    def proposal(self) -> dict[str, Any]: ...
+    @property
+    def grasp_pose(self) -> dict[str, Any]: ...
+    @property
+    def offset_from_com_m(self) -> float | None:
+        """Privileged: lateral offset of the grasp from the centre of mass, metres."""
+    @property
+    def calibration_json(self) -> str: ...
+    def imprints(self) -> dict[str, Any]:
+        """``left``, ``right``, ``background_left``, ``background_right`` (uint8 (H, W, 3)),
+        ``captured_t_s``, ``pad_forces_n``."""
+    def depth(self) -> npt.NDArray[np.float32]: ...
+    def regrasp(self, motion_in_hand_m: Any) -> dict[str, Any]:
+        """Regrasp by ``(dy, dz)`` metres; returns the new imprints (as :meth:`imprints`)."""
+    def lift_and_shake(self) -> dict[str, Any]:
+        """Lift, shake, Eq. 1 label; the outcome and the load-cell traces."""

@@ -8,6 +8,7 @@
 //!   .imprints()                             the current imprints (and .background())
 //!   .regrasp(dy_m, dz_m)   (optional)       open, move the hand by (dy, dz) in the hand frame,
 //!                                           close again, capture new imprints
+//!   .regrasp_again(dy_m, dz_m) (optional)   further regrasps (sequential; `sequential.rs`)
 //!   .lift_and_shake() -> Outcome            lift, shake T_s, label by Eq. 1 from the load cells
 //!   .into_record()                          the GraspRecord for the MCAP log
 //! ```
@@ -49,6 +50,9 @@ use crate::label::{detect, eq1_label, Detection};
 use crate::objects::ObjectSpec;
 use crate::record::{CellCalibration, GraspInfo, GraspRecord, HandPose, ImprintPair, RegraspInfo};
 use crate::SimError;
+
+/// Further regrasps and the load-cell traces, for step-by-step callers (`regrasp.sim`).
+mod sequential;
 
 /// The hand's parking pose, out of the camera's view.
 const PARK: HandPose = HandPose {

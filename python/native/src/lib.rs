@@ -2,10 +2,14 @@
 //!
 //! - [`kernels`]: the tactile kernels (`shift_mirror`, `preprocess`, `candidate_batch`,
 //!   `contact_centroid`, ...), numpy in, numpy out, the GIL released while they run;
-//! - [`dataset`]: the MCAP dataset reader (`read_grasps`).
+//! - [`dataset`]: the MCAP dataset reader (`read_grasps`);
+//! - [`sim`]: the simulated cell step by step (`Cell`, `Episode`, `candidate_motions`), its
+//!   configuration in [`sim_config`].
 
 mod dataset;
 mod kernels;
+mod sim;
+mod sim_config;
 
 use pyo3::prelude::*;
 
@@ -14,5 +18,6 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     kernels::register(m)?;
     dataset::register(m)?;
+    sim::register(m)?;
     Ok(())
 }
