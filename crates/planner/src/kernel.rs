@@ -5,7 +5,7 @@ use regrasp_tactile::{
     candidate_batch_into, BackgroundMode, Image, PadImages, Preprocess, SensorGeometry,
 };
 
-use crate::policy::GraspImprints;
+use crate::imprints::GraspImprints;
 use crate::PlannerError;
 
 /// Writes the `N×2×C×h×w` candidate tensor into `out`.

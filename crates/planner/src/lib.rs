@@ -24,6 +24,7 @@
 mod candidates;
 mod choice_rule;
 mod error;
+mod imprints;
 mod kernel;
 mod metadata;
 mod model;
@@ -37,12 +38,13 @@ pub use candidates::{
 };
 pub use choice_rule::ChoiceRule;
 pub use error::PlannerError;
+pub use imprints::GraspImprints;
 pub use kernel::imprint_similarity;
 pub use metadata::{MAX_INPUT_CHANNELS, MAX_INPUT_SIDE_PX};
 pub use model::{CandidateTensor, FnModel, ModelSpec, QualityModel, Scores};
 pub use policy::{
-    centroid_motion, lateral_end_visible, smooth_over_motions, GraspImprints, Plan, PlanTiming,
-    Planner, Policy, RankedCandidate,
+    centroid_motion, lateral_end_visible, smooth_over_motions, Plan, PlanTiming, Planner, Policy,
+    RankedCandidate,
 };
 pub use torch::{torch_version, TorchScriptModel};
 pub use venv::{default_model_candidates, default_model_path, find_venv};

@@ -137,23 +137,6 @@ impl ModelSpec {
         }
     }
 
-    /// The spec a model's parsed `metadata.json` describes (what [`TorchScriptModel::load`]
-    /// reads: `preprocess`, `sensor`, `input_shape`, `choice_rule`), or a one-line reason it describes
-    /// none.
-    ///
-    /// ```
-    /// let meta = serde_json::json!({"preprocess": {"input_hw": [96, 128], "mean": [0.0, 0.0, 0.0],
-    ///     "std": [1.0, 1.0, 1.0], "background": "none", "mirror_width_px": 15}});
-    /// let spec = regrasp_planner::ModelSpec::from_metadata(&meta).unwrap();
-    /// assert_eq!(spec.input_chw, [3, 96, 128]);
-    /// assert!(regrasp_planner::ModelSpec::from_metadata(&serde_json::json!([1])).is_err());
-    /// ```
-    ///
-    /// [`TorchScriptModel::load`]: crate::TorchScriptModel::load
-    pub fn from_metadata(meta: &serde_json::Value) -> Result<Self, String> {
-        crate::metadata::spec_from_metadata(meta)
-    }
-
     /// Width of the mirror band that fills pixels uncovered by a shift (the paper: 15 px).
     pub fn mirror_width_px(&self) -> usize {
         self.preprocess.mirror_width_px

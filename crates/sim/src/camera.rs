@@ -10,31 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 use rapier3d::prelude::*;
 
 use crate::cell::Cell;
-
-/// Pinhole depth camera looking straight down.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DepthCameraConfig {
-    /// Image width and height, pixels.
-    pub size_px: [usize; 2],
-    /// Focal length in pixels (square pixels).
-    pub focal_px: f64,
-    /// Optical centre in the world (above the bin centre), metres.
-    pub position_m: [f64; 3],
-    /// Maximum range, metres.
-    pub max_range_m: f64,
-}
-
-impl Default for DepthCameraConfig {
-    /// 160 × 128 px, 2.2 mm per pixel on the bin floor from 0.70 m (field of view ≈ 0.36 × 0.29 m).
-    fn default() -> Self {
-        Self {
-            size_px: [160, 128],
-            focal_px: 320.0,
-            position_m: [0.0, 0.0, 0.70],
-            max_range_m: 2.0,
-        }
-    }
-}
+pub use crate::config::DepthCameraConfig;
 
 impl DepthCameraConfig {
     /// The intrinsic matrix `K`.

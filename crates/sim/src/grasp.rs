@@ -29,69 +29,10 @@
 use nalgebra::{Matrix2, SymmetricEigen, Vector2};
 
 use crate::camera::PointCloud;
-use crate::cell::BinConfig;
+use crate::config::BinConfig;
+pub use crate::config::{NoiseConfig, ProposalConfig, DEFAULT_BORDER_SPREAD_M};
 use crate::gripper::GripperSpec;
 use crate::record::{GraspProposal, HandPose};
-
-/// Parameters of the proposal.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ProposalConfig {
-    /// Points this far above the floor belong to the object, metres.
-    pub min_height_m: f64,
-    /// Number of yaws tried over 180°.
-    pub yaw_candidates: usize,
-    /// Free space each side of the object when opening, metres.
-    pub clearance_m: f64,
-    /// Friction coefficient the planner assumes for the antipodal test.
-    pub assumed_friction: f64,
-    /// Minimum fingertip height above the floor, metres.
-    pub fingertip_clearance_m: f64,
-}
-
-impl Default for ProposalConfig {
-    fn default() -> Self {
-        Self {
-            min_height_m: 0.004,
-            yaw_candidates: 12,
-            clearance_m: 0.012,
-            assumed_friction: 0.5,
-            fingertip_clearance_m: 0.003,
-        }
-    }
-}
-
-/// The cell's default border-noise spread, metres: ± 20 mm around the border, chosen on the
-/// training objects (BENCHMARKS.md, "The noise, chosen on the training objects"): grasps reach the borders but rarely miss.
-pub const DEFAULT_BORDER_SPREAD_M: f64 = 0.02;
-
-/// Lateral noise infusion: by default the border noise ([`DEFAULT_BORDER_SPREAD_M`]); with
-/// `border_spread_m: None` the uniform noise of a fraction of the object's half size.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct NoiseConfig {
-    /// Noise amplitude as a fraction of the object's half size along `y_hand`, multiplied by
-    /// each object's tailoring (1.5: offsets reach past the ends, so that grasps at the borders
-    /// happen and about half of them fail).
-    pub fraction_of_half_extent: f64,
-    /// If set, this offset (metres) replaces the random one (tests, evaluation).
-    pub fixed_offset_m: Option<f64>,
-    /// Border noise, the paper's "grasps at the borders" taken literally: if set, the uniform
-    /// noise above is replaced by a grasp at one of the object's two ends along `y_hand` (the
-    /// side drawn at random), placed so that the pad's outer edge lies on the end, plus a
-    /// uniform offset in `±border_spread_m` (metres). The fraction and the objects' noise
-    /// scales are then unused. See [`border_offset_m`].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub border_spread_m: Option<f64>,
-}
-
-impl Default for NoiseConfig {
-    fn default() -> Self {
-        Self {
-            fraction_of_half_extent: 1.5,
-            fixed_offset_m: None,
-            border_spread_m: Some(DEFAULT_BORDER_SPREAD_M),
-        }
-    }
-}
 
 /// A proposal plus what the noise infusion needs.
 #[derive(Clone, Copy, Debug, PartialEq)]

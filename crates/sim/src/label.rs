@@ -17,32 +17,9 @@
 //!    (known to the robot) and [`DetectorConfig::back_date_fall`] the detector reports
 //!    `ti = t_impact − sqrt(2·h/g)`, clamped to `≥ t0`.
 
-use crate::cell::GRAVITY_M_S2;
+pub use crate::config::DetectorConfig;
+use crate::config::GRAVITY_M_S2;
 use crate::record::ForceSample;
-
-/// Parameters of the load-cell impact detector.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct DetectorConfig {
-    /// Load change that counts (weight gone, impact), newtons. Lighter than the lightest object's
-    /// weight (56 g → 0.55 N). 0.1 N (about 10 g, well above the resolution of a bin-sized load
-    /// cell): at 0.3 N the 4 ms means missed ~1 % of the drops, grazes of the bin by long
-    /// objects pivoting in the fingers that the contact ground truth counts.
-    pub threshold_n: f64,
-    /// Averaging window for the reference loads, seconds.
-    pub window_s: f64,
-    /// Back-date the impact by the free-fall time from the lift height (else `ti` = impact).
-    pub back_date_fall: bool,
-}
-
-impl Default for DetectorConfig {
-    fn default() -> Self {
-        Self {
-            threshold_n: 0.1,
-            window_s: 0.05,
-            back_date_fall: false,
-        }
-    }
-}
 
 /// What the detector concluded.
 #[derive(Clone, Copy, Debug, PartialEq)]

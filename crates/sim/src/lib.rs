@@ -5,12 +5,15 @@
 pub mod camera;
 pub mod cell;
 pub mod collect;
+pub mod config;
 pub mod episode;
 mod error;
+pub mod gap;
 pub mod grasp;
 pub mod gripper;
 mod inertia;
 pub mod label;
+pub mod limits;
 pub mod log;
 pub mod mesh;
 pub mod objects;

@@ -15,9 +15,9 @@ use rapier3d::parry::transformation::try_convex_hull;
 use rapier3d::parry::transformation::vhacd::{VHACDParameters, VHACD};
 
 /// The largest vertex coordinate (object frame, metres, after scaling) a mesh may have
-/// ([`MAX_LENGTH_M`](crate::objects::MAX_LENGTH_M)): far beyond any graspable object, and well
+/// ([`MAX_LENGTH_M`](crate::limits::MAX_LENGTH_M)): far beyond any graspable object, and well
 /// inside what VHACD's voxelisation handles.
-pub const MAX_COORDINATE_M: f32 = crate::objects::MAX_LENGTH_M as f32;
+pub const MAX_COORDINATE_M: f32 = crate::limits::MAX_LENGTH_M as f32;
 
 /// The smallest extent (metres, along each axis of the mesh's bounding box) of a solid mesh.
 pub const MIN_EXTENT_M: f32 = 1e-5;

@@ -46,19 +46,7 @@ use crate::SimError;
 /// Friction coefficient (against the gel) of a user's object that does not give one.
 pub const DEFAULT_FRICTION: f64 = 0.5;
 
-/// The largest length a description may give (metres: an origin's coordinate, a primitive's
-/// size, a mesh vertex, a joint limit): far beyond any gripper or graspable object, and well
-/// inside the physics' f32 (larger values, `1e39` say, became infinite or NaN shapes).
-pub const MAX_LENGTH_M: f64 = 100.0;
-
-/// The smallest size of a primitive (metres); smaller ones are zero in the physics' f32.
-pub const MIN_LENGTH_M: f64 = 1e-6;
-
-/// The largest mass of one link (kilograms).
-pub const MAX_MASS_KG: f64 = 1e4;
-
-/// The largest friction coefficient (an object's, the gel's).
-pub const MAX_FRICTION: f64 = 100.0;
+pub use crate::limits::{MAX_FRICTION, MAX_LENGTH_M, MAX_MASS_KG, MIN_LENGTH_M};
 
 /// One rigid object: its collision parts, mass properties and friction.
 #[derive(Clone)]

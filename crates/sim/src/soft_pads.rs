@@ -5,7 +5,7 @@ use rapier3d::prelude::*;
 
 use regrasp_tactile::render::{GapField, GelModel};
 
-use crate::episode::gap_field_in_pad;
+use crate::gap::gap_field_in_pad;
 use crate::pad_contact::{limit_surface_scales, PadFace, PressurePatch, SoftPadConfig};
 use crate::SimError;
 

@@ -5,6 +5,7 @@
 pub mod batch;
 pub mod contact;
 mod error;
+mod gather;
 pub mod geometry;
 mod image;
 pub mod png;

@@ -22,7 +22,8 @@
 //! assert_eq!(x, vec![-2.0, 2.0, 2.0, -2.0]);
 //! ```
 
-use crate::batch::{write_pad, PadPlane, PadShift, ResizeMaps};
+pub use crate::gather::resize_index_map;
+use crate::gather::{write_pad, PadPlane, PadShift, ResizeMaps};
 use crate::{ImageView, TactileError, DEFAULT_MIRROR_WIDTH_PX};
 
 /// Whether the model input has the no-contact background reference subtracted.
@@ -181,17 +182,81 @@ impl Preprocess {
     }
 }
 
-/// The nearest-neighbour resize map from `src_len` to `dst_len` samples (pixel-centre sampling):
-/// entry `i` is `floor((i + ½)·src_len / dst_len)`.
-///
-/// ```
-/// assert_eq!(regrasp_tactile::preprocess::resize_index_map(4, 8), [0, 0, 1, 1, 2, 2, 3, 3]);
-/// assert_eq!(regrasp_tactile::preprocess::resize_index_map(6, 3), [1, 3, 5]);
-/// ```
-pub fn resize_index_map(src_len: usize, dst_len: usize) -> Vec<usize> {
-    (0..dst_len)
-        .map(|i| ((2 * i + 1) * src_len) / (2 * dst_len))
-        .collect()
+/// The normalised plane is preprocessing: built here, gathered by [`crate::gather`].
+impl PadPlane {
+    /// Checks shapes against `prep` and computes the normalised plane.
+    pub(crate) fn new(
+        prep: &Preprocess,
+        what: &str,
+        image: ImageView<'_>,
+        background: Option<ImageView<'_>>,
+    ) -> Result<Self, TactileError> {
+        let [height, width, channels] = image.shape();
+        if channels != prep.channels() {
+            return Err(TactileError::InvalidParameter {
+                name: "image",
+                reason: format!(
+                    "{what} image has {channels} channels, the preprocessing expects {}",
+                    prep.channels()
+                ),
+            });
+        }
+        match (prep.background, background) {
+            (BackgroundMode::Subtract, None) => {
+                return Err(TactileError::InvalidParameter {
+                    name: "background",
+                    reason: format!(
+                        "preprocessing subtracts a background, but none was given for the \
+                         {what}"
+                    ),
+                })
+            }
+            (BackgroundMode::None, Some(_)) => {
+                return Err(TactileError::InvalidParameter {
+                    name: "background",
+                    reason: format!(
+                        "a background was given for the {what}, but the preprocessing does \
+                         not subtract one (background = \"none\")"
+                    ),
+                })
+            }
+            (_, Some(bg)) if bg.shape() != image.shape() => {
+                return Err(TactileError::ShapeMismatch(image.shape(), bg.shape()));
+            }
+            _ => {}
+        }
+        let pixels = height * width;
+        let mut plane = vec![0.0f32; channels * pixels];
+        // Per channel, a lookup table over every possible difference `x − b` in −255..=255:
+        // 511 evaluations of the formula instead of H·W, with bitwise the same result (the
+        // difference of two u8 is exact in f32).
+        if pixels > 0 {
+            for (c, out) in plane.chunks_exact_mut(pixels).enumerate() {
+                let mut lut = [0.0f32; 511];
+                for (entry, d) in lut.iter_mut().zip(-255i16..=255) {
+                    *entry = (f32::from(d) / 255.0 - prep.mean[c]) / prep.std[c];
+                }
+                let src = image.as_bytes().chunks_exact(channels);
+                match background {
+                    Some(bg) => {
+                        let bgs = bg.as_bytes().chunks_exact(channels);
+                        for ((o, px), bpx) in out.iter_mut().zip(src).zip(bgs) {
+                            *o = lut[255 + usize::from(px[c]) - usize::from(bpx[c])];
+                        }
+                    }
+                    None => {
+                        for (o, px) in out.iter_mut().zip(src) {
+                            *o = lut[255 + usize::from(px[c])];
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            plane,
+            sensor_hw: [height, width],
+        })
+    }
 }
 
 /// Free-function form of [`Preprocess::apply`].
