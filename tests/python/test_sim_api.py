@@ -148,3 +148,27 @@ def test_candidates_are_the_planners_and_within_the_stroke(cell):
     assert cell.sensor["resolution_px"] == (96, 128)
     assert set(cell.objects("train")) | set(cell.objects("test")) == set(cell.objects())
     assert cell.object_info("metal_bar")["set"] == "test"
+
+
+def test_the_stubs_name_everything_the_extension_exports():
+    import ast
+    from pathlib import Path
+
+    from regrasp import _native
+
+    stub = Path(regrasp.__file__).with_name("_native.pyi")
+    declared = set()
+    for node in ast.parse(stub.read_text()).body:
+        if isinstance(node, ast.FunctionDef | ast.ClassDef):
+            declared.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            declared.add(node.target.id)
+    exported = {name for name in dir(_native) if not name.startswith("__")}
+    assert exported <= declared, sorted(exported - declared)
+    for cls in (_native.Cell, _native.Episode):
+        stubbed = next(
+            n for n in ast.parse(stub.read_text()).body if getattr(n, "name", "") == cls.__name__
+        )
+        members = {m.name for m in stubbed.body if isinstance(m, ast.FunctionDef)}
+        public = {m for m in dir(cls) if not m.startswith("_")}
+        assert public <= members, (cls.__name__, sorted(public - members))
