@@ -8,14 +8,20 @@
 //! 2. Candidate closing directions: [`ProposalConfig::yaw_candidates`] yaws over 180°, starting
 //!    from the minor principal axis of the object points (nalgebra eigen-decomposition).
 //! 3. For each yaw: the points in the band the fingers would sweep (`|lateral| ≤` finger half
-//!    width around the centroid) give the width along the closing axis. The candidate is kept if
+//!    width around the centroid, or around a point slid along the lateral axis, see 4) give the
+//!    width along the closing axis. The candidate is kept if
 //!    the opening (width + 2 × clearance) fits the gripper, the fingers (opening + finger depth)
 //!    stay clear of the bin walls, and the two extreme regions are antipodal: the horizontal
 //!    components of their (camera-side) normals, `n₊·x_hand` and `n₋·x_hand`, must not point
 //!    inwards by more than the friction cone (`atan(μ_assumed)`); flat tops (normals up) are taken
 //!    as vertical side faces. The narrowest feasible width wins (ties: the more antipodal).
-//! 4. The hand goes to the band's middle along the closing axis and to the centroid along the
-//!    lateral axis, at the height that puts the pads' centre at half the object's height, but no
+//! 4. Bands over the whole object: if no yaw gives a feasible band through the centroid, the
+//!    band slides along each yaw's lateral axis, one finger half-width at a time to either side,
+//!    and the first distance with a feasible band wins (as in 3 among its bands): the band
+//!    nearest the centroid carries the least gravity torque. An object gets no proposal only
+//!    when no band anywhere is feasible.
+//! 5. The hand goes to the band's middle along the closing axis and to the band's centre along
+//!    the lateral axis, at the height that puts the pads' centre at half the object's height, but no
 //!    lower than the fingertip clearance above the floor and no lower than what keeps the palm
 //!    above the object's top.
 //!
@@ -48,6 +54,10 @@ pub struct Proposal {
     pub top_z_m: f64,
     /// Number of object points used.
     pub object_points: usize,
+    /// Where the chosen band lies along `y_hand` from the cloud's centroid, metres: 0 for the
+    /// band through the centroid, else the slide that first found a feasible band (a mallet's
+    /// handle beside its heavy head).
+    pub band_offset_m: f64,
 }
 
 /// Proposes an antipodal top-down grasp, or says why none exists.
@@ -94,22 +104,116 @@ pub fn propose(
         eig.eigenvectors.column(1).into_owned()
     };
     let yaw0 = minor.y.atan2(minor.x);
-    let [finger_half_y, finger_depth] = gripper.finger_footprint_m();
-    let max_open = gripper.max_opening_m();
+    let [finger_half_y, _] = gripper.finger_footprint_m();
     let cone_sin = (cfg.assumed_friction.atan()).sin();
 
-    let mut best: Option<(f64, [f64; 2], f64, GraspProposal)> = None;
-    for k in 0..cfg.yaw_candidates.max(1) {
-        let yaw = yaw0 + std::f64::consts::PI * k as f64 / cfg.yaw_candidates.max(1) as f64;
+    // Bands across the object, nearest the centroid first: ring 0 is the band through the
+    // centroid (the grasp with the least gravity torque), ring r the two bands r pad half-widths
+    // to either side along each yaw's lateral axis. The first ring with a feasible band wins, and
+    // within it the narrowest band (ties: the more antipodal); the slide stops where the bands
+    // leave the object.
+    let reach_m = idx
+        .iter()
+        .map(|&i| {
+            let p = cloud.points_m[i];
+            (Vector2::new(p[0], p[1]) - c).norm()
+        })
+        .fold(0.0, f64::max);
+    let step_m = finger_half_y.max(1e-3);
+    let rings = (reach_m / step_m).ceil() as usize;
+    let band = Band {
+        cloud,
+        idx: &idx,
+        centroid: c,
+        top_z,
+        bin,
+        gripper,
+        cfg,
+        cone_sin,
+    };
+    let mut best: Option<BandGrasp> = None;
+    for ring in 0..=rings {
+        let sides: &[f64] = if ring == 0 { &[0.0] } else { &[-1.0, 1.0] };
+        for &side in sides {
+            let offset_m = side * ring as f64 * step_m;
+            for k in 0..cfg.yaw_candidates.max(1) {
+                let yaw = yaw0 + std::f64::consts::PI * k as f64 / cfg.yaw_candidates.max(1) as f64;
+                if let Some(candidate) = band.grasp(yaw, offset_m) {
+                    if best.as_ref().is_none_or(|b| candidate.score < b.score) {
+                        best = Some(candidate);
+                    }
+                }
+            }
+        }
+        if best.is_some() {
+            break;
+        }
+    }
+    let Some(BandGrasp {
+        lateral_ends_m,
+        grasp,
+        band_offset_m,
+        ..
+    }) = best
+    else {
+        return Err(
+            "no band of the object gives an antipodal grasp that fits the stroke and clears the \
+             bin at any yaw"
+                .into(),
+        );
+    };
+    Ok(Proposal {
+        grasp,
+        lateral_half_extent_m: (lateral_ends_m[1] - lateral_ends_m[0]) / 2.0,
+        lateral_ends_m,
+        top_z_m: top_z,
+        object_points: idx.len(),
+        band_offset_m,
+    })
+}
+
+/// A feasible band: its grasp and what the proposal reports of it.
+struct BandGrasp {
+    /// `width − 0.01 · antipodality`: lower is better.
+    score: f64,
+    lateral_ends_m: [f64; 2],
+    grasp: GraspProposal,
+    band_offset_m: f64,
+}
+
+/// What every band of one proposal shares: the object points and the limits.
+struct Band<'a> {
+    cloud: &'a PointCloud,
+    idx: &'a [usize],
+    centroid: Vector2<f64>,
+    top_z: f64,
+    bin: &'a BinConfig,
+    gripper: &'a GripperSpec,
+    cfg: &'a ProposalConfig,
+    cone_sin: f64,
+}
+
+impl Band<'_> {
+    /// The grasp of the band the fingers sweep when closing along `yaw`, centred `offset_m`
+    /// from the centroid along the yaw's lateral axis, if it is feasible (fits the stroke,
+    /// antipodal, clear of the walls).
+    fn grasp(&self, yaw: f64, offset_m: f64) -> Option<BandGrasp> {
+        let (cloud, c, cfg, bin, gripper) =
+            (self.cloud, self.centroid, self.cfg, self.bin, self.gripper);
+        let [finger_half_y, finger_depth] = gripper.finger_footprint_m();
+        let max_open = gripper.max_opening_m();
+        let cone_sin = self.cone_sin;
+        let top_z = self.top_z;
+        let idx = self.idx;
         let a = Vector2::new(yaw.cos(), yaw.sin());
         let l = Vector2::new(-yaw.sin(), yaw.cos());
         let mut smin = f64::INFINITY;
         let mut smax = f64::NEG_INFINITY;
         let mut band = Vec::new();
-        for &i in &idx {
+        for &i in idx {
             let p = cloud.points_m[i];
             let d = Vector2::new(p[0], p[1]) - c;
-            if d.dot(&l).abs() <= finger_half_y {
+            if (d.dot(&l) - offset_m).abs() <= finger_half_y {
                 let s = d.dot(&a);
                 smin = smin.min(s);
                 smax = smax.max(s);
@@ -117,12 +221,12 @@ pub fn propose(
             }
         }
         if band.len() < 5 {
-            continue;
+            return None;
         }
         let width = smax - smin;
         let opening = width + 2.0 * cfg.clearance_m;
         if opening > max_open {
-            continue;
+            return None;
         }
         // Antipodal check on the extreme regions.
         let mean_h = |pick: &dyn Fn(f64) -> bool| {
@@ -144,10 +248,16 @@ pub fn propose(
         let h_plus = mean_h(&|s| s >= smax - 0.004);
         let h_minus = mean_h(&|s| s <= smin + 0.004);
         if h_plus < -cone_sin || h_minus > cone_sin {
-            continue;
+            return None;
+        }
+        if offset_m != 0.0 && !self.outline_antipodal(&band, yaw, offset_m) {
+            return None;
         }
         let antipodal = (h_plus - h_minus) / 2.0;
-        let centre = c + a * ((smin + smax) / 2.0);
+        let mut centre = c + a * ((smin + smax) / 2.0);
+        if offset_m != 0.0 {
+            centre += l * offset_m;
+        }
         // Fingers clear of the walls (both fingers, both lateral edges).
         let reach = opening / 2.0 + finger_depth;
         let clear = [-1.0, 1.0].iter().all(|&sx| {
@@ -158,7 +268,7 @@ pub fn propose(
             })
         });
         if !clear {
-            continue;
+            return None;
         }
         let z = (top_z / 2.0)
             .max(cfg.fingertip_clearance_m - gripper.fingertip_z_m())
@@ -173,32 +283,59 @@ pub fn propose(
         };
         // The object's extent along the hand's y axis, which is `l` turned by the half turn
         // `wrap_yaw` may have added (the ends were mirrored for such yaws, so border noise
-        // grasped an asymmetric object's short end where the cloud put its long one).
-        let l = Vector2::new(-hand_yaw_rad.sin(), hand_yaw_rad.cos());
+        // grasped an asymmetric object's short end where the cloud put its long one), relative
+        // to the band's centre.
+        let l_hand = Vector2::new(-hand_yaw_rad.sin(), hand_yaw_rad.cos());
+        let band_along_hand_m = offset_m * l.dot(&l_hand);
         let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &i in &idx {
+        for &i in idx {
             let p = cloud.points_m[i];
             let d = Vector2::new(p[0], p[1]) - c;
-            lmin = lmin.min(d.dot(&l));
-            lmax = lmax.max(d.dot(&l));
+            lmin = lmin.min(d.dot(&l_hand));
+            lmax = lmax.max(d.dot(&l_hand));
         }
-        let score = width - 0.01 * antipodal;
-        if best.as_ref().is_none_or(|b| score < b.0) {
-            best = Some((score, [lmin, lmax], width, grasp));
+        if offset_m != 0.0 {
+            lmin -= band_along_hand_m;
+            lmax -= band_along_hand_m;
         }
+        Some(BandGrasp {
+            score: width - 0.01 * antipodal,
+            lateral_ends_m: [lmin, lmax],
+            grasp,
+            band_offset_m: band_along_hand_m,
+        })
     }
-    let Some((_, lateral_ends_m, _, grasp)) = best else {
-        return Err(
-            "no yaw gives an antipodal grasp that fits the stroke and clears the bin".into(),
-        );
-    };
-    Ok(Proposal {
-        grasp,
-        lateral_half_extent_m: (lateral_ends_m[1] - lateral_ends_m[0]) / 2.0,
-        lateral_ends_m,
-        top_z_m: top_z,
-        object_points: idx.len(),
-    })
+
+    /// Whether the band's outline is antipodal: across the band (four bins of its width), the
+    /// extreme points along the closing axis lie on a line within the friction cone of
+    /// perpendicular. The top-face normals cannot tell a face from a corner; a slid band often
+    /// ends at the object's corners, where the fingers would close on two slanted edges.
+    fn outline_antipodal(&self, band: &[(usize, f64)], yaw: f64, offset_m: f64) -> bool {
+        const BINS: usize = 4;
+        let [finger_half_y, _] = self.gripper.finger_footprint_m();
+        let l = Vector2::new(-yaw.sin(), yaw.cos());
+        let mut lo = [f64::INFINITY; BINS];
+        let mut hi = [f64::NEG_INFINITY; BINS];
+        for &(i, s) in band {
+            let p = self.cloud.points_m[i];
+            let t = (Vector2::new(p[0], p[1]) - self.centroid).dot(&l) - offset_m;
+            let k = (((t + finger_half_y) / (2.0 * finger_half_y)) * BINS as f64)
+                .floor()
+                .clamp(0.0, (BINS - 1) as f64) as usize;
+            lo[k] = lo[k].min(s);
+            hi[k] = hi[k].max(s);
+        }
+        let spread = |v: &[f64; BINS]| {
+            let seen = v.iter().filter(|x| x.is_finite());
+            let (min, max) = seen.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+            max - min
+        };
+        let allowed_m =
+            self.cfg.assumed_friction * 2.0 * finger_half_y * (BINS - 1) as f64 / BINS as f64;
+        spread(&lo) <= allowed_m && spread(&hi) <= allowed_m
+    }
 }
 
 /// The lateral offset of a border-noise grasp ([`NoiseConfig::border_spread_m`]) from one
