@@ -30,6 +30,12 @@ reproduce episodes; ``reset(options={"object": ..., "seed": ..., "index": ...})`
 triple (paired comparisons of policies on the same grasps). ``info`` carries the triple and
 the privileged ground truth (the grasp's offset from the centre of mass, the physics' own
 label and drop time), which a policy must not observe.
+
+Vector envs (``gymnasium.make_vec(ENV_ID, num_envs=N, vectorization_mode="async")``: one
+process per sub-env) reset a terminated sub-env on the *next* step by default, which with
+one-step episodes spends every other step on resets: pass ``vector_kwargs={"autoreset_mode":
+gymnasium.vector.AutoresetMode.SAME_STEP}`` (the finished episode's ``info`` is then under
+``info["final_info"]``), or call ``reset(seed=[...])`` before each step.
 """
 
 from __future__ import annotations
@@ -146,8 +152,7 @@ class TactileRegraspEnv(gymnasium.Env[Observation, Any]):
             entries["background_left"] = image
             entries["background_right"] = image
         if self._preprocess is not None:
-            h, w = self._preprocess.input_hw
-            entries["model_input"] = spaces.Box(-np.inf, np.inf, (2, 3, h, w), np.float32)
+            entries["model_input"] = _model_input_space(self._preprocess)
         entries["regrasps_left"] = spaces.Discrete(self.max_regrasps + 1)
         return spaces.Dict(entries)
 
@@ -290,6 +295,20 @@ def model_input(imprints: Imprints, params: Any) -> npt.NDArray[np.float32]:
             mirror_width_px=params.mirror_width_px,
         )
     return out
+
+
+def _model_input_space(params: Any) -> spaces.Box:
+    """The bounds of :func:`model_input`: ``((img - bg) / 255 - mean) / std`` per channel, the
+    difference in [-1, 1] with background subtraction, [0, 1] without (plus a margin for the
+    float32 rounding)."""
+    h, w = params.input_hw
+    mean = np.asarray(params.mean, dtype=np.float64).reshape(1, 3, 1, 1)
+    std = np.asarray(params.std, dtype=np.float64).reshape(1, 3, 1, 1)
+    lowest = -1.0 if params.subtract_background else 0.0
+    shape = (2, 3, h, w)
+    low = np.broadcast_to((lowest - mean) / std - 1e-3, shape).astype(np.float32)
+    high = np.broadcast_to((1.0 - mean) / std + 1e-3, shape).astype(np.float32)
+    return spaces.Box(low, high, shape, np.float32)
 
 
 def _preprocess_params(preprocess: Any) -> Any:
