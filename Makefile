@@ -25,9 +25,17 @@ $(STAMPS)/native: $(STAMPS)/deps $(RUST_SRC) pyproject.toml
 		$(VENV)/bin/maturin develop --release --quiet
 	@touch $@
 
-$(VENV)/bin/regrasp: $(STAMPS)/deps $(RUST_SRC)
+# After the extension: `maturin develop` writes the package's own `regrasp` script (the
+# extension's copy of the command line, what a wheel installs) here, and the venv keeps the
+# cargo binary.
+$(VENV)/bin/regrasp: $(STAMPS)/deps $(STAMPS)/native $(RUST_SRC)
 	cargo build --release --locked -p regrasp-cli
 	install -m 755 target/release/regrasp $@
+
+# The optional extra `regrasp[ray]` (collect / eval on a Ray cluster), for the tests.
+$(STAMPS)/ray: $(STAMPS)/deps pyproject.toml
+	$(PY) -m pip install -q $$($(PY) -c 'import tomllib; print(*tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]["ray"])')
+	@touch $@
 
 setup: $(STAMPS)/native $(VENV)/bin/regrasp
 
@@ -42,7 +50,7 @@ lint: setup
 
 # --release: the tests share the optimised dependencies the CLI was just built with (one
 # full compile of rapier & co. instead of two) and the simulated episodes run at full speed.
-test: setup lint
+test: setup $(STAMPS)/ray lint
 	cargo test --workspace --locked --release
 	$(PY) -m pytest -q
 

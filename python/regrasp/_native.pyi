@@ -95,6 +95,18 @@ def pixel_shift_for_hand_motion(
     ``(dy, dz)`` in metres on pad ``"left"`` or ``"right"``: ``du = -(d . u_hat) W / w_u``,
     ``dv = -(d . v_hat) H / w_v`` with ``u_hat = +y`` (left) or ``-y`` (right), ``v_hat = -z``."""
 
+# The command line (python/native/src/cli.rs; entered through regrasp.command).
+def run_cli(
+    argv: list[str],
+    executable: str | os.PathLike[str],
+    packaged_model: str | os.PathLike[str] | None = None,
+) -> int:
+    """Runs the ``regrasp`` command line ``argv`` (``argv[0]`` the program's name) in this
+    interpreter, the GIL released, and returns its exit code (0; 2 after a one-line error;
+    128 + the signal's number when SIGINT or SIGTERM stopped a run). ``executable`` runs the
+    Python subcommands; ``packaged_model`` is the model shipped inside the installed package.
+    ``--help`` and ``--version`` exit the process."""
+
 # The MCAP dataset reader (python/native/src/dataset.rs).
 def read_grasps(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Reads an MCAP grasp log into a dict of numpy arrays (see ``regrasp.dataset``)."""

@@ -82,11 +82,17 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 
 
 def default_model() -> Path:
-    """``$REGRASP_MODEL`` if set, else the shipped ``assets/models/default.pt`` of the repository
+    """``$REGRASP_MODEL`` if set, else the shipped model: inside the installed package
+    (``regrasp/models/default.pt``, a wheel), else ``assets/models/default.pt`` of the repository
     this package lives in (the planner's default)."""
     env = os.environ.get("REGRASP_MODEL")
     if env:
         return Path(env)
+    from regrasp.command import packaged_model
+
+    packaged = packaged_model()
+    if packaged is not None:
+        return packaged
     return Path(__file__).resolve().parents[2] / "assets" / "models" / "default.pt"
 
 

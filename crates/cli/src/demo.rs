@@ -1,8 +1,9 @@
 //! `regrasp demo`: the main job end to end on the embedded defaults, small enough to finish in a
 //! few minutes on a laptop-class CPU.
 //!
-//! Each step runs this same binary with an ordinary subcommand, so the demo exercises exactly what a
-//! user types, and prints every command before it runs it.
+//! Each step runs this same command (the binary, or `python -m regrasp` in a Python host) with an
+//! ordinary subcommand, so the demo exercises exactly what a user types, and prints every command
+//! before it runs it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -37,7 +38,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
-    let exe = std::env::current_exe().context("cannot locate the regrasp executable")?;
+    let command = crate::host::self_command().context("cannot locate the regrasp executable")?;
+    let Some((exe, exe_args)) = command.split_first() else {
+        bail!("cannot locate the regrasp executable");
+    };
     let out = &args.out;
     let seed = args.seed.to_string();
     let train_mcap = out.join("train.mcap");
@@ -118,10 +122,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             k + 1,
             argv.join(" ")
         );
-        let status = Command::new(&exe)
+        let status = Command::new(exe)
+            .args(exe_args)
             .args(&argv)
             .status()
-            .with_context(|| format!("cannot run {}", exe.display()))?;
+            .with_context(|| format!("cannot run {}", Path::new(exe).display()))?;
         if !status.success() {
             bail!(
                 "step {}/{total} (regrasp {}) failed with {status}",

@@ -370,12 +370,10 @@ fn publish(report: &Report, out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Draws the bar chart (`regrasp.plots`, matplotlib) with the venv's python, a subprocess.
+/// Draws the bar chart (`regrasp.plots`, matplotlib) with the project's python
+/// ([`crate::python::interpreter`]), a subprocess.
 fn plot_chart(json: &Path, png: &Path) -> Result<()> {
-    let python = regrasp_planner::find_venv()
-        .map(|v| v.join("bin").join("python"))
-        .filter(|p| p.exists())
-        .unwrap_or_else(crate::python::interpreter);
+    let python = crate::python::interpreter();
     let output = std::process::Command::new(&python)
         .args(["-m", "regrasp.plots", "table2"])
         .arg(json)

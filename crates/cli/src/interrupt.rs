@@ -135,7 +135,8 @@ impl std::error::Error for Interrupted {}
 /// The command line of this process with `--resume` added (if it is not there), quoted for a
 /// POSIX shell: the exact command that continues the run, from the same folder.
 pub fn resume_command() -> String {
-    let mut args: Vec<String> = std::env::args_os()
+    let mut args: Vec<String> = crate::host::args()
+        .into_iter()
         .map(|a| a.to_string_lossy().into_owned())
         .collect();
     if !args.iter().skip(1).any(|a| a == "--resume") {

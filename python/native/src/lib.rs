@@ -6,6 +6,7 @@
 //! - [`sim`]: the simulated cell step by step (`Cell`, `Episode`, `candidate_motions`), its
 //!   configuration in [`sim_config`].
 
+mod cli;
 mod dataset;
 mod kernels;
 mod sim;
@@ -18,6 +19,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     kernels::register(m)?;
     dataset::register(m)?;
+    cli::register(m)?;
     sim::register(m)?;
     Ok(())
 }

@@ -1,18 +1,29 @@
 //! `--model` and the tactile policy's choice rule (`--min-gain`, `--smooth-mm`), shared by `plan`
 //! and `eval regrasp`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 use regrasp_planner::{ChoiceRule, ModelSpec, TorchScriptModel};
 
-/// The model of `--model`, else the default one.
+/// The model of `--model`, else the default one: `$REGRASP_MODEL`, the model shipped inside the
+/// installed Python package (a Python host), else the repository's
+/// ([`regrasp_planner::default_model_path`]). Nothing is read.
+pub fn model_path(model: Option<&Path>) -> anyhow::Result<PathBuf> {
+    if let Some(p) = model {
+        return Ok(p.to_path_buf());
+    }
+    if std::env::var_os("REGRASP_MODEL").is_none() {
+        if let Some(packaged) = crate::host::packaged_model().filter(|p| p.is_file()) {
+            return Ok(packaged);
+        }
+    }
+    Ok(regrasp_planner::default_model_path()?)
+}
+
+/// The model of `--model`, else the default one ([`model_path`]), loaded.
 pub fn load_model(model: Option<&Path>) -> anyhow::Result<TorchScriptModel> {
-    let path = match model {
-        Some(p) => p.to_path_buf(),
-        None => regrasp_planner::default_model_path()?,
-    };
-    Ok(TorchScriptModel::load(&path)?)
+    Ok(TorchScriptModel::load(model_path(model)?)?)
 }
 
 /// `--smooth-mm` (of `plan` and `eval regrasp`) in metres, or an error naming the flag.
