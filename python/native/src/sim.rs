@@ -586,4 +586,50 @@ mod tests {
     fn messages_are_one_line() {
         assert_eq!(one_line("a\n  b\tc "), "a b c");
     }
+
+    #[test]
+    fn errors_are_the_documented_exceptions_with_one_line_messages() {
+        Python::attach(|py| {
+            let state = to_py(SimError::EpisodeState("after\nthe shake".into()));
+            assert!(state.is_instance_of::<EpisodeStateError>(py));
+            assert!(state.is_instance_of::<PyRuntimeError>(py));
+            assert_eq!(
+                state.value(py).to_string(),
+                "episode state: after the shake"
+            );
+            let input = to_py(SimError::InvalidParameter {
+                name: "motion".into(),
+                reason: "NaN".into(),
+            });
+            assert!(input.is_instance_of::<SimInputError>(py));
+            assert!(input.is_instance_of::<PyValueError>(py));
+            let no_grasp = to_py(SimError::NoGrasp {
+                object: "metal_bar".into(),
+                reason: "on a wall".into(),
+            });
+            assert!(no_grasp.is_instance_of::<NoGraspError>(py));
+        });
+    }
+
+    #[test]
+    fn config_dicts_are_read_and_checked_by_key() {
+        Python::attach(|py| {
+            let config = PyDict::new(py);
+            config.set_item("gel_friction", 0.5).unwrap();
+            config.set_item("pad_contact", "rigid").unwrap();
+            config.set_item("noise_scale", py.None()).unwrap();
+            let options = options_from_dict(Some(&config)).unwrap();
+            assert_eq!(options.gel_friction, Some(0.5));
+            assert_eq!(options.pad_contact.as_deref(), Some("rigid"));
+            assert_eq!(options.noise_scale, None, "None keeps the default");
+            config.set_item("gel_friction", "high").unwrap();
+            let err = options_from_dict(Some(&config)).unwrap_err();
+            assert!(err.is_instance_of::<SimInputError>(py));
+            assert!(err.value(py).to_string().contains("gel_friction"));
+            let typo = PyDict::new(py);
+            typo.set_item("gel_fiction", 1.0).unwrap();
+            let err = options_from_dict(Some(&typo)).unwrap_err();
+            assert!(err.value(py).to_string().starts_with("unknown config key"));
+        });
+    }
 }
