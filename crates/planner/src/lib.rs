@@ -36,15 +36,14 @@ pub use candidates::{
     grid_candidates, lateral_candidates, retain_feasible, CandidateLayout, HandMotion,
     PAPER_HALF_RANGE_M, VERTICAL_HALF_RANGE_M,
 };
-pub use choice_rule::ChoiceRule;
+pub use choice_rule::{smooth_over_motions, ChoiceRule};
 pub use error::PlannerError;
 pub use imprints::GraspImprints;
 pub use kernel::imprint_similarity;
 pub use metadata::{MAX_INPUT_CHANNELS, MAX_INPUT_SIDE_PX};
 pub use model::{CandidateTensor, FnModel, ModelSpec, QualityModel, Scores};
 pub use policy::{
-    centroid_motion, lateral_end_visible, smooth_over_motions, Plan, PlanTiming, Planner, Policy,
-    RankedCandidate,
+    centroid_motion, lateral_end_visible, Plan, PlanTiming, Planner, Policy, RankedCandidate,
 };
 pub use torch::{torch_version, TorchScriptModel};
 pub use venv::{default_model_candidates, default_model_path, find_venv};

@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use regrasp_tactile::{Image, PadSide, SensorGeometry};
 
+use crate::choice_rule::{pick, rank_order, smooth_over_motions};
 use crate::imprints::GraspImprints;
 use crate::model::{CandidateTensor, QualityModel};
 use crate::{HandMotion, PlannerError};
@@ -347,15 +348,15 @@ impl<'m> Planner<'m> {
             }
             Policy::Tactile => {
                 let (ranked, timing) = self.rank(imprints)?;
-                let allowed = |r: &&RankedCandidate| {
-                    r.in_contact || r.motion.is_zero() || !self.contact_required
-                };
-                let best = ranked.iter().find(allowed).copied().unwrap_or(ranked[0]);
-                let keep = ranked.iter().find(|r| r.motion.is_zero()).copied();
-                let chosen = match keep {
-                    Some(keep) if best.score - keep.score < self.min_gain => keep.motion,
-                    _ => best.motion,
-                };
+                let motions: Vec<HandMotion> = ranked.iter().map(|r| r.motion).collect();
+                let score: Vec<f32> = ranked.iter().map(|r| r.score).collect();
+                let allowed: Vec<bool> = ranked
+                    .iter()
+                    .map(|r| r.in_contact || !self.contact_required)
+                    .collect();
+                // `ranked` is already in the rule's order.
+                let order: Vec<usize> = (0..ranked.len()).collect();
+                let chosen = motions[pick(&motions, &score, &order, &allowed, self.min_gain)];
                 Ok(Plan {
                     policy,
                     chosen,
@@ -549,70 +550,22 @@ impl ContactMasks {
     }
 }
 
-/// Each candidate's quality replaced by the Gaussian-kernel-weighted mean (standard deviation
-/// `sigma_m`, over the distance between motions) of all candidates' qualities; the qualities
-/// themselves when `sigma_m` is 0 (see [`Planner::with_smoothing`]). `quality` holds one value
-/// per candidate, in candidate order.
-///
-/// ```
-/// use regrasp_planner::{smooth_over_motions, HandMotion};
-/// let line: Vec<HandMotion> = (-1..=1).map(|k| HandMotion::new(0.006 * k as f64, 0.0)).collect();
-/// // A lone spike is spread over its neighbours; a constant line stays constant.
-/// let spiky = smooth_over_motions(&line, &[0.0, 0.9, 0.0], 0.005);
-/// assert!(spiky[1] < 0.9 && spiky[0] > 0.0 && (spiky[0] - spiky[2]).abs() < 1e-6);
-/// let flat = smooth_over_motions(&line, &[0.4; 3], 0.005);
-/// assert!(flat.iter().all(|q| (q - 0.4).abs() < 1e-6));
-/// assert_eq!(smooth_over_motions(&line, &[0.1, 0.2, 0.3], 0.0), vec![0.1, 0.2, 0.3]);
-/// ```
-pub fn smooth_over_motions(candidates: &[HandMotion], quality: &[f32], sigma_m: f64) -> Vec<f32> {
-    debug_assert_eq!(candidates.len(), quality.len(), "one quality per candidate");
-    if sigma_m <= 0.0 {
-        return quality.to_vec();
-    }
-    let two_var_m2 = 2.0 * sigma_m * sigma_m;
-    candidates
-        .iter()
-        .map(|a| {
-            let (mut sum, mut weight) = (0.0_f64, 0.0_f64);
-            for (b, &q) in candidates.iter().zip(quality) {
-                let (dy_m, dz_m) = (a.dy_m - b.dy_m, a.dz_m - b.dz_m);
-                let w = (-(dy_m * dy_m + dz_m * dz_m) / two_var_m2).exp();
-                sum += w * f64::from(q);
-                weight += w;
-            }
-            (sum / weight) as f32
-        })
-        .collect()
-}
-
-/// Sorts candidates by score, best first; ties → smaller |motion|, then input order.
+/// The candidates with their qualities and scores, in the rule's order ([`rank_order`]).
 fn rank_candidates(
     candidates: &[HandMotion],
     quality: &[f32],
     score: &[f32],
     in_contact: &[bool],
 ) -> Vec<RankedCandidate> {
-    let mut ranked: Vec<(usize, RankedCandidate)> = candidates
-        .iter()
-        .zip(quality.iter().zip(score))
-        .zip(in_contact)
-        .map(
-            |((&motion, (&quality, &score)), &in_contact)| RankedCandidate {
-                motion,
-                quality,
-                score,
-                in_contact,
-            },
-        )
-        .enumerate()
-        .collect();
-    ranked.sort_by(|(ia, a), (ib, b)| {
-        b.score
-            .total_cmp(&a.score)
-            .then(a.motion.norm_m().total_cmp(&b.motion.norm_m()))
-            .then(ia.cmp(ib))
-    });
-    ranked.into_iter().map(|(_, r)| r).collect()
+    rank_order(candidates, score)
+        .into_iter()
+        .map(|k| RankedCandidate {
+            motion: candidates[k],
+            quality: quality[k],
+            score: score[k],
+            in_contact: in_contact[k],
+        })
+        .collect()
 }
 
 /// The centroid-centring motion (the paper's heuristic baseline): the hand motion that brings the
