@@ -498,14 +498,14 @@ impl ContactMasks {
             let Some(background) = imprints.background(pad) else {
                 return Ok(None);
             };
-            let magnitude =
-                regrasp_tactile::contact_magnitude(imprints.image(pad).view(), background.view())?;
+            let map =
+                regrasp_tactile::contact_map(imprints.image(pad).view(), background.view(), &mask)?;
             let stride = width + 1;
             *table = vec![0u32; (height + 1) * stride];
             for v in 0..height {
                 let mut row_sum = 0u32;
                 for u in 0..width {
-                    row_sum += u32::from(magnitude[v * width + u] > mask.threshold);
+                    row_sum += u32::from(map.is_contact(u, v));
                     table[(v + 1) * stride + u + 1] = table[v * stride + u + 1] + row_sum;
                 }
             }

@@ -1,13 +1,19 @@
-//! Background subtraction against a no-contact reference and the contact-patch centroid, for the
-//! centroid-centering baseline policy.
+//! Contact detection against a no-contact reference and the contact-patch centroid, for the
+//! centroid-centering baseline policy, the planner's contact check and the failure diagnostics.
 //!
 //! # The contact mask
-//! Per pixel, the contact magnitude is the largest absolute channel difference to the no-contact
-//! reference, `m = max_c |img − bg|` (0–255). A pixel is in contact when `m > threshold`, and
-//! contributes to the centroid with weight `m − threshold`, so that pixels barely above the
-//! noise floor count little and the centroid moves continuously as the threshold is crossed.
-//! An image with fewer than `min_pixels` contact pixels has no contact: [`contact_centroid`]
-//! returns `None` (never NaN).
+//! Every function here goes through one detector, [`contact_map`] (the [`detect`] module): it
+//! divides out a smooth per-channel gain field between the frame and its reference (exposure,
+//! white balance, illumination drift, vignetting: what changes between a real sensor's
+//! background and its press frames), thresholds the residual's magnitude
+//! `m = max_c |residual_c|` at `T = max(threshold, k·σ)` (`σ` the residual's robust noise level),
+//! drops specks and fills the holes the press's flat top leaves. Where the gain field is flat
+//! within the noise (the simulator's own imprints: exact backgrounds, 1 DN noise) and the
+//! image is small (no smoothing), the residual is exactly `img − bg` and the mask is the global
+//! threshold's, `m > threshold`. A contact pixel contributes to the centroid with weight `m − T`,
+//! so that pixels barely above the noise floor count little and the centroid moves
+//! continuously as the threshold is crossed. An image with fewer than `min_pixels` contact
+//! pixels has no contact: [`contact_centroid`] returns `None` (never NaN).
 //!
 //! ```
 //! use regrasp_tactile::{contact_centroid, ContactMask, Image, PadSide, SensorGeometry};
@@ -15,7 +21,7 @@
 //! let bg = Image::zeros(4, 4, 1);
 //! let mut img = Image::zeros(4, 4, 1);
 //! img.as_bytes_mut()[4 + 3] = 200; // row 1, column 3
-//! let mask = ContactMask { threshold: 10, min_pixels: 1 };
+//! let mask = ContactMask { threshold: 10, min_pixels: 1, ..ContactMask::default() };
 //! let c = contact_centroid(&geometry, PadSide::Left, img.view(), bg.view(), &mask)
 //!     .unwrap()
 //!     .unwrap();
@@ -26,26 +32,93 @@
 //! assert!(contact_centroid(&geometry, PadSide::Left, bg.view(), bg.view(), &mask).unwrap().is_none());
 //! ```
 
+pub mod cases;
+pub mod detect;
+
+pub use detect::ContactMap;
+
 use crate::{ImageView, PadSide, SensorGeometry, TactileError};
 
-/// Parameters of the contact mask (see the [module docs](self)).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+/// Parameters of the contact detector (see the [module docs](self) and [`detect`]).
+///
+/// [`ContactMask::default`] is the detector for real and simulated sensors alike;
+/// [`ContactMask::global_threshold`] is the plain global threshold `max_c |img − bg| > threshold`
+/// (the detector before 2026-12-18), for comparisons.
+///
+/// ```
+/// use regrasp_tactile::ContactMask;
+/// let json = r#"{ "threshold": 12, "min_pixels": 8 }"#; // older configs still read
+/// let mask: ContactMask = serde_json::from_str(json).unwrap();
+/// assert_eq!(mask, ContactMask::default());
+/// assert!(!ContactMask::global_threshold().robust);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct ContactMask {
-    /// A pixel is in contact when its largest absolute channel difference to the reference
-    /// exceeds this (0–255).
+    /// The smallest threshold on the residual magnitude, DN (0–255): a pixel is in contact when
+    /// its largest absolute channel residual exceeds `max(threshold, noise_sigmas·σ)`.
     pub threshold: u8,
     /// Fewer contact pixels than this means no contact (guards against isolated noisy pixels).
     pub min_pixels: usize,
+    /// `k` of the noise threshold `k·σ`, `σ` the residual's robust (MAD) noise level. 0 turns it
+    /// off. Used only when `robust`.
+    pub noise_sigmas: f32,
+    /// Estimate and divide out the smooth gain field, smooth large images, estimate the noise,
+    /// drop specks ([`detect`]). False: the plain global threshold.
+    pub robust: bool,
+    /// Count the regions the mask encloses (the press's flat top) as contact, with weight 0.
+    pub fill_holes: bool,
 }
 
 impl Default for ContactMask {
-    /// `threshold = 12` (≈ 5 % of full scale), `min_pixels = 8`.
+    /// `threshold = 12` (≈ 5 % of full scale), `min_pixels = 8`, `noise_sigmas = 5`, robust,
+    /// holes filled.
     fn default() -> Self {
         Self {
             threshold: 12,
             min_pixels: 8,
+            noise_sigmas: 5.0,
+            robust: true,
+            fill_holes: true,
         }
     }
+}
+
+impl ContactMask {
+    /// The plain global threshold at the default `threshold` and `min_pixels`: `max_c |img − bg|
+    /// > 12`, no compensation, no hole filling (the contact mask before 2026-12-18).
+    pub fn global_threshold() -> Self {
+        Self {
+            robust: false,
+            fill_holes: false,
+            ..Self::default()
+        }
+    }
+}
+
+/// The contact detector's result for one image against its no-contact reference (see
+/// [`detect`]): the mask, the centroid weights, the threshold and noise level it used.
+///
+/// ```
+/// use regrasp_tactile::{contact_map, ContactMask, Image};
+/// let bg = Image::zeros(20, 20, 3);
+/// let mut img = bg.clone();
+/// for v in 5..10 {
+///     for u in 5..10 {
+///         img.as_bytes_mut()[(v * 20 + u) * 3] = 90;
+///     }
+/// }
+/// let map = contact_map(img.view(), bg.view(), &ContactMask::default()).unwrap();
+/// assert_eq!(map.area_px(), 25);
+/// assert!(map.is_contact(7, 7) && !map.is_contact(12, 7));
+/// assert!(!map.compensated());
+/// ```
+pub fn contact_map(
+    image: ImageView<'_>,
+    background: ImageView<'_>,
+    mask: &ContactMask,
+) -> Result<ContactMap, TactileError> {
+    detect::detect(image, background, mask)
 }
 
 /// The contact patch of one pad.
@@ -61,7 +134,8 @@ pub struct ContactCentroid {
     pub area_px: usize,
 }
 
-/// The per-pixel contact magnitude `max_c |img − bg|`, `H×W` row-major.
+/// The per-pixel raw difference magnitude `max_c |img − bg|`, `H×W` row-major (before any
+/// compensation: the contact functions use [`contact_map`]).
 ///
 /// ```
 /// use regrasp_tactile::{contact_magnitude, ImageView};
@@ -95,8 +169,8 @@ pub fn contact_magnitude(
         .collect())
 }
 
-/// The first and last image columns (`u`, pixel indices) that hold a contact pixel (see the
-/// [module docs](self)), or `None` when the image has fewer than `mask.min_pixels` contact
+/// The first and last image columns (`u`, pixel indices) that hold a contact pixel of
+/// [`contact_map`] (see the [module docs](self)), or `None` when the image has fewer than `mask.min_pixels` contact
 /// pixels. A contact that stops short of a lateral image border shows where an object ends
 /// along the pad's `u` axis.
 ///
@@ -106,7 +180,7 @@ pub fn contact_magnitude(
 /// let mut img = Image::zeros(2, 6, 1);
 /// img.as_bytes_mut()[2] = 200; // row 0, column 2
 /// img.as_bytes_mut()[6 + 4] = 200; // row 1, column 4
-/// let mask = ContactMask { threshold: 10, min_pixels: 1 };
+/// let mask = ContactMask { threshold: 10, min_pixels: 1, ..ContactMask::default() };
 /// assert_eq!(contact_column_span(img.view(), bg.view(), &mask).unwrap(), Some((2, 4)));
 /// assert_eq!(contact_column_span(bg.view(), bg.view(), &mask).unwrap(), None);
 /// ```
@@ -115,20 +189,19 @@ pub fn contact_column_span(
     background: ImageView<'_>,
     mask: &ContactMask,
 ) -> Result<Option<(usize, usize)>, TactileError> {
-    let magnitude = contact_magnitude(image, background)?;
-    let width = image.width_px().max(1);
-    let (mut first, mut last, mut area) = (usize::MAX, 0usize, 0usize);
-    for row in magnitude.chunks_exact(width) {
-        for (u, &m) in row.iter().enumerate() {
-            if m > mask.threshold {
-                first = first.min(u);
-                last = last.max(u);
-                area += 1;
-            }
-        }
-    }
-    if area == 0 || area < mask.min_pixels {
+    let map = contact_map(image, background, mask)?;
+    if map.area_px() == 0 || map.area_px() < mask.min_pixels {
         return Ok(None);
+    }
+    let width = map.width_px().max(1);
+    let (mut first, mut last) = (usize::MAX, 0usize);
+    for row in map.mask().chunks_exact(width) {
+        if let Some(u) = row.iter().position(|&c| c) {
+            first = first.min(u);
+        }
+        if let Some(u) = row.iter().rposition(|&c| c) {
+            last = last.max(u);
+        }
     }
     Ok(Some((first, last)))
 }
@@ -150,20 +223,23 @@ pub fn contact_centroid(
             [height, width, image.channels()],
         ));
     }
-    let magnitude = contact_magnitude(image, background)?;
-    let (mut sum_w, mut sum_u, mut sum_v, mut area) = (0.0f64, 0.0f64, 0.0f64, 0usize);
-    for (v, row) in magnitude.chunks_exact(width).enumerate() {
-        for (u, &m) in row.iter().enumerate() {
-            if m > mask.threshold {
-                let w = f64::from(m - mask.threshold);
+    let map = contact_map(image, background, mask)?;
+    let area = map.area_px();
+    if area == 0 || area < mask.min_pixels {
+        return Ok(None);
+    }
+    let (mut sum_w, mut sum_u, mut sum_v) = (0.0f64, 0.0f64, 0.0f64);
+    for (v, row) in map.weights().chunks_exact(width).enumerate() {
+        for (u, &w) in row.iter().enumerate() {
+            if w > 0.0 {
+                let w = f64::from(w);
                 sum_w += w;
                 sum_u += w * u as f64;
                 sum_v += w * v as f64;
-                area += 1;
             }
         }
     }
-    if area == 0 || area < mask.min_pixels {
+    if sum_w <= 0.0 {
         return Ok(None);
     }
     let pixel_uv = [sum_u / sum_w, sum_v / sum_w];

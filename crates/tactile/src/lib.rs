@@ -15,8 +15,8 @@ pub mod shift;
 
 pub use batch::{candidate_batch, candidate_batch_into, CandidateBatch, PadImages};
 pub use contact::{
-    centering_motion, contact_centroid, contact_column_span, contact_magnitude, ContactCentroid,
-    ContactMask,
+    centering_motion, contact_centroid, contact_column_span, contact_magnitude, contact_map,
+    ContactCentroid, ContactMap, ContactMask,
 };
 pub use error::TactileError;
 pub use geometry::{PadSide, SensorGeometry};

@@ -342,6 +342,7 @@ fn contact_centroid<'py>(
     let mask = ContactMask {
         threshold,
         min_pixels,
+        ..ContactMask::default()
     };
     let found = py
         .detach(|| regrasp_tactile::contact_centroid(&geometry, pad, img, bg, &mask))
@@ -378,6 +379,7 @@ fn contact_column_span(
     let mask = ContactMask {
         threshold,
         min_pixels,
+        ..ContactMask::default()
     };
     py.detach(|| regrasp_tactile::contact_column_span(img, bg, &mask))
         .map_err(value_error)

@@ -79,11 +79,13 @@
 //! assert_eq!(image.shape(), [96, 128, 3]);
 //! ```
 
+mod effects;
 mod gap;
 mod indentation;
 mod model;
 mod renderer;
 
+pub use effects::SensorEffects;
 pub use gap::GapField;
 pub use indentation::{ContactState, Indentation};
 pub use model::{GelLight, GelModel};
