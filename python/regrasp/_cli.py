@@ -9,10 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
-
-class RegraspInputError(Exception):
-    """Bad user input: a missing or malformed file, an empty dataset, an unknown object name or an
-    impossible parameter. The message names the file or parameter and the problem, on one line."""
+from regrasp.errors import RegraspInputError as RegraspInputError
 
 
 class ArgumentParser(argparse.ArgumentParser):

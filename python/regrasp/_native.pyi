@@ -84,6 +84,24 @@ def contact_column_span(
     ``min_pixels`` contact pixels. A span that stops short of a border shows an end of the
     object (the planner's ``lateral_end_visible``)."""
 
+def choose_candidate(
+    motions_m: npt.ArrayLike,
+    quality: npt.ArrayLike,
+    min_gain: float = 0.0,
+    smooth_mm: float = 0.0,
+    allowed: list[bool] | None = None,
+) -> int:
+    """The index of the candidate the planner's choice rule picks (Rust
+    ``regrasp_planner::ChoiceRule::choose``): qualities smoothed over the motions (K × 2,
+    ``(dy, dz)`` metres) by a Gaussian of ``smooth_mm``, the best allowed one (ties: the smaller
+    motion, then the earlier), or the zero motion when the best beats it by less than
+    ``min_gain``. ``ValueError`` with a one-line reason for bad input."""
+
+def smooth_over_motions(
+    motions_m: npt.ArrayLike, quality: npt.ArrayLike, smooth_mm: float
+) -> list[float]:
+    """The qualities smoothed over the motions as the planner's ``--smooth-mm`` does."""
+
 def pixel_shift_for_hand_motion(
     pad: str,
     motion_in_hand_m: tuple[float, float],

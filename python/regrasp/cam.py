@@ -24,8 +24,9 @@ from typing import Any
 import numpy as np
 import torch
 
-from regrasp._cli import ArgumentParser, RegraspInputError, non_negative_int, run_main
+from regrasp._cli import ArgumentParser, non_negative_int, run_main
 from regrasp.dataset import GraspDataset
+from regrasp.errors import RegraspInputError
 from regrasp.export import load_torchscript, preprocess_of
 
 

@@ -45,7 +45,6 @@ from tqdm import tqdm
 
 from regrasp._cli import (
     ArgumentParser,
-    RegraspInputError,
     fraction,
     non_negative_float,
     positive_float,
@@ -60,6 +59,7 @@ from regrasp.dataset import (
     read_records,
     with_simulated_regrasps,
 )
+from regrasp.errors import RegraspInputError
 from regrasp.export import (
     DEFAULT_SENSOR,
     choice_rule_of,
@@ -68,7 +68,9 @@ from regrasp.export import (
     write_with_choice_rule,
 )
 from regrasp.plots import grouped_bars, model_colour
-from regrasp.train import DECISION_BOUNDARY, CandidateChoices, candidate_choices, predict
+from regrasp.replay import CandidateChoices, candidate_choices
+from regrasp.statistics import mcnemar as mcnemar
+from regrasp.train import predict
 
 #: Columns of the per-object table: key in :meth:`CandidateChoices.summary`, header.
 COLUMNS: tuple[tuple[str, str], ...] = (
@@ -94,20 +96,6 @@ def default_model() -> Path:
     if packaged is not None:
         return packaged
     return Path(__file__).resolve().parents[2] / "assets" / "models" / "default.pt"
-
-
-def mcnemar(first: np.ndarray, second: np.ndarray) -> dict[str, float]:
-    """Exact two-sided McNemar test of two paired success vectors (labels): ``only_first`` and
-    ``only_second`` count the grasps exactly one of them holds, ``p_value`` is the binomial test
-    of those discordant grasps against ½ (1 when there are none)."""
-    from scipy.stats import binomtest
-
-    a = np.asarray(first) > DECISION_BOUNDARY
-    b = np.asarray(second) > DECISION_BOUNDARY
-    only_first, only_second = int(np.sum(a & ~b)), int(np.sum(~a & b))
-    n = only_first + only_second
-    p = 1.0 if n == 0 else float(binomtest(only_first, n, 0.5).pvalue)
-    return {"only_first": only_first, "only_second": only_second, "p_value": p}
 
 
 def _rows(choices: CandidateChoices) -> list[dict[str, Any]]:

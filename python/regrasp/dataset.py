@@ -35,7 +35,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from regrasp._cli import RegraspInputError
+from regrasp.errors import RegraspInputError
 
 #: The sensor's image size (rows, columns), the default model input size.
 SENSOR_SIZE_PX: tuple[int, int] = (96, 128)

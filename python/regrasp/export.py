@@ -36,8 +36,8 @@ from typing import Any
 
 import torch
 
-from regrasp._cli import RegraspInputError
 from regrasp.dataset import SENSOR_SIZE_PX, PreprocessParams
+from regrasp.errors import RegraspInputError
 from regrasp.model import GraspQualityNet
 
 #: Identifies the metadata layout.

@@ -35,7 +35,7 @@ from pathlib import Path
 import torch
 from torch import Tensor, nn
 
-from regrasp._cli import RegraspInputError
+from regrasp.errors import RegraspInputError
 
 #: Backbone names accepted by :class:`GraspQualityNet`.
 BACKBONES: tuple[str, ...] = ("small", "small_coord", "resnet18", "resnet50")

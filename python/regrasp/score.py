@@ -36,33 +36,20 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from regrasp._cli import ArgumentParser, RegraspInputError, positive_int, print_report, run_main
+from regrasp._cli import ArgumentParser, positive_int, print_report, run_main
 from regrasp.choice import (
     add_model_arguments,
     default_model,
     load_model,
-    mcnemar,
     only_objects,
 )
 from regrasp.dataset import GraspDataset, files_sha256, lateral_end_visible, read_records
+from regrasp.errors import RegraspInputError
 from regrasp.export import preprocess_of
 from regrasp.plots import grouped_bars, model_colour
-from regrasp.train import DECISION_BOUNDARY, predict
-
-
-def wilson_interval(hits: int, n: int) -> tuple[float, float]:
-    """The 95 % Wilson score interval of a proportion ``hits / n`` (scipy's
-    ``binomtest(...).proportion_ci(method="wilson")``; ``(0, 1)`` without grasps).
-
-    >>> [round(v, 3) for v in wilson_interval(509, 600)]
-    [0.817, 0.875]
-    """
-    from scipy.stats import binomtest
-
-    if n == 0:
-        return (0.0, 1.0)
-    ci = binomtest(hits, n).proportion_ci(confidence_level=0.95, method="wilson")
-    return (float(ci.low), float(ci.high))
+from regrasp.statistics import DECISION_BOUNDARY, mcnemar
+from regrasp.statistics import wilson_interval as wilson_interval
+from regrasp.train import predict
 
 
 def summarise(label: np.ndarray, predicted: np.ndarray) -> dict[str, Any]:

@@ -23,7 +23,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +33,7 @@ import torch.nn.functional as F
 
 from regrasp._cli import (
     ArgumentParser,
-    RegraspInputError,
     fraction,
-    non_negative_float,
     non_negative_int,
     positive_float,
     positive_int,
@@ -48,214 +46,37 @@ from regrasp.dataset import (
     cells_by_file,
     channel_stats,
     files_sha256,
-    lateral_end_visible,
     split_mask,
     warn_if_mixed_physics,
     with_simulated_regrasps,
 )
+from regrasp.errors import RegraspInputError
 from regrasp.export import DEFAULT_SENSOR, build_metadata, export_torchscript
 from regrasp.model import BACKBONES, GraspQualityNet
-
-#: Decision boundary between failed and successful grasps (on labels and predictions).
-DECISION_BOUNDARY = 0.5
-
-
-#: What :class:`TrainConfig` does with the executed regrasps of exploration data.
-REGRASP_SAMPLES: tuple[str, ...] = ("none", "simulated")
-
-#: Unit of the auxiliary offset target (:attr:`TrainConfig.offset_weight`): 5 cm, about the
-#: largest lateral noise offset of the paper's objects, so the target is of order one.
-OFFSET_SCALE_M = 0.05
-
-#: The loss weightings :class:`TrainConfig` accepts.
-BALANCES: tuple[str, ...] = ("none", "objects")
-
-
-def object_balance_weights(objects: np.ndarray, labels: np.ndarray) -> np.ndarray:
-    """Per-grasp loss weights under which each object's successes and failures weigh the same
-    (½ each of the object's grasp count; an object with one outcome only keeps weight 1)."""
-    weights = np.ones(len(labels), dtype=np.float32)
-    success = labels > DECISION_BOUNDARY
-    for obj in np.unique(objects):
-        mine = objects == obj
-        n, k = int(mine.sum()), int((success & mine).sum())
-        if 0 < k < n:
-            weights[mine & success] = 0.5 * n / k
-            weights[mine & ~success] = 0.5 * n / (n - k)
-    return weights
-
-
-#: The learning-rate schedules :class:`TrainConfig` accepts.
-SCHEDULES: tuple[str, ...] = ("cosine", "constant")
-
-#: The training-time augmentations :class:`TrainConfig` accepts.
-AUGMENTATIONS: tuple[str, ...] = ("none", "swap", "swap+flip", "swap+jitter")
-
-#: ``"swap+jitter"``: largest vertical stretch (fraction) and shift (fraction of the image
-#: height) of :func:`vertical_jitter`.
-JITTER_SCALE, JITTER_SHIFT = 0.25, 0.125
-
-
-def vertical_jitter(
-    left: torch.Tensor, right: torch.Tensor, generator: torch.Generator
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """Stretches each grasp's two imprints vertically (rows, the hand's z axis) by one random
-    factor ``1 / (1 ± JITTER_SCALE)`` (0.8–1.33) and shifts them by one random fraction
-    ``± JITTER_SHIFT`` of the height (bilinear, border values repeated). Columns — the
-    lateral axis, along which the planner moves and an object's ends show — are left exactly
-    as they are. Where along the pad's height a contact sits and how wide its stripe is
-    depend mostly on the object (its size, how it lies in the bin), so jittering them keeps the
-    network from naming the object by them and so from learning the objects' success rates
-    instead of the grasp's."""
-    n = left.shape[0]
-    theta = torch.zeros(n, 2, 3)
-    theta[:, 0, 0] = 1.0
-    theta[:, 1, 1] = 1.0 + JITTER_SCALE * (2.0 * torch.rand(n, generator=generator) - 1.0)
-    # affine_grid's coordinates span [-1, 1] over the height: a shift of 2·f moves by f heights.
-    theta[:, 1, 2] = 2.0 * JITTER_SHIFT * (2.0 * torch.rand(n, generator=generator) - 1.0)
-    grid = F.affine_grid(theta, list(left.shape), align_corners=False)
-    out = [
-        F.grid_sample(x, grid, mode="bilinear", padding_mode="border", align_corners=False)
-        for x in (left, right)
-    ]
-    return out[0], out[1]
-
-
-def augment_batch(
-    left: torch.Tensor, right: torch.Tensor, mode: str, generator: torch.Generator
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """Applies the symmetry augmentation ``mode`` (see :attr:`TrainConfig.augment`) to a batch of
-    N×C×H×W imprint pairs, each grasp drawn independently from ``generator``."""
-    if mode == "none":
-        return left, right
-    n = left.shape[0]
-    swap = (torch.rand(n, generator=generator) < 0.5).view(n, 1, 1, 1)
-    left, right = torch.where(swap, right, left), torch.where(swap, left, right)
-    if mode == "swap+flip":
-        flip = (torch.rand(n, generator=generator) < 0.5).view(n, 1, 1, 1)
-        left = torch.where(flip, left.flip(3), left)
-        right = torch.where(flip, right.flip(3), right)
-    if mode == "swap+jitter":
-        left, right = vertical_jitter(left, right, generator)
-    return left, right
-
-
-@dataclass
-class TrainConfig:
-    """Hyper-parameters of one training run (all stored in the model's metadata)."""
-
-    backbone: str = "small"
-    epochs: int = 20
-    batch_size: int = 32
-    lr: float = 1e-3
-    #: Fraction of each object's grasps held out for validation (0: none).
-    val_fraction: float = 0.1
-    #: Stop after this many epochs without a lower validation loss (None: never).
-    patience: int | None = None
-    seed: int = 0
-    #: Model input size (rows, columns); None: the sensor's image size.
-    input_size_px: tuple[int, int] | None = None
-    pretrained: str | None = None
-    #: An exported grasp-quality model (``regrasp train --out``) whose weights, all of them,
-    #: start this run instead of a random initialisation: fine-tuning, e.g. of a model trained on
-    #: generated objects (``collect --procedural``) on the paper's objects. Same backbone needed.
-    init_from: str | None = None
-    subtract_background: bool = True
-    #: torch intra-op threads (None: leave torch's default). One by default: the small CNN's
-    #: convolutions gain little from a second thread and lose badly when the cores are shared.
-    threads: int | None = 1
-    progress: bool = True
-    #: Preprocess each split once and keep it as float16 (see ``GraspDataset.cached``).
-    cache: bool = True
-    #: Training-time symmetry augmentation: ``"swap"`` exchanges the two pads of a random half of
-    #: each batch (the hand turned 180° about its vertical axis gives the same grasp with the pads
-    #: exchanged, and each pad's image axes are defined in its own frame); ``"swap+flip"`` also
-    #: mirrors the lateral image axis of both pads (the mirror-image world; exact for the contact
-    #: geometry, not for the sensor's light directions); ``"swap+jitter"`` adds
-    #: :func:`vertical_jitter` (stretch and shift along the pad's height only); ``"none"``.
-    augment: str = "swap"
-    #: ``"objects"`` weights each training grasp so that every object's successes and failures
-    #: carry equal total weight in the loss (an object's success rate then says nothing, so the
-    #: network cannot learn "big contact = heavy object = failure" across objects); ``"none"``.
-    balance: str = "none"
-    #: Learning-rate schedule: ``"cosine"`` anneals Adam's rate from ``lr`` to 0 over the run
-    #: (per batch), ``"constant"`` keeps it.
-    schedule: str = "cosine"
-    #: ``"simulated"`` adds, for every executed regrasp in the data (``regrasp collect
-    #: --random-regrasp-mm``), the shift + mirror of its initial imprints labelled with the
-    #: regrasp's outcome (:func:`regrasp.dataset.with_simulated_regrasps`): the planner's own
-    #: input, measured. ``"none"``: the paper's recipe, initial imprints only.
-    regrasp_samples: str = "none"
-    #: Weight of the within-grasp ranking loss (0: off). For every candidate group in the
-    #: training split (a real grasp with its simulated regrasps,
-    #: :meth:`regrasp.dataset.GraspRecords.candidate_groups`, so it needs
-    #: ``regrasp_samples="simulated"``), a Bradley–Terry term on every pair of its candidates,
-    #: ``BCE(σ(logit_i − logit_j), ½ + (label_i − label_j)/2)`` (:func:`ranking_loss`), on about
-    #: ``batch_size / 2`` rows of whole groups per step: it trains exactly what the planner uses,
-    #: the *order* of the candidates of one grasp, which the per-grasp BCE only gets through the
-    #: objects' success rates. With a dense exploration a group is the whole candidate line. An
-    #: addition to the paper's recipe.
-    pair_weight: float = 0.0
-    #: Weight of the auxiliary lateral-offset loss (0: off). A second dense layer on the same
-    #: joined features regresses each real grasp's ``|noise offset|`` (the lateral distance from
-    #: the proposal the collector drew, :attr:`regrasp.dataset.GraspRecords.offset_m`, in units of
-    #: :data:`OFFSET_SCALE_M`) with a smooth-L1 loss, so that the backbone learns where along the
-    #: object the pads closed from the sim's privileged knowledge of it. Training-only: the extra
-    #: layer is dropped, the exported model is the usual one. An addition to the paper's recipe;
-    #: measured in docs/notebook/ (it does not raise the accuracy).
-    offset_weight: float = 0.0
-
-    def check(self) -> None:
-        """Raises :class:`RegraspInputError` on an impossible parameter."""
-        if self.backbone not in BACKBONES:
-            raise RegraspInputError(
-                f"unknown backbone {self.backbone!r}; expected one of {', '.join(BACKBONES)}"
-            )
-        if self.epochs < 1 or self.batch_size < 1:
-            raise RegraspInputError("epochs and batch size must be at least 1")
-        if not math.isfinite(self.lr) or self.lr <= 0:
-            raise RegraspInputError(f"learning rate must be > 0, got {self.lr}")
-        if not 0.0 <= self.val_fraction < 1.0:
-            raise RegraspInputError(
-                f"validation fraction must be in [0, 1), got {self.val_fraction}"
-            )
-        for what, value, allowed in (
-            ("balance", self.balance, BALANCES),
-            ("schedule", self.schedule, SCHEDULES),
-            ("augmentation", self.augment, AUGMENTATIONS),
-            ("regrasp samples", self.regrasp_samples, REGRASP_SAMPLES),
-        ):
-            if value not in allowed:
-                raise RegraspInputError(
-                    f"unknown {what} {value!r}; expected one of {', '.join(allowed)}"
-                )
-        if not math.isfinite(self.pair_weight) or self.pair_weight < 0:
-            raise RegraspInputError(f"pair weight must be finite and >= 0, got {self.pair_weight}")
-        if self.pair_weight > 0 and self.regrasp_samples != "simulated":
-            raise RegraspInputError(
-                "--pair-weight needs --regrasp-samples simulated (its pairs are the simulated "
-                "regrasps of exploration data)"
-            )
-        if not math.isfinite(self.offset_weight) or self.offset_weight < 0:
-            raise RegraspInputError(
-                f"offset weight must be finite and >= 0, got {self.offset_weight}"
-            )
-        if self.init_from is not None and self.pretrained is not None:
-            raise RegraspInputError(
-                "--init-from and --pretrained both set the initial weights: give one"
-            )
-        if self.patience is not None and self.val_fraction == 0.0:
-            raise RegraspInputError("early stopping (--patience) needs a validation split")
-        if self.input_size_px is not None:
-            h, w = self.input_size_px
-            smallest = 16 if self.backbone.startswith("small") else 32
-            if h < smallest or w < smallest:
-                raise RegraspInputError(
-                    f"input size {h}x{w} is too small for backbone {self.backbone} "
-                    f"(at least {smallest}x{smallest})"
-                )
-            if h > 1024 or w > 1024:
-                raise RegraspInputError(f"input size {h}x{w} is larger than 1024x1024")
+from regrasp.recipe import (
+    AUGMENTATIONS as AUGMENTATIONS,
+)
+from regrasp.recipe import (
+    OFFSET_SCALE_M,
+    TrainConfig,
+    add_recipe_arguments,
+    augment_batch,
+    config_from_args,
+    object_balance_weights,
+)
+from regrasp.replay import (
+    CandidateChoices as CandidateChoices,
+)
+from regrasp.replay import (
+    candidate_choices as candidate_choices,
+)
+from regrasp.replay import (
+    planner_choice,
+)
+from regrasp.replay import (
+    smooth_over_motions as smooth_over_motions,
+)
+from regrasp.statistics import DECISION_BOUNDARY as DECISION_BOUNDARY
 
 
 @dataclass
@@ -419,173 +240,6 @@ def ranking_loss(
     i, j = torch.nonzero(same, as_tuple=True)
     target = (0.5 + 0.5 * (label[i] - label[j])).clamp(0.0, 1.0)
     return F.binary_cross_entropy_with_logits(logits[i] - logits[j], target)
-
-
-def _keeps_contact(records: GraspRecords, row: int) -> bool:
-    """Whether both imprints of ``row`` show contact against their backgrounds (the Rust
-    ``ContactMask`` defaults): on a simulated grasp, the planner's contact check."""
-    from regrasp import _native
-
-    return all(
-        _native.contact_column_span(
-            np.ascontiguousarray(getattr(records, pad)[row]),
-            np.ascontiguousarray(getattr(records, f"{pad}_background")[row]),
-        )
-        is not None
-        for pad in ("left", "right")
-    )
-
-
-@dataclass(frozen=True)
-class CandidateChoices:
-    """The tactile planner's choice replayed on densely explored grasps, one entry per grasp
-    (see :func:`candidate_choices`): labels of the outcome of each way of choosing."""
-
-    #: Object of each grasp.
-    objects: np.ndarray
-    #: Grasp id of each grasp.
-    grasp_ids: np.ndarray
-    #: Label of keeping the grasp (the zero motion).
-    keep: np.ndarray
-    #: Label of the plain argmax's candidate (the planner's default).
-    tactile: np.ndarray
-    #: Label of the best candidate that keeps contact on both pads (``--require-contact``).
-    tactile_require_contact: np.ndarray
-    #: The best label among the candidates (hindsight).
-    hindsight: np.ndarray
-    #: Whether the plain argmax moves the grasp.
-    moved: np.ndarray
-    #: Whether the grasp's imprints show a lateral end of the object
-    #: (:func:`regrasp.dataset.lateral_end_visible`, as in Table II's direction table).
-    end_visible: np.ndarray
-    #: The model's predicted quality of the grasp as it is (its own imprints, unshifted).
-    keep_predicted: np.ndarray
-
-    def __len__(self) -> int:
-        return len(self.keep)
-
-    def select(self, mask: np.ndarray) -> CandidateChoices:
-        """The grasps where ``mask`` holds."""
-        return CandidateChoices(**{f.name: getattr(self, f.name)[mask] for f in fields(self)})
-
-    def summary(self) -> dict[str, float]:
-        """Success rates (label > 0.5) of each way of choosing, the fraction of grasps moved, the
-        number of grasps, and the metric's accuracy on the grasps as they are (Table I's measure,
-        decision boundary 0.5, on these initial grasps)."""
-
-        def holds(values: np.ndarray) -> np.ndarray:
-            return values > DECISION_BOUNDARY
-
-        def rate(values: np.ndarray) -> float:
-            return float(np.mean(holds(values)))
-
-        return {
-            "planner_grasps": float(len(self)),
-            "keep_success": rate(self.keep),
-            "planner_success": rate(self.tactile),
-            "planner_success_require_contact": rate(self.tactile_require_contact),
-            "hindsight_success": rate(self.hindsight),
-            "planner_moved": float(np.mean(self.moved)),
-            "metric_accuracy": float(np.mean(holds(self.keep_predicted) == holds(self.keep))),
-        }
-
-
-def candidate_choices(
-    pred: np.ndarray,
-    dataset: GraspDataset,
-    min_gain: float = 0.0,
-    max_motion_m: float = math.inf,
-    smoothing_m: float = 0.0,
-) -> CandidateChoices | None:
-    """What the tactile planner would have chosen on the densely explored grasps of ``dataset``
-    (``regrasp collect --explore-every-motion``), given the qualities ``pred`` predicted for
-    every row (dataset order), and the measured outcome of that choice. For every real grasp with
-    at least two non-zero simulated motions, the candidates are the grasp itself (the zero
-    motion: its imprints unshifted, its outcome its own label) and its non-zero simulated
-    motions (each outcome the label that motion got when executed); the argmax is "executed" by
-    looking its outcome up, as the plain argmax (the planner's default) and with the contact
-    check of ``--require-contact`` (a candidate whose simulated imprints lose contact on a pad
-    is never chosen); with ``min_gain`` > 0 the grasp is kept unless the chosen candidate's
-    predicted quality beats keeping it by at least that much (the planner's ``--min-gain``), and
-    only motions up to ``max_motion_m`` are candidates (``--max-motion-mm``; the hindsight
-    bound is then over those too); with ``smoothing_m`` > 0 the candidates are ranked by their
-    qualities smoothed over the motions (:func:`smooth_over_motions`, the planner's
-    ``--smooth-mm``). None without such grasps."""
-    records = dataset.records
-    if records.simulated_motion_m is None:
-        return None
-    labels = dataset.labels
-
-    def choose(pool: np.ndarray, score: np.ndarray) -> int:
-        """Row of the planner's choice among ``pool`` (the grasp itself first), whose
-        scores are ``score``."""
-        k = int(np.argmax(score))
-        return int(pool[0] if score[k] - score[0] < min_gain else pool[k])
-
-    rows: list[int] = []
-    keep, plain, checked, best, moved, keep_predicted = [], [], [], [], [], []
-    for real, sim in records.candidate_groups():
-        motion = records.simulated_motion_m[sim]
-        zero = np.all(np.abs(motion) < 1e-9, axis=1)
-        reachable = np.linalg.norm(motion, axis=1) <= max_motion_m + 1e-9
-        candidates = np.concatenate([[real], sim[~zero & reachable]])
-        if len(candidates) < 3:
-            continue
-        in_contact = np.asarray([True] + [_keeps_contact(records, r) for r in candidates[1:]])
-        motions = np.concatenate([np.zeros((1, 2)), motion[~zero & reachable]])
-        score = smooth_over_motions(motions, pred[candidates], smoothing_m)
-        pick = choose(candidates, score)
-        rows.append(real)
-        keep.append(labels[real])
-        plain.append(labels[pick])
-        checked.append(labels[choose(candidates[in_contact], score[in_contact])])
-        best.append(labels[candidates].max())
-        moved.append(pick != real)
-        keep_predicted.append(pred[real])
-    if not rows:
-        return None
-    return CandidateChoices(
-        objects=records.objects[rows],
-        grasp_ids=records.grasp_ids[rows],
-        keep=np.asarray(keep, dtype=np.float32),
-        tactile=np.asarray(plain, dtype=np.float32),
-        tactile_require_contact=np.asarray(checked, dtype=np.float32),
-        hindsight=np.asarray(best, dtype=np.float32),
-        moved=np.asarray(moved, dtype=bool),
-        end_visible=lateral_end_visible(records.select(np.asarray(rows))),
-        keep_predicted=np.asarray(keep_predicted, dtype=np.float32),
-    )
-
-
-def smooth_over_motions(motions_m: np.ndarray, quality: np.ndarray, sigma_m: float) -> np.ndarray:
-    """Each candidate's quality replaced by the mean of all candidates' qualities weighted by a
-    Gaussian (standard deviation ``sigma_m``) of the distance between their motions
-    (``motions_m``: K×2, metres): the planner's ``--smooth-mm`` (Rust
-    ``regrasp_planner::smooth_over_motions``). ``quality`` itself (as float64) when ``sigma_m``
-    is 0.
-
-    >>> import numpy as np
-    >>> line = np.array([[-0.006, 0.0], [0.0, 0.0], [0.006, 0.0]])
-    >>> smooth_over_motions(line, np.array([0.0, 0.9, 0.0]), 0.005).round(3).tolist()
-    [0.284, 0.456, 0.284]
-    """
-    quality = np.asarray(quality, dtype=np.float64)
-    if sigma_m <= 0:
-        return quality
-    d2 = ((motions_m[:, None, :] - motions_m[None, :, :]) ** 2).sum(axis=-1)
-    weight = np.exp(-d2 / (2.0 * sigma_m**2))
-    return weight @ quality / weight.sum(axis=1)
-
-
-def planner_choice(pred: np.ndarray, dataset: GraspDataset) -> dict[str, float] | None:
-    """:meth:`CandidateChoices.summary` of :func:`candidate_choices`: an offline proxy of Table
-    II measured on the training objects' own grasps, so that a recipe can be chosen without
-    looking at the test objects. ``planner_success`` is the plain argmax (the planner's
-    default), ``planner_success_require_contact`` the choice with the contact check; also the
-    success of keeping every grasp and of the best candidate (hindsight), the fraction of
-    grasps moved and the number of grasps. None without densely explored grasps."""
-    choices = candidate_choices(pred, dataset)
-    return None if choices is None else choices.summary()
 
 
 @torch.no_grad()
@@ -963,50 +617,6 @@ def train_files(
     return metadata
 
 
-def add_recipe_arguments(p: argparse.ArgumentParser) -> None:
-    """Adds the training-recipe options shared by ``regrasp train`` and ``regrasp eval quality``:
-    ``--schedule`` and ``--augment`` (defaults from :class:`TrainConfig`)."""
-    p.add_argument(
-        "--schedule",
-        choices=SCHEDULES,
-        default=TrainConfig.schedule,
-        help="learning-rate schedule (default %(default)s)",
-    )
-    p.add_argument(
-        "--augment",
-        choices=AUGMENTATIONS,
-        default=TrainConfig.augment,
-        help="training-time symmetry augmentation (default %(default)s)",
-    )
-    p.add_argument(
-        "--balance",
-        choices=BALANCES,
-        default=TrainConfig.balance,
-        help="loss weighting: 'objects' gives each object's successes and failures equal weight",
-    )
-    p.add_argument(
-        "--regrasp-samples",
-        choices=REGRASP_SAMPLES,
-        default=TrainConfig.regrasp_samples,
-        help="'simulated': also train on shift+mirror imprints labelled by executed regrasps "
-        "(data from `regrasp collect --random-regrasp-mm`)",
-    )
-    p.add_argument(
-        "--offset-weight",
-        type=non_negative_float,
-        default=TrainConfig.offset_weight,
-        help="weight of a training-only auxiliary loss regressing each grasp's |noise offset| "
-        "from the joined features (default %(default)s: off)",
-    )
-    p.add_argument(
-        "--pair-weight",
-        type=non_negative_float,
-        default=TrainConfig.pair_weight,
-        help="weight of the within-grasp ranking loss over each grasp's simulated candidates "
-        "(needs --regrasp-samples simulated; default %(default)s: off)",
-    )
-
-
 def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
     """The command-line interface of ``python -m regrasp.train``."""
     p = ArgumentParser(prog=prog, description="Train the tactile grasp-quality network.")
@@ -1040,27 +650,7 @@ def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of ``python -m regrasp.train``."""
     args = build_parser().parse_args(argv)
-    config = TrainConfig(
-        backbone=args.backbone,
-        epochs=args.epochs,
-        batch_size=args.batch_size,
-        lr=args.lr,
-        val_fraction=args.val_fraction,
-        patience=args.patience,
-        seed=args.seed,
-        input_size_px=tuple(args.input_size) if args.input_size else None,
-        pretrained=args.pretrained,
-        init_from=args.init_from,
-        subtract_background=not args.no_background,
-        threads=args.threads,
-        progress=not args.quiet,
-        augment=args.augment,
-        schedule=args.schedule,
-        balance=args.balance,
-        regrasp_samples=args.regrasp_samples,
-        pair_weight=args.pair_weight,
-        offset_weight=args.offset_weight,
-    )
+    config = config_from_args(args)
     metadata = train_files(args.data, args.out, config, objects=args.objects)
     m = metadata["training"]["metrics"]
     summary = f"wrote {args.out}: train accuracy {m['train_accuracy']:.3f}"

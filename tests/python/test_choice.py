@@ -111,7 +111,8 @@ def test_choice_replays_the_files_own_labels(dense_file, tmp_path):
 def test_smoothing_is_a_normalised_gaussian_kernel_mean():
     rng = np.random.default_rng(0)
     grid = np.array([[dy, dz] for dz in (-0.006, 0.0, 0.006) for dy in (-0.006, 0.0, 0.006)])
-    quality = rng.uniform(size=len(grid))
+    # float32, as the model's qualities are (the smoothing is the planner's, in Rust).
+    quality = rng.uniform(size=len(grid)).astype(np.float32)
     out = smooth_over_motions(grid, quality, 0.004)
     for k, m in enumerate(grid):
         w = np.exp(-np.sum((grid - m) ** 2, axis=1) / (2 * 0.004**2))
@@ -138,6 +139,10 @@ def test_python_and_rust_smoothing_agree(dense_file, regrasp_binary):
     expected = smooth_over_motions(motions, quality, 0.005)
     assert np.allclose([r["score"] for r in ranked], expected, atol=1e-6)
     assert plan["chosen_motion_in_hand_m"] == ranked[0]["motion_in_hand_m"]
+    # The offline replay chooses by the planner's own rule: the same candidate.
+    from regrasp import _native
+
+    assert _native.choose_candidate(motions, quality.astype(np.float32), smooth_mm=5.0) == 0
 
 
 def test_choice_through_the_cli_on_one_object(dense_file, tmp_path, regrasp_binary):
