@@ -60,22 +60,10 @@ pub(crate) fn mesh_parts(path: &Path, scale: [f64; 3]) -> Result<Vec<(Pose, Shar
     Ok(parts)
 }
 
-/// The file a URDF `<mesh filename>` names: `package://pkg/` and `file://` prefixes stripped,
-/// relative paths taken from `base_dir` (the URDF's folder).
+/// The file a URDF `<mesh filename>` names ([`crate::package::resolve_uri`]: `package://` by
+/// the ROS convention, `file://` and relative paths from `base_dir`, the URDF's folder).
 pub(crate) fn resolve_mesh(filename: &str, base_dir: &Path) -> PathBuf {
-    let stripped = if let Some(rest) = filename.strip_prefix("package://") {
-        rest.split_once('/').map(|(_, p)| p).unwrap_or(rest)
-    } else if let Some(rest) = filename.strip_prefix("file://") {
-        rest
-    } else {
-        filename
-    };
-    let p = Path::new(stripped);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        base_dir.join(p)
-    }
+    crate::package::resolve_uri(filename, base_dir)
 }
 
 type MeshData = (Vec<Vector>, Vec<[u32; 3]>);

@@ -7,7 +7,8 @@
 //!   they are merged into one body (any other joint type is an error).
 //! * Collisions: `box`, `cylinder` (axis along the part's z, as in URDF), `sphere`, `capsule`
 //!   (axis along z) and `mesh` (OBJ or STL, path relative to the URDF's folder; `package://pkg/`
-//!   and `file://` prefixes are stripped; the `scale` attribute is honoured). Meshes are split into
+//!   by the ROS convention, [`crate::package`]; `file://` URIs; the `scale` attribute is
+//!   honoured). Meshes are split into
 //!   convex parts with parry's VHACD.
 //! * `<inertial>`: the mass (must be positive in total, never negative), the centre of mass (the
 //!   `<origin>`, which is where the object really has it: off-centre masses make off-centre grasps
