@@ -24,8 +24,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,121 +33,20 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from regrasp.cells import CELL_NOT_RECORDED as CELL_NOT_RECORDED
+from regrasp.cells import PHYSICS_DEFAULTS as PHYSICS_DEFAULTS
+from regrasp.cells import PHYSICS_FIELDS as PHYSICS_FIELDS
+from regrasp.cells import cells_by_file as cells_by_file
+from regrasp.cells import describe_physics as describe_physics
+from regrasp.cells import merge_cells
+from regrasp.cells import physics_calibrations as physics_calibrations
+from regrasp.cells import warn_if_mixed_physics as warn_if_mixed_physics
 from regrasp.errors import RegraspInputError
-
-#: The sensor's image size (rows, columns), the default model input size.
-SENSOR_SIZE_PX: tuple[int, int] = (96, 128)
-#: The largest model input height or width (``regrasp_planner::MAX_INPUT_SIDE_PX``): a model's
-#: metadata is refused beyond it rather than allocating its probe batch.
-MAX_INPUT_SIDE_PX = 2048
-
-
-@dataclass(frozen=True)
-class PreprocessParams:
-    """Parameters of the documented preprocessing, with the field names and JSON layout the Rust
-    ``Preprocess`` struct (``crates/tactile/src/preprocess.rs``) deserialises from
-    ``metadata.json``: ``{"input_hw": [h, w], "mean": [..], "std": [..],
-    "background": "subtract" | "none", "mirror_width_px": 15}``.
-
-    Model input for channel ``c`` at model pixel ``(i, j)``:
-    ``((img[src] − bg[src]) / 255 − mean[c]) / std[c]``, ``src`` the sensor pixel the nearest
-    resize sends ``(i, j)`` to; ``bg = 0`` when ``background`` is ``"none"``.
-    """
-
-    #: Model input size (rows, columns) in pixels.
-    input_hw: tuple[int, int] = SENSOR_SIZE_PX
-    #: Per-channel mean subtracted after scaling by 1/255 (R, G, B).
-    mean: tuple[float, ...] = (0.0, 0.0, 0.0)
-    #: Per-channel standard deviation divided by (R, G, B).
-    std: tuple[float, ...] = (1.0, 1.0, 1.0)
-    #: ``"subtract"`` (the per-pad background image is subtracted) or ``"none"``.
-    background: str = "subtract"
-    #: Mirror band width of the planner's shift + mirror fill (the paper's 15 px).
-    mirror_width_px: int = 15
-
-    def __post_init__(self) -> None:
-        h, w = self.input_hw
-        if h < 1 or w < 1:
-            raise RegraspInputError(f"input size must be at least 1x1 pixels, got {h}x{w}")
-        if h > MAX_INPUT_SIDE_PX or w > MAX_INPUT_SIDE_PX:
-            raise RegraspInputError(
-                f"input size must be at most {MAX_INPUT_SIDE_PX} pixels per side, got {h}x{w}"
-            )
-        if len(self.mean) != 3 or len(self.std) != 3:
-            raise RegraspInputError("mean and std need three values (R, G, B)")
-        for s in self.std:
-            if not math.isfinite(s) or s <= 0:
-                raise RegraspInputError(f"std values must be finite and > 0, got {self.std}")
-        for m in self.mean:
-            if not math.isfinite(m):
-                raise RegraspInputError(f"mean values must be finite, got {self.mean}")
-        if self.background not in ("subtract", "none"):
-            raise RegraspInputError(
-                f"background must be 'subtract' or 'none', not {self.background!r}"
-            )
-        if self.mirror_width_px < 1:
-            raise RegraspInputError("mirror_width_px must be at least 1")
-
-    @property
-    def subtract_background(self) -> bool:
-        """Whether the background image is subtracted."""
-        return self.background == "subtract"
-
-    def to_json(self) -> dict[str, Any]:
-        """The dict written under ``"preprocess"`` in ``metadata.json``."""
-        return {
-            "input_hw": [int(v) for v in self.input_hw],
-            "mean": [float(v) for v in self.mean],
-            "std": [float(v) for v in self.std],
-            "background": self.background,
-            "mirror_width_px": int(self.mirror_width_px),
-        }
-
-    @classmethod
-    def from_json(cls, data: dict[str, Any]) -> PreprocessParams:
-        """Inverse of :meth:`to_json`."""
-        try:
-            return cls(
-                input_hw=(int(data["input_hw"][0]), int(data["input_hw"][1])),
-                mean=tuple(float(v) for v in data["mean"]),
-                std=tuple(float(v) for v in data["std"]),
-                background=str(data["background"]),
-                mirror_width_px=int(data.get("mirror_width_px", 15)),
-            )
-        except (KeyError, IndexError, TypeError, ValueError, AttributeError, OverflowError) as err:
-            # OverflowError: int(Infinity), which json reads from "input_hw": [Infinity, 8].
-            raise RegraspInputError(f"malformed preprocess parameters: {err!r}") from None
-
-    def with_stats(self, mean: Sequence[float], std: Sequence[float]) -> PreprocessParams:
-        """A copy with new normalisation statistics."""
-        return dataclasses.replace(
-            self, mean=tuple(float(v) for v in mean), std=tuple(float(v) for v in std)
-        )
-
-
-def preprocess_batch(
-    images: np.ndarray, backgrounds: np.ndarray | None, params: PreprocessParams
-) -> np.ndarray:
-    """Preprocesses N sensor images (N×H×W×3 uint8) with their backgrounds (N×H×W×3 uint8, or
-    ``None``) into an N×3×h×w float32 array, one Rust kernel call per image."""
-    from regrasp import _native
-
-    out = np.empty((len(images), 3, *params.input_hw), dtype=np.float32)
-    h, w = params.input_hw
-    for index in range(len(images)):
-        bg = None
-        if backgrounds is not None and params.subtract_background:
-            bg = np.ascontiguousarray(backgrounds[index])
-        out[index] = _native.preprocess(
-            np.ascontiguousarray(images[index]),
-            bg,
-            height_px=h,
-            width_px=w,
-            mean=list(params.mean),
-            std=list(params.std),
-            mirror_width_px=params.mirror_width_px,
-        )
-    return out
+from regrasp.preprocessing import MAX_INPUT_SIDE_PX as MAX_INPUT_SIDE_PX
+from regrasp.preprocessing import SENSOR_SIZE_PX as SENSOR_SIZE_PX
+from regrasp.preprocessing import PreprocessParams as PreprocessParams
+from regrasp.preprocessing import preprocess_batch as preprocess_batch
+from regrasp.synthetic import synthetic_grasps as synthetic_grasps
 
 
 @dataclass
@@ -264,7 +161,7 @@ class GraspRecords:
                 if any(p.simulated_motion_m is not None for p in parts)
                 else None
             ),
-            cells=_merge_cells(parts),
+            cells=merge_cells([p.cells for p in parts]),
         )
 
     def candidate_groups(self) -> list[tuple[int, np.ndarray]]:
@@ -437,72 +334,6 @@ def _regrasp_samples(records: GraspRecords) -> list[tuple[int, tuple[float, floa
                 seen.add(key)
                 out.append((row, motion, label))
     return out
-
-
-CELL_NOT_RECORDED = "not recorded"
-"""The :attr:`GraspRecords.cells` key of grasps whose file does not record their cell."""
-
-PHYSICS_FIELDS = ("gel_friction", "solver_iterations", "coulomb_friction", "dt_s", "pad_contact")
-"""The fields of a cell calibration that are the contact physics (the rest is the noise)."""
-
-PHYSICS_DEFAULTS: dict[str, Any] = {"pad_contact": "rigid"}
-"""Values of physics fields a cell record leaves out: ``pad_contact`` is absent for the rigid
-pads (records written before the soft pad contact, 2026-12-18, and ``--pad-contact rigid``)."""
-
-
-def _merge_cells(parts: Sequence[GraspRecords]) -> dict[str, dict[str, int]]:
-    merged: dict[str, dict[str, int]] = {}
-    for part in parts:
-        for source, counts in part.cells.items():
-            into = merged.setdefault(source, {})
-            for cell, n in counts.items():
-                into[cell] = into.get(cell, 0) + n
-    return merged
-
-
-def physics_calibrations(cells: dict[str, dict[str, int]]) -> list[dict[str, Any]]:
-    """The distinct contact physics (:data:`PHYSICS_FIELDS`) among :attr:`GraspRecords.cells`,
-    sorted; grasps whose cell is not recorded are left out."""
-    distinct = {
-        json.dumps(
-            {k: json.loads(cell).get(k, PHYSICS_DEFAULTS.get(k)) for k in PHYSICS_FIELDS},
-            sort_keys=True,
-        )
-        for counts in cells.values()
-        for cell in counts
-        if cell != CELL_NOT_RECORDED
-    }
-    return [json.loads(d) for d in sorted(distinct)]
-
-
-def cells_by_file(cells: dict[str, dict[str, int]]) -> dict[str, list[dict[str, Any]]]:
-    """:attr:`GraspRecords.cells` as a results record states it: per file, each calibration
-    (a dict; None where not recorded) with its number of grasps."""
-    return {
-        source: [
-            {"cell": None if c == CELL_NOT_RECORDED else json.loads(c), "grasps": n}
-            for c, n in counts.items()
-        ]
-        for source, counts in cells.items()
-    }
-
-
-def describe_physics(physics: Sequence[dict[str, Any]]) -> str:
-    """:func:`physics_calibrations` in words, e.g. ``"coulomb_friction False, dt_s 0.002, ..."``
-    (calibrations separated by ``;``)."""
-    return "; ".join(", ".join(f"{k} {v}" for k, v in p.items()) for p in physics)
-
-
-def warn_if_mixed_physics(cells: dict[str, dict[str, int]], command: str) -> None:
-    """Prints one warning line to stderr when the files of ``cells`` mix contact physics
-    (:func:`physics_calibrations`)."""
-    physics = physics_calibrations(cells)
-    if len(physics) > 1:
-        print(
-            f"regrasp {command}: warning: the data mixes {len(physics)} contact calibrations "
-            f"({describe_physics(physics)}); each file's are listed in the results (cells)",
-            file=sys.stderr,
-        )
 
 
 def _pick(data: dict[str, Any], names: Sequence[str], source: str) -> Any:
@@ -821,66 +652,3 @@ def channel_stats(dataset: GraspDataset, max_grasps: int = 512) -> tuple[list[fl
     mean = both.mean(dim=(0, 2, 3))
     std = both.std(dim=(0, 2, 3)).clamp_min(1e-3)
     return [float(v) for v in mean], [float(v) for v in std]
-
-
-def synthetic_grasps(
-    objects: Sequence[str] = ("bar_a", "bar_b"),
-    grasps_per_object: int = 30,
-    seed: int = 0,
-    size_px: tuple[int, int] = SENSOR_SIZE_PX,
-) -> dict[str, Any]:
-    """A synthetic stand-in for :func:`regrasp.read_grasps` output, for tests and smoke runs.
-
-    Each imprint is a bright horizontal bar (a long object pressed into the gel) on a noisy gel
-    background. The grasp's lateral offset from the object's centre decides the label and how
-    much of the bar the pad sees: a centred grasp (|offset| < 0.2) holds (label 1) and its bar
-    spans the whole pad; an off-centre grasp fails (label < 0.5, Eq. 1's failure branch) and the
-    object's end shows inside the image, on opposite sides for the two pads. Grasp
-    ``(object, i)`` depends on ``(seed, object, i)`` alone.
-    """
-    h, w = size_px
-    n = len(objects) * grasps_per_object
-    left = np.empty((n, h, w, 3), np.uint8)
-    right = np.empty((n, h, w, 3), np.uint8)
-    bg_left = np.empty_like(left)
-    bg_right = np.empty_like(left)
-    label = np.empty(n, np.float32)
-    names = []
-    ids = np.empty(n, np.int64)
-    offsets_m = np.empty(n, np.float64)
-    vv, uu = np.mgrid[0:h, 0:w].astype(np.float32)
-    colour = np.array([1.0, 0.7, 0.4], np.float32)
-    k = 0
-    for obj_index, obj in enumerate(objects):
-        half_height = (0.12 + 0.05 * obj_index) * h
-        for i in range(grasps_per_object):
-            digest = hashlib.sha256(f"{seed}:{obj}:{i}".encode()).digest()
-            rng = np.random.default_rng(int.from_bytes(digest[:8], "little"))
-            gel = np.clip(120 + 6 * rng.standard_normal((h, w, 3)), 0, 255).astype(np.float32)
-            offset = float(rng.uniform(-0.45, 0.45))
-            centre_v = h / 2 + rng.uniform(-0.1, 0.1) * h
-            held = abs(offset) < 0.2
-            # Column (in pixels) where the object ends; beyond the image when the grasp is centred.
-            end_u = w * (0.9 - 0.7 * (abs(offset) - 0.2) / 0.25) if not held else 2.0 * w
-            for img, bg, sign in ((left, bg_left, 1.0), (right, bg_right, -1.0)):
-                u = uu if sign * offset < 0 else (w - 1) - uu
-                bar = np.exp(-(((vv - centre_v) / half_height) ** 4)) / (
-                    1 + np.exp((u - end_u) / 2.0)
-                )
-                bg[k] = gel.astype(np.uint8)
-                img[k] = np.clip(gel + 80 * bar[..., None] * colour, 0, 255).astype(np.uint8)
-            label[k] = 1.0 if held else 0.5 * float(rng.uniform(0.0, 0.8))
-            names.append(obj)
-            ids[k] = i
-            offsets_m[k] = 0.1 * offset  # a 20 cm object: offsets as fractions of 10 cm
-            k += 1
-    return {
-        "left": left,
-        "right": right,
-        "left_background": bg_left,
-        "right_background": bg_right,
-        "label": label,
-        "object": np.array(names),
-        "grasp_id": ids,
-        "noise_offset_m": offsets_m,
-    }
