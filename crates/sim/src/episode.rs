@@ -52,7 +52,13 @@ use crate::record::{CellCalibration, GraspInfo, GraspRecord, HandPose, ImprintPa
 use crate::SimError;
 
 /// Further regrasps and the load-cell traces, for step-by-step callers (`regrasp.sim`).
+mod motion;
+mod run;
 mod sequential;
+
+use motion::{lerp_pose, smoothstep, DropTracker};
+use run::regrasp_info;
+pub use run::{explore_motions, run_episode, run_episode_with_outcome, run_paired};
 
 /// The hand's parking pose, out of the camera's view.
 const PARK: HandPose = HandPose {
@@ -697,140 +703,6 @@ fn drop_object(cell: &mut Cell, object: &ObjectSpec, rng: &mut ChaCha8Rng) {
         }
     }
     cell.set_object_damping(0.0, 0.0);
-}
-
-/// Ground truth of a drop from the physics' contacts: after t0, the first time the object hits
-/// the bin with a contact force over [`GT_IMPACT_N`] (a graze does not count) marks a failure;
-/// the drop time is the last time before it that the object touched the gripper.
-#[derive(Default)]
-struct DropTracker {
-    last_touch: Option<f64>,
-    drop_time: Option<f64>,
-}
-
-/// Object–bin contact force that counts as an impact for the ground truth, newtons.
-const GT_IMPACT_N: f64 = 0.3;
-
-impl DropTracker {
-    fn track(&mut self, cell: &Cell, armed: bool) {
-        if cell.object_touches_gripper() {
-            self.last_touch = Some(cell.time_s());
-        }
-        if armed && self.drop_time.is_none() && cell.object_bin_force_n() > GT_IMPACT_N {
-            self.drop_time = Some(self.last_touch.unwrap_or(cell.time_s()));
-        }
-    }
-}
-
-fn smoothstep(s: f64) -> f64 {
-    let s = s.clamp(0.0, 1.0);
-    s * s * (3.0 - 2.0 * s)
-}
-
-fn lerp_pose(a: &HandPose, b: &HandPose, s: f64) -> HandPose {
-    HandPose {
-        position_m: std::array::from_fn(|k| {
-            a.position_m[k] + (b.position_m[k] - a.position_m[k]) * s
-        }),
-        yaw_rad: a.yaw_rad + (b.yaw_rad - a.yaw_rad) * s,
-    }
-}
-
-/// Runs one whole episode for `(seed, object, index)` (no regrasp) and returns its record.
-///
-/// This is the function the collector calls.
-///
-/// # Errors
-/// As [`Episode::new`] and the episode's steps.
-pub fn run_episode(
-    cfg: &CellConfig,
-    object: &ObjectSpec,
-    seed: u64,
-    index: u32,
-) -> Result<GraspRecord, SimError> {
-    Ok(run_episode_with_outcome(cfg, object, seed, index)?.0)
-}
-
-/// As [`run_episode`], also returning the outcome (with its ground truth) and the lateral offset of
-/// the grasp from the object's centre of mass at closing (metres).
-///
-/// # Errors
-/// As [`run_episode`].
-pub fn run_episode_with_outcome(
-    cfg: &CellConfig,
-    object: &ObjectSpec,
-    seed: u64,
-    index: u32,
-) -> Result<(GraspRecord, Outcome, Option<f64>), SimError> {
-    let mut ep = Episode::new(cfg, object, seed, index)?;
-    ep.grasp_initial()?;
-    let offset = ep.lateral_offset_from_com_m();
-    let outcome = ep.lift_and_shake()?;
-    Ok((ep.into_record()?, outcome, offset))
-}
-
-/// The paper's paired trial: the grasp of `(seed, object, index)` is shaken as is (first outcome)
-/// and, in a twin episode, regrasped by the motion `decide` picks from the imprints, then shaken.
-///
-/// # Errors
-/// As [`run_episode`], plus whatever `decide` returns.
-pub fn run_paired<F>(
-    cfg: &CellConfig,
-    object: &ObjectSpec,
-    seed: u64,
-    index: u32,
-    decide: F,
-) -> Result<GraspRecord, SimError>
-where
-    F: FnOnce(&ImprintPair, &ImprintPair) -> Result<[f64; 2], SimError>,
-{
-    let mut first = Episode::new(cfg, object, seed, index)?;
-    first.grasp_initial()?;
-    let first_outcome = first.lift_and_shake()?;
-    let mut twin = Episode::new(cfg, object, seed, index)?;
-    twin.grasp_initial()?;
-    let [dy, dz] = decide(twin.imprints()?, twin.background())?;
-    twin.regrasp(dy, dz)?;
-    twin.lift_and_shake()?;
-    twin.into_record_paired(first_outcome)
-}
-
-/// Dense exploration: the outcome of each lateral motion `dy_m` (hand frame, metres) applied to
-/// the grasp of `(seed, object, index)`, each in a twin episode of its own (grasp, regrasp by
-/// `(dy, 0)`, lift and shake), in the order given. Only the outcomes are returned, not the
-/// imprints or streams: this labels the candidates the planner would choose among
-/// ([`GraspInfo::explored`](crate::record::GraspInfo::explored)).
-///
-/// # Errors
-/// As [`run_episode`], and [`SimError::InvalidParameter`] for a non-finite motion (from
-/// [`Episode::regrasp`]).
-pub fn explore_motions(
-    cfg: &CellConfig,
-    object: &ObjectSpec,
-    seed: u64,
-    index: u32,
-    dy_m: &[f64],
-) -> Result<Vec<RegraspInfo>, SimError> {
-    dy_m.iter()
-        .map(|&dy| {
-            let mut twin = Episode::new(cfg, object, seed, index)?;
-            twin.grasp_initial()?;
-            twin.regrasp(dy, 0.0)?;
-            let outcome = twin.lift_and_shake()?;
-            Ok(regrasp_info([dy, 0.0], &outcome))
-        })
-        .collect()
-}
-
-/// The record of a regrasp by `motion_in_hand_m` that ended in `outcome`.
-fn regrasp_info(motion_in_hand_m: [f64; 2], outcome: &Outcome) -> RegraspInfo {
-    RegraspInfo {
-        motion_in_hand_m,
-        t0_s: outcome.t0_s,
-        ti_s: outcome.ti_s,
-        label: outcome.label,
-        drop_time_s: outcome.drop_time_s,
-    }
 }
 
 #[cfg(test)]
