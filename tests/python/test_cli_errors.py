@@ -1,5 +1,8 @@
 """End-to-end bad-input behaviour of the installed ``regrasp`` binary.
 
+(Over 700 lines on purpose: one short test per bad input of every command, the contract in one
+place; splitting it by command would scatter the shared fixtures.)
+
 The contract users rely on: bad input (missing or malformed URDF/mesh, a corrupt or truncated
 MCAP, a model file that is not TorchScript or has the wrong output shape, images of the wrong
 size, NaN, impossible parameters) gives ONE error line on stderr that names the offending file

@@ -1,5 +1,8 @@
 """Training: preprocessing wiring, seeded splits, determinism, a tiny end-to-end run that must beat
-the majority-class baseline, the `python -m regrasp.train` entry point and its errors."""
+the majority-class baseline, the `python -m regrasp.train` entry point and its errors.
+
+(Over 700 lines on purpose: the recipe's options each have their own short test over the same
+synthetic fixtures.)"""
 
 import dataclasses
 import hashlib

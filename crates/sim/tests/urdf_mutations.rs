@@ -2,6 +2,9 @@
 //! config): every loader returns a value or one clean error naming the file, never panics, stays
 //! within a memory bound and returns within a time bound.
 //!
+//! (Over 700 lines on purpose: one mutation family per format, sharing the case stream and the
+//! bounds; the families are independent sections.)
+//!
 //! Every case is a pure function of its number (a splitmix64 stream), so a failure names a case
 //! that reproduces. `cargo test -p regrasp-sim --release --test urdf_mutations` runs
 //! [`DEFAULT_CASES`] cases per target; `REGRASP_MUTATIONS=10000` (or the ignored test
