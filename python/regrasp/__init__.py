@@ -19,6 +19,11 @@ from regrasp._native import pixel_shift_for_hand_motion as pixel_shift_for_hand_
 from regrasp._native import preprocess as preprocess
 from regrasp._native import shift_mirror as shift_mirror
 
+# The extension's step-by-step classes return plain dicts; `regrasp.Cell` / `regrasp.Episode`
+# are their typed wrappers in regrasp.sim (lazy, below).
+for _raw in ("Cell", "Episode"):
+    globals().pop(_raw, None)
+
 try:
     #: The installed package's version (the workspace version in Cargo.toml, via maturin).
     __version__: str = _version("regrasp")
@@ -35,9 +40,11 @@ _LAZY_EXPORTS = {
     "GraspDataset": "regrasp.dataset",
     "PreprocessParams": "regrasp.dataset",
     "GraspQualityNet": "regrasp.model",
-    "TrainConfig": "regrasp.train",
+    "TrainConfig": "regrasp.recipe",
     "load_torchscript": "regrasp.export",
-    "RegraspInputError": "regrasp._cli",
+    "RegraspInputError": "regrasp.errors",
+    "Cell": "regrasp.sim",
+    "Episode": "regrasp.sim",
 }
 
 

@@ -172,3 +172,13 @@ def test_the_stubs_name_everything_the_extension_exports():
         members = {m.name for m in stubbed.body if isinstance(m, ast.FunctionDef)}
         public = {m for m in dir(cls) if not m.startswith("_")}
         assert public <= members, (cls.__name__, sorted(public - members))
+
+
+def test_the_package_exports_the_typed_wrappers():
+    """`regrasp.Cell` is `regrasp.sim.Cell` (not the extension's dict-returning class)."""
+    import regrasp.errors
+    import regrasp.sim
+
+    assert regrasp.Cell is regrasp.sim.Cell
+    assert regrasp.Episode is regrasp.sim.Episode
+    assert regrasp.RegraspInputError is regrasp.errors.RegraspInputError
