@@ -18,6 +18,7 @@ mod eval_choice;
 mod eval_model;
 mod eval_quality;
 mod eval_regrasp;
+mod export;
 mod figure;
 mod host;
 mod interrupt;
@@ -60,6 +61,9 @@ enum Command {
     Cam(cam::Args),
     /// The whole main job end to end on the embedded defaults.
     Demo(demo::Args),
+    /// Write collected grasps in other formats: `ros2` (a rosbag2 directory).
+    #[command(subcommand)]
+    Export(export::Command),
 }
 
 #[derive(Subcommand, Debug)]
@@ -107,6 +111,7 @@ where
         Command::Eval(EvalCommand::Model(args)) => eval_model::run(args),
         Command::Cam(args) => cam::run(args),
         Command::Demo(args) => demo::run(args),
+        Command::Export(command) => export::run(command),
     };
     match result {
         Ok(()) => 0,

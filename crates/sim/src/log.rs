@@ -28,6 +28,11 @@
 //! grasp's `/grasp` record (which is stamped at the grasp's last sim time). No wall-clock time
 //! enters the file, compression and chunking are fixed, so the same records give the same bytes.
 //!
+//! # ROS 2
+//!
+//! [`ros2::export_ros2`] writes a log as a rosbag2 directory (MCAP storage, CDR messages,
+//! `ros2msg` schemas): `regrasp export ros2`.
+//!
 //! # Reading
 //!
 //! [`GraspLogReader`] is a sans-IO core (feed it bytes, get complete grasps); [`GraspFile`] is
@@ -54,6 +59,7 @@
 mod fields;
 mod framing;
 mod reader;
+pub mod ros2;
 mod schema;
 mod synthetic;
 mod writer;
