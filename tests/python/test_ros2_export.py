@@ -170,6 +170,24 @@ def test_metadata_counts_match_the_mcap(exported) -> None:
         assert reader.duration > 0
 
 
+def test_standard_schemas_are_the_definitions_rosbags_generates(exported) -> None:
+    _, bag = exported
+    (mcap_file,) = bag.glob("*.mcap")
+    with mcap_file.open("rb") as f:
+        schemas = {s.name: s for s in mcap_reader.make_reader(f).get_summary().schemas.values()}
+    store = rosbags_typesys.get_typestore(rosbags_typesys.Stores.ROS2_HUMBLE)
+    standard = [
+        "sensor_msgs/msg/Image",
+        "geometry_msgs/msg/WrenchStamped",
+        "tf2_msgs/msg/TFMessage",
+    ]
+    for name in standard:
+        text, _ = store.generate_msgdef(name, ros_version=2)
+        assert schemas[name].encoding == "ros2msg"
+        assert schemas[name].data.decode() == text, name
+    assert "MSG: regrasp_msgs/RegraspOutcome" in schemas["regrasp_msgs/msg/Grasp"].data.decode()
+
+
 def _run(binary: str, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run([binary, *args], capture_output=True, text=True)
 

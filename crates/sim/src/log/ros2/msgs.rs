@@ -244,7 +244,7 @@ pub static VECTOR3: MsgDef = MsgDef {
 /// `geometry_msgs/msg/Quaternion`.
 pub static QUATERNION: MsgDef = MsgDef {
     name: "geometry_msgs/msg/Quaternion",
-    text: "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n",
+    text: "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
     uses: &[],
 };
 /// `geometry_msgs/msg/Wrench`.
@@ -321,12 +321,49 @@ impl MsgDef {
                 continue;
             }
             seen.push(def.name);
-            out.push_str("\n================================================================================\nMSG: ");
+            if !out.ends_with('\n') {
+                out.push('\n');
+            }
+            out.push_str("================================================================================\nMSG: ");
             out.push_str(&def.name.replacen("/msg/", "/", 1));
             out.push('\n');
             out.push_str(def.text);
             stack.extend(def.uses.iter().rev().copied());
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SEP: &str =
+        "================================================================================\n";
+
+    #[test]
+    fn schema_lists_each_dependency_once_depth_first() {
+        let expected = [
+            "std_msgs/Header header\ngeometry_msgs/Wrench wrench\n",
+            SEP,
+            "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n",
+            SEP,
+            "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n",
+            SEP,
+            "MSG: geometry_msgs/Wrench\ngeometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque\n",
+            SEP,
+            "MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n",
+        ]
+        .concat();
+        assert_eq!(WRENCH_STAMPED.schema_text(), expected);
+        // Vector3 is used twice by Transform (via TransformStamped) but listed once.
+        assert_eq!(
+            TF_MESSAGE
+                .schema_text()
+                .matches("MSG: geometry_msgs/Vector3")
+                .count(),
+            1
+        );
+        assert_eq!(GRASP.schema_text().matches(SEP).count(), 3);
     }
 }
