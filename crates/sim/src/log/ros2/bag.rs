@@ -76,9 +76,8 @@ impl BagWriter {
     /// Creates the directory `dir` (it may exist if empty) and the MCAP file in it.
     ///
     /// # Errors
-    /// [`SimError::Io`] if `dir` cannot be created (a file of that name exists, no
-    /// permission); [`SimError::InvalidParameter`] if `dir` exists and is not empty (a bag is
-    /// not overwritten).
+    /// [`SimError::Io`] naming `dir` if it cannot be created (a file of that name exists, no
+    /// permission) or exists and is not empty (a bag is not written over).
     pub fn create(dir: impl AsRef<Path>) -> Result<Self, SimError> {
         let dir = dir.as_ref().to_path_buf();
         let io = |path: &Path| {
@@ -97,9 +96,12 @@ impl BagWriter {
         if dir.is_dir() {
             let mut entries = std::fs::read_dir(&dir).map_err(io(&dir))?;
             if entries.next().is_some() {
-                return Err(SimError::InvalidParameter {
-                    name: "bag directory".into(),
-                    reason: format!("{} exists and is not empty", dir.display()),
+                return Err(SimError::Io {
+                    path: dir.clone(),
+                    source: std::io::Error::new(
+                        std::io::ErrorKind::AlreadyExists,
+                        "exists and is not empty; a bag is not written over",
+                    ),
                 });
             }
         }
