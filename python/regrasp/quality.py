@@ -400,6 +400,7 @@ def unknown_objects(
     extra: GraspDataset | None = None,
     extra_paths: Sequence[str | Path] = (),
     known_test_fraction: float | None = None,
+    ray_address: str | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, Any] | None]:
     """Table I (b): for each object, a model trained on the others (``objects`` only, plus the
     grasps of ``extra_paths``), scored on it. With ``jobs`` > 1 the folds run in that many worker
@@ -409,8 +410,12 @@ def unknown_objects(
 
     With ``known_test_fraction`` set, Table I (a) (:func:`known_objects`) runs too, as the first
     task of the same pool (so no core idles while it trains), and is returned beside the rows;
-    otherwise the second value is None."""
-    if jobs <= 1 or paths is None:
+    otherwise the second value is None.
+
+    With ``ray_address`` the folds (and the known split) are tasks on that Ray cluster instead
+    (:class:`regrasp.cluster.RayPool`: the files go through the object store, each task reserves
+    ``config.threads`` CPUs), ``jobs`` unused."""
+    if ray_address is None and (jobs <= 1 or paths is None):
         known = None
         if known_test_fraction is not None:
             known = known_objects(dataset, config, known_test_fraction, extra)
@@ -426,8 +431,15 @@ def unknown_objects(
 
     by_object: dict[str, dict[str, Any]] = {}
     known_result: dict[str, Any] | None = None
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as executor:
+    if ray_address is not None:
+        from regrasp.cluster import RayPool
+
+        files = [*(paths or []), *extra_paths]
+        executor: Any = RayPool(ray_address, files, cpus_per_task=config.threads)
+    else:
+        context = multiprocessing.get_context("spawn")
+        executor = ProcessPoolExecutor(max_workers=jobs, mp_context=context)
+    with executor:
         known_future = None
         if known_test_fraction is not None:
             known_future = executor.submit(
@@ -575,10 +587,14 @@ def render_markdown(report: dict[str, Any]) -> str:
             "",
         ]
     jobs = report.get("jobs", 1)
+    workers = (
+        f"folds as tasks on the Ray cluster {report['ray']}"
+        if report.get("ray")
+        else f"{jobs} leave-one-out worker process(es)"
+    )
     lines.append(
         f"Wall time: {report['seconds']:.0f} s (CPU time {report['cpu_seconds']:.0f} s, "
-        f"{report['config']['threads']} torch thread(s) per process, "
-        f"{jobs} leave-one-out worker process(es))."
+        f"{report['config']['threads']} torch thread(s) per process, {workers})."
     )
     return "\n".join(lines) + "\n"
 
@@ -671,12 +687,14 @@ def evaluate(
     jobs: int = 1,
     extra_train: Sequence[str | Path] = (),
     extra_only: bool = False,
+    ray_address: str | None = None,
 ) -> dict[str, Any]:
     """Runs Table I on ``paths``, writes the report files into ``out_dir``, returns the report.
     ``jobs``: worker processes for the leave-one-object-out folds. ``extra_train``: files whose
     grasps every model also trains on and none is scored on (no scored object may be in them;
     ``grasps_per_object`` does not limit them). ``extra_only``: (b) is one model trained on
-    ``extra_train`` alone instead of leave-one-out folds."""
+    ``extra_train`` alone instead of leave-one-out folds. ``ray_address``: the folds and the
+    known split run as tasks on that Ray cluster (``local``, ``auto`` or ``HOST:PORT``)."""
     from regrasp.plots import plot_table1
 
     config = replace(config, val_fraction=0.0, patience=None)
@@ -716,6 +734,7 @@ def evaluate(
         "test_fraction": test_fraction,
         "grasps_per_object_limit": grasps_per_object,
         "jobs": jobs,
+        "ray": ray_address,
     }
     if extra is not None:
         report["extra_train"] = {
@@ -725,7 +744,8 @@ def evaluate(
             "objects": len(set(extra.objects.tolist())),
         }
     # With workers, the known split trains in the folds' pool (one more task), not before it.
-    known_in_pool = known and unknown and not extra_only and jobs > 1
+    pooled = jobs > 1 or ray_address is not None
+    known_in_pool = known and unknown and not extra_only and pooled
     if known and not known_in_pool:
         report["known"] = known_objects(dataset, config, test_fraction, extra)
         _report_known(report["known"])
@@ -742,6 +762,7 @@ def evaluate(
             extra=extra,
             extra_paths=list(extra_train),
             known_test_fraction=test_fraction if known_in_pool else None,
+            ray_address=ray_address,
         )
         if known_result is not None:
             report["known"] = known_result
@@ -755,7 +776,7 @@ def evaluate(
         }
     report["seconds"] = time.perf_counter() - start
     report["cpu_seconds"] = time.process_time() - cpu_start
-    if jobs > 1 and "unknown" in report:  # the folds' CPU time was spent in the workers
+    if pooled and "unknown" in report:  # the folds' CPU time was spent in the workers
         report["cpu_seconds"] += sum(r["cpu_seconds"] for r in report["unknown"]["rows"])
         if known_in_pool:
             report["cpu_seconds"] += report["known"]["cpu_seconds"]
@@ -816,6 +837,13 @@ def build_parser(prog: str = "regrasp eval quality") -> argparse.ArgumentParser:
         help="unknown objects: one model trained on --extra-train-data alone, scored on every "
         "object (instead of leave-one-out folds)",
     )
+    p.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        default=None,
+        help="run the folds and the known split as tasks on a Ray cluster (local, auto or "
+        "HOST:PORT; pip install 'regrasp[ray]'), each reserving --threads CPUs; --jobs unused",
+    )
     p.add_argument("--skip-known", action="store_true")
     p.add_argument("--skip-unknown", action="store_true")
     return p
@@ -854,6 +882,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         jobs=args.jobs,
         extra_train=args.extra_train_data,
         extra_only=args.extra_only,
+        ray_address=args.ray,
     )
     print(render_markdown(report))
 

@@ -239,3 +239,28 @@ def test_the_installed_command_collects_and_plans_with_the_shipped_model(
     bad = installed.run("collect", "--objects", "nope", "--out", "x.mcap", cwd=tmp_path)
     assert bad.returncode == 2
     assert bad.stderr.count("\n") == 1 and "unknown object 'nope'" in bad.stderr
+
+
+def test_sigint_stops_the_installed_command_cleanly(installed: Installed, tmp_path: Path) -> None:
+    # Python's own SIGINT handler is out of the way: the Rust side's clean stop, as the binary's.
+    import signal
+
+    args = ["collect", "--objects", "metal_bar", "--grasps-per-object", "200", "--threads", "1"]
+    run = subprocess.Popen(
+        [str(installed.venv / "bin" / "regrasp"), *args, "--out", "run.mcap"],
+        cwd=tmp_path,
+        env=_clean_env(installed.venv),
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 120
+    while not (tmp_path / "run.mcap").is_file() or (tmp_path / "run.mcap").stat().st_size < 2e5:
+        assert time.monotonic() < deadline and run.poll() is None
+        time.sleep(0.2)
+    run.send_signal(signal.SIGINT)
+    _, stderr = run.communicate(timeout=120)
+    assert run.returncode == 130, stderr
+    last = stderr.strip().splitlines()[-1]
+    assert last.startswith("regrasp: interrupted by SIGINT: run.mcap holds "), stderr
+    assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr
+    assert last.endswith("--resume") and "regrasp collect" in last

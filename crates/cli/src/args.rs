@@ -1,14 +1,16 @@
 //! Option groups and option parsing shared by several subcommands, so that no subcommand
 //! imports another: the lateral noise and the contact physics (`collect`, `eval regrasp`), the
 //! cell and its objects (`collect`, `eval regrasp`), the model and the tactile policy's
-//! smoothing (`plan`, `eval regrasp`).
+//! smoothing (`plan`, `eval regrasp`), running on a Ray cluster (`collect`, `eval regrasp`).
 
 mod cell;
+mod cluster;
 mod model;
 mod noise;
 mod physics;
 
 pub use cell::{cell_config, resolve_objects};
-pub use model::{choice_rule, load_model, rule_options, RuleSource};
+pub use cluster::{ClusterArgs, ClusterRun, Input};
+pub use model::{choice_rule, load_model, model_path, rule_options, RuleSource};
 pub use noise::NoiseArgs;
 pub use physics::{describe_calibration, PhysicsArgs};

@@ -20,7 +20,10 @@ use regrasp_sim::episode::Episode;
 use regrasp_sim::log::GraspFile;
 use regrasp_sim::objects::ObjectSpec;
 
-use crate::args::{cell_config, describe_calibration, resolve_objects, NoiseArgs, PhysicsArgs};
+use crate::args::{
+    cell_config, describe_calibration, resolve_objects, ClusterArgs, ClusterRun, Input, NoiseArgs,
+    PhysicsArgs,
+};
 use crate::interrupt::{resume_command, write_failure, Interrupt, Interrupted};
 
 /// Arguments of `regrasp collect`.
@@ -101,6 +104,20 @@ pub struct Args {
     /// whole run, each as the whole run would collect it (train on all of them).
     #[arg(long, value_name = "K/N", help_heading = "Splitting and resuming")]
     pub shard: Option<Shard>,
+    /// Join the files of the parts of one run (`--shard K/N`, in any order) into `--out`: the
+    /// file the whole run writes, byte for byte, without simulating anything (the run's options
+    /// are the parts').
+    #[arg(
+        long,
+        value_name = "FILE",
+        num_args = 1..,
+        conflicts_with_all = ["shard", "resume", "ray"],
+        help_heading = "Splitting and resuming"
+    )]
+    pub merge: Vec<PathBuf>,
+    /// Ray cluster options.
+    #[command(flatten)]
+    pub cluster: ClusterArgs,
 }
 
 /// `--resume`: the first grasp of the file is re-derived (a reset, no shake) and its recorded
@@ -158,6 +175,9 @@ fn check_resume_cell(
 
 /// Runs `regrasp collect`.
 pub fn run(args: Args) -> Result<()> {
+    if !args.merge.is_empty() {
+        return merge(&args);
+    }
     if args.grasps_per_object == 0 {
         bail!("--grasps-per-object must be positive, got 0");
     }
@@ -182,6 +202,9 @@ pub fn run(args: Args) -> Result<()> {
                 parent.display()
             );
         }
+    }
+    if let Some(address) = &args.cluster.ray {
+        return on_cluster(&args, &objects, address);
     }
     // One writer per output, for the whole run (released when `_lock` drops).
     let _lock = crate::output_lock::lock_output_file(&args.out, "collect")?;
@@ -258,22 +281,81 @@ pub fn run(args: Args) -> Result<()> {
         }
         .into());
     }
-    print_summary(&summary, &args.out, started.elapsed().as_secs_f64());
-    Ok(())
-}
-
-fn print_summary(summary: &CollectSummary, out: &Path, elapsed_s: f64) {
     if let Some(note) = &summary.resume_note {
         println!("resume: dropped the unfinished tail of the old file ({note})");
     }
     println!(
         "{}: {} grasps ({} resumed, {} collected in {:.1} s)",
-        out.display(),
+        args.out.display(),
         summary.resumed + summary.collected,
         summary.resumed,
         summary.collected,
-        elapsed_s
+        started.elapsed().as_secs_f64()
     );
+    print_summary(&summary);
+    Ok(())
+}
+
+/// `--ray`: the run as parts on the cluster, joined into `--out` (the objects, cell and output
+/// folder were checked by the caller).
+fn on_cluster(args: &Args, objects: &[ObjectSpec], address: &str) -> Result<()> {
+    args.cluster
+        .check(&[("--shard", args.shard.is_some()), ("--resume", args.resume)])?;
+    let mut inputs: Vec<Input> = args
+        .object_urdf
+        .iter()
+        .map(|path| Input {
+            option: "--object-urdf",
+            path,
+        })
+        .collect();
+    if let Some(path) = &args.gripper_urdf {
+        inputs.push(Input {
+            option: "--gripper-urdf",
+            path,
+        });
+    }
+    args.cluster.run(
+        address,
+        ClusterRun {
+            kind: "collect",
+            subcommand_words: 1,
+            grasps_per_object: args.grasps_per_object,
+            grasps: objects.len() * args.grasps_per_object as usize,
+            out: &args.out,
+            inputs,
+            extra_driver_options: &["--object-urdf"],
+        },
+    )
+}
+
+/// `--merge`: the whole run's file from its parts' files.
+fn merge(args: &Args) -> Result<()> {
+    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        if !parent.is_dir() {
+            bail!(
+                "{}: cannot write the output: folder {} does not exist",
+                args.out.display(),
+                parent.display()
+            );
+        }
+    }
+    let _lock = crate::output_lock::lock_output_file(&args.out, "collect --merge")?;
+    let started = Instant::now();
+    let summary = regrasp_sim::collect::merge_parts(&args.merge, &args.out)?;
+    println!(
+        "{}: {} grasps (merged from {} parts in {:.1} s)",
+        args.out.display(),
+        summary.collected,
+        args.merge.len(),
+        started.elapsed().as_secs_f64()
+    );
+    print_summary(&summary);
+    Ok(())
+}
+
+/// The per-object table of a run.
+fn print_summary(summary: &CollectSummary) {
     let width = summary
         .objects
         .iter()

@@ -134,7 +134,7 @@ pub struct Args {
     /// Join the output folders of the parts of one run (`--shard`) into the tables of the whole
     /// run in `--out`, without simulating anything. The parts must agree on everything but
     /// `--shard` and hold each grasp once.
-    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with = "shard", help_heading = "Splitting and resuming")]
+    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with_all = ["shard", "ray"], help_heading = "Splitting and resuming")]
     pub merge: Vec<PathBuf>,
     /// Continue a run stopped early (SIGINT, SIGTERM) in `--out`: its evaluated grasps
     /// (`trials.jsonl`) are kept, the others evaluated, and the report covers the whole run.
@@ -145,6 +145,9 @@ pub struct Args {
         help_heading = "Splitting and resuming"
     )]
     pub resume: bool,
+    /// Ray cluster options.
+    #[command(flatten)]
+    pub cluster: crate::args::ClusterArgs,
 }
 
 /// `--policies`: a comma-separated list, each policy once.
@@ -225,6 +228,9 @@ pub fn run(args: Args) -> Result<()> {
     let mut cfg = crate::args::cell_config(args.gripper_urdf.as_deref())?;
     args.noise.apply(&mut objects, &mut cfg)?;
     args.physics.apply(&mut cfg)?;
+    if let Some(address) = &args.cluster.ray {
+        return on_cluster(&args, &objects, address);
+    }
     let model = crate::args::load_model(args.model.as_deref())?;
     let physics = CellPhysics::of_cell(&cfg);
     let rule = crate::args::choice_rule(args.min_gain, args.smooth_mm, model.spec())?;
@@ -338,6 +344,39 @@ pub fn run(args: Args) -> Result<()> {
         Some(signal) => Err(stop::stopped(signal, Some(held), &out_name)),
         None => Ok(()),
     }
+}
+
+/// `--ray`: the run as parts on the cluster, joined into `--out` as `--merge` joins them (the
+/// options were checked by the caller; the model is read by the parts).
+fn on_cluster(args: &Args, objects: &[ObjectSpec], address: &str) -> Result<()> {
+    args.cluster
+        .check(&[("--shard", args.shard.is_some()), ("--resume", args.resume)])?;
+    let model = crate::args::model_path(args.model.as_deref())?;
+    if !model.is_file() {
+        bail!("{}: no such model file", model.display());
+    }
+    let mut inputs = vec![crate::args::Input {
+        option: "--model",
+        path: &model,
+    }];
+    if let Some(path) = &args.gripper_urdf {
+        inputs.push(crate::args::Input {
+            option: "--gripper-urdf",
+            path,
+        });
+    }
+    args.cluster.run(
+        address,
+        crate::args::ClusterRun {
+            kind: "eval-regrasp",
+            subcommand_words: 2,
+            grasps_per_object: args.grasps_per_object,
+            grasps: objects.len() * args.grasps_per_object as usize,
+            out: &args.out,
+            inputs,
+            extra_driver_options: &[],
+        },
+    )
 }
 
 /// `--merge`: the tables of a whole run from its parts' folders.

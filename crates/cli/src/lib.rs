@@ -33,6 +33,10 @@ mod train;
 #[derive(Parser, Debug)]
 #[command(name = "regrasp", version, about, long_about = None)]
 struct Cli {
+    /// A folder to look ROS packages up in, for `package://` mesh URIs in URDFs (repeatable;
+    /// searched before `ROS_PACKAGE_PATH`; see `regrasp_sim::package`).
+    #[arg(long = "package-path", value_name = "DIR", global = true)]
+    package_path: Vec<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -43,7 +47,9 @@ enum Command {
     #[command(after_long_help = "Examples:\n  \
         regrasp collect --objects train --grasps-per-object 250 --seed 1 --out data/train.mcap\n  \
         regrasp collect --objects train --grasps-per-object 250 --seed 4 --random-regrasp-mm 30 --out data/explore.mcap   # + one regrasp per grasp (the shipped model's data)\n  \
-        regrasp collect --objects train --seed 1 --shard 0/4 --out part0.mcap   # part 0 of 4")]
+        regrasp collect --objects train --seed 1 --shard 0/4 --out part0.mcap   # part 0 of 4\n  \
+        regrasp collect --merge part0.mcap part1.mcap part2.mcap part3.mcap --out data/train.mcap   # = the whole run's file\n  \
+        regrasp collect --objects train --seed 1 --out data/train.mcap --ray auto   # the parts on a Ray cluster")]
     Collect(collect::Args),
     /// List the object library (name, set, mass, size).
     Objects(objects::Args),
@@ -74,12 +80,32 @@ enum EvalCommand {
     #[command(after_long_help = "Examples:\n  \
         regrasp eval regrasp --objects test --grasps-per-object 100 --policies none,centroid,tactile --seed 1 --out results/table2   # the paper's Table II\n  \
         regrasp eval regrasp --policies none,tactile,hindsight --grasps-per-object 50 --out r/   # + the best of the 11 candidates executed (simulation only)\n  \
-        regrasp eval regrasp --min-gain 0 --smooth-mm 0 --out r/   # the paper's plain argmax instead of the model's choice rule")]
+        regrasp eval regrasp --min-gain 0 --smooth-mm 0 --out r/   # the paper's plain argmax instead of the model's choice rule\n  \
+        regrasp eval regrasp --objects test --grasps-per-object 100 --out results/table2 --ray HEAD:6379 --parts 8 --cpus-per-part 4   # on a Ray cluster")]
     Regrasp(Box<eval_regrasp::Args>),
     /// The planner's choice replayed on densely explored grasps (an offline Table II proxy).
     Choice(eval_choice::Args),
     /// Trained grasp-quality models scored on the initial grasps of collect files.
     Model(eval_model::Args),
+}
+
+/// Puts `dirs` in front of the package search path (`ROS_PACKAGE_PATH`, which the URDF loaders
+/// read and the Python subcommands inherit), before any thread starts.
+fn prepend_package_path(dirs: &[std::path::PathBuf]) -> Result<(), String> {
+    if dirs.is_empty() {
+        return Ok(());
+    }
+    for dir in dirs {
+        if !dir.is_dir() {
+            return Err(format!("{}: not a folder", dir.display()));
+        }
+    }
+    let var = regrasp_sim::package::PACKAGE_PATH_ENV;
+    let mut all: Vec<std::path::PathBuf> = dirs.to_vec();
+    all.extend(regrasp_sim::package::search_path_from_env());
+    let joined = std::env::join_paths(&all).map_err(|e| e.to_string())?;
+    std::env::set_var(var, joined);
+    Ok(())
 }
 
 /// Runs the command line `args` (`args[0]` is the program's name, as in `std::env::args_os`) in
@@ -99,6 +125,10 @@ where
         Ok(cli) => cli,
         Err(err) => return usage_error(err),
     };
+    if let Err(err) = prepend_package_path(&cli.package_path) {
+        eprintln!("regrasp: error: --package-path: {err}");
+        return 2;
+    }
     let result = match cli.command {
         Command::Collect(args) => collect::run(args),
         Command::Objects(args) => objects::run(args),

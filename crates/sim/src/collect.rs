@@ -47,6 +47,10 @@ use crate::objects::ObjectSpec;
 use crate::record::{GraspInfo, GraspRecord};
 use crate::SimError;
 
+mod merge;
+
+pub use merge::merge_parts;
+
 /// What to collect and where.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CollectPlan {

@@ -6,6 +6,7 @@ use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 
 use foxglove::messages::{FrameTransform, Quaternion, RawImage, Timestamp, Vector3};
+use foxglove::Decode;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -311,6 +312,74 @@ impl<W: Write + Seek> LogWriter<W> {
             self.next_sequence = m.sequence.wrapping_add(1);
         }
         self.end_grasp(last.log_time_ns)
+    }
+
+    /// Appends a grasp read from another log as [`Self::write_grasp`] would have written it
+    /// here: its times moved so that its sim time 0 falls where this log's next grasp starts,
+    /// its sequence numbers continuing this log's, its payloads otherwise unchanged (the image
+    /// and pose time stamps follow their messages, the `/grasp` record its new start). Every
+    /// grasp of a run being written at the times its predecessors leave it, joining the files of
+    /// a run's parts (`--shard`) this way, in the run's order, gives the whole run's file byte for
+    /// byte ([`crate::collect::merge_parts`]). `source` names the grasp's file in errors.
+    ///
+    /// # Errors
+    /// [`SimError::Format`] for a grasp that does not end with its `/grasp` record, a payload
+    /// that does not decode or a message before the grasp's start; I/O errors naming this file.
+    pub fn write_raw_rebased(&mut self, raw: &RawGrasp, source: &Path) -> Result<(), SimError> {
+        let fmt = |reason: String| SimError::Format {
+            path: source.to_path_buf(),
+            reason,
+        };
+        let last = raw
+            .messages
+            .last()
+            .filter(|m| m.topic == Topic::Grasp)
+            .ok_or_else(|| fmt("grasp without its /grasp record".into()))?;
+        let mut grasp: GraspMessage = serde_json::from_slice(&last.data)
+            .map_err(|e| fmt(format!("malformed /grasp record: {e}")))?;
+        let (old_start, start) = (grasp.log_start_ns, self.next_start_ns);
+        let id = grasp.info.grasp_id.clone();
+        let moved = |t_ns: u64| {
+            t_ns.checked_sub(old_start)
+                .and_then(|dt| start.checked_add(dt))
+                .ok_or_else(|| {
+                    fmt(format!(
+                        "grasp {id}: a message at {t_ns} ns is before its start"
+                    ))
+                })
+        };
+        grasp.log_start_ns = start;
+        let mut end = start;
+        for m in &raw.messages {
+            let t = moved(m.log_time_ns)?;
+            let data = match m.topic.schema_kind() {
+                SchemaKind::RawImage => {
+                    let mut msg = RawImage::decode(m.data.as_slice())
+                        .map_err(|e| fmt(format!("grasp {id}: {}: {e}", m.topic.name())))?;
+                    msg.timestamp = Some(timestamp(t));
+                    prost_encode(&msg)
+                }
+                SchemaKind::FrameTransform => {
+                    let mut msg = FrameTransform::decode(m.data.as_slice())
+                        .map_err(|e| fmt(format!("grasp {id}: /hand: {e}")))?;
+                    msg.timestamp = Some(timestamp(t));
+                    prost_encode(&msg)
+                }
+                // Load-cell samples carry sim time only.
+                SchemaKind::LoadCell => m.data.clone(),
+                SchemaKind::Grasp => json_encode(&self.name, &grasp)?,
+            };
+            self.put(
+                m.topic,
+                self.next_sequence,
+                t,
+                moved(m.publish_time_ns)?,
+                &data,
+            )?;
+            self.next_sequence = self.next_sequence.wrapping_add(1);
+            end = t;
+        }
+        self.end_grasp(end)
     }
 
     fn put(

@@ -1,0 +1,463 @@
+"""The Ray driver of ``regrasp collect --ray ADDRESS`` and ``regrasp eval regrasp --ray ADDRESS``
+(the Rust command line checks the options and hands the run over to this module).
+
+The run is split into parts (``--shard K/N``), each a Ray task that runs the ordinary command on
+a node of the cluster (``regrasp <subcommand> ... --shard K/N --threads C --out <tmp>``, with the
+node's ``python -m regrasp`` unless it has the driver's ``regrasp`` program at the same path),
+reserving ``C`` CPUs. The run's input files (model, URDFs) go out through Ray's object store (a
+node that holds the same file at the same path reads it there); each part's output comes back
+through it, to a staging folder on this machine, where the parts are joined by the command's own
+``--merge``: ``collect`` gives the single-machine run's file byte for byte, ``eval regrasp`` the
+tables ``--merge`` of the parts gives. A part whose worker or node dies, or whose process crashes,
+is run again (``--retries`` times); a part that reports a user error (exit status 2) is not.
+
+::
+
+    python -m regrasp.cluster collect --address local --grasps-per-object 50 --grasps 600 \\
+        --out data/run.mcap -- --objects train --seed 1
+
+Fault injection for the tests: with ``REGRASP_CLUSTER_FAULT=exit-once:DIR`` in the driver's
+environment, the first attempt of part 0 ends its worker process (``os._exit``) after leaving a
+marker in ``DIR``, as a killed worker would; Ray then runs the part again.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import logging
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from regrasp._cli import ArgumentParser, run_main
+from regrasp.errors import RegraspInputError
+
+PROG = "regrasp"
+#: The subcommand words of each kind of run.
+SUBCOMMANDS: dict[str, list[str]] = {"collect": ["collect"], "eval-regrasp": ["eval", "regrasp"]}
+#: Files beside an input that its reader opens too (a gripper URDF's sensor config).
+COMPANIONS: dict[str, tuple[str, ...]] = {"--gripper-urdf": (".sensor.json",)}
+FAULT_ENV = "REGRASP_CLUSTER_FAULT"
+
+
+class PartFailed(Exception):
+    """A part's command exited with a user error (status 2): not worth running again."""
+
+
+class PartCrashed(Exception):
+    """A part's command crashed or was killed: Ray runs the part again."""
+
+
+@dataclass
+class InputFile:
+    """A file the parts read: the option naming it, its path here, its bytes' sha256, and the
+    suffixes of its companions (files beside it with the same stem, shipped with it). Its bytes
+    travel as one blob, then one per companion."""
+
+    option: str
+    path: str
+    sha256: str
+    companions: list[str] = field(default_factory=list)
+
+
+@dataclass
+class PartSpec:
+    """Everything a part needs besides the input files' bytes."""
+
+    kind: str
+    index: int
+    count: int
+    cpus: int
+    args: list[str]
+    inputs: list[InputFile]
+    regrasp_command: list[str]
+    fault: str | None = None
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _regrasp_command(preferred: list[str]) -> list[str]:
+    """The driver's way of running ``regrasp`` if this node has that program, else this node's
+    ``python -m regrasp`` (the installed package)."""
+    if preferred and Path(preferred[0]).is_file():
+        return list(preferred)
+    return [sys.executable, "-m", "regrasp"]
+
+
+def _inject_fault(spec: PartSpec) -> None:
+    if not spec.fault or spec.index != 0:
+        return
+    kind, _, folder = spec.fault.partition(":")
+    marker = Path(folder) / "part0-failed-once"
+    if kind == "exit-once" and not marker.exists():
+        marker.parent.mkdir(parents=True, exist_ok=True)
+        marker.write_text("the first attempt of part 0 ended its worker\n")
+        os._exit(1)
+
+
+def _die_with_parent() -> None:
+    """In a part's process (Linux): SIGTERM when the Ray worker that started it dies, so that a
+    killed or cancelled worker leaves no part running on (the command stops cleanly on it)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+def run_part(spec: PartSpec, *blobs: bytes) -> dict[str, Any]:
+    """Runs one part on this node (the body of the Ray task): the inputs written where needed,
+    the command run, its output returned as ``{"files": {name: bytes}, "seconds": s}``."""
+    _inject_fault(spec)
+    started = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="regrasp-part-") as tmp_name:
+        tmp = Path(tmp_name)
+        input_args: list[str] = []
+        remaining = iter(blobs)
+        for k, inp in enumerate(spec.inputs):
+            data = next(remaining)
+            companions = [next(remaining) for _ in inp.companions]
+            path = Path(inp.path)
+            if not (path.is_file() and _sha256(path) == inp.sha256):
+                # Not on this node: the shipped copy, its companions beside it.
+                path = tmp / f"input{k}" / path.name
+                path.parent.mkdir()
+                path.write_bytes(data)
+                for suffix, extra in zip(inp.companions, companions, strict=True):
+                    path.with_name(f"{_stem(path)}{suffix}").write_bytes(extra)
+            input_args += [inp.option, str(path)]
+        out = tmp / ("part.mcap" if spec.kind == "collect" else "part")
+        command = _regrasp_command(spec.regrasp_command) + SUBCOMMANDS[spec.kind]
+        command += spec.args + input_args
+        command += ["--shard", f"{spec.index}/{spec.count}", "--threads", str(spec.cpus)]
+        command += ["--out", str(out)]
+        proc = subprocess.run(
+            command,
+            cwd=tmp,
+            capture_output=True,
+            text=True,
+            preexec_fn=_die_with_parent if sys.platform == "linux" else None,
+        )
+        if proc.returncode != 0:
+            lines = proc.stderr.strip().splitlines() or [f"exit status {proc.returncode}"]
+            message = f"part {spec.index}/{spec.count} on {socket.gethostname()}: {lines[-1]}"
+            raise (PartFailed if proc.returncode == 2 else PartCrashed)(message)
+        if spec.kind == "collect":
+            files = {"part.mcap": out.read_bytes()}
+        else:
+            files = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    return {"files": files, "seconds": time.monotonic() - started}
+
+
+def _stem(path: Path) -> str:
+    """``gripper`` of ``gripper.urdf`` (the stem a companion's name starts with)."""
+    return path.name.rsplit(".", 1)[0]
+
+
+def _load_input(option: str, path_text: str) -> tuple[InputFile, list[bytes]]:
+    """An input file and its companions, read: its description and its blobs."""
+    path = Path(path_text)
+    try:
+        blobs = [path.read_bytes()]
+    except OSError as err:
+        raise RegraspInputError(f"{option} {path}: cannot read: {err.strerror}") from err
+    inp = InputFile(option, str(path), hashlib.sha256(blobs[0]).hexdigest())
+    for suffix in COMPANIONS.get(option, ()):
+        companion = path.with_name(f"{_stem(path)}{suffix}")
+        if companion.is_file():
+            blobs.append(companion.read_bytes())
+            inp.companions.append(suffix)
+    return inp, blobs
+
+
+def _reachable(address: str) -> None:
+    """A quick check of ``HOST:PORT`` (Ray itself retries an unreachable head for minutes)."""
+    target = address.removeprefix("ray://")
+    host, sep, port = target.rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise RegraspInputError(f"--ray {address}: not local, auto or HOST:PORT")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=5):
+            pass
+    except OSError as err:
+        reason = err.strerror or str(err) or type(err).__name__
+        raise RegraspInputError(
+            f"--ray {address}: cannot reach the cluster's head: {reason}"
+        ) from err
+
+
+def connect(address: str) -> tuple[Any, bool]:
+    """Imports Ray and joins (``auto``, ``HOST:PORT``) or starts (``local``) the cluster; returns
+    the ``ray`` module and whether this call connected (and so should ``ray.shutdown()``): a
+    process already connected (a library caller) keeps its cluster. Errors are one-line
+    :class:`RegraspInputError` s."""
+    try:
+        import ray
+    except ImportError as err:
+        raise RegraspInputError(
+            "--ray needs Ray: pip install 'regrasp[ray]' (or pip install ray)"
+        ) from err
+    if ray.is_initialized():
+        return ray, False
+    kwargs: dict[str, Any] = {"logging_level": logging.WARNING, "log_to_driver": False}
+    if address == "local":
+        kwargs["include_dashboard"] = False
+    elif address != "auto":
+        _reachable(address)
+        kwargs["address"] = address
+    else:
+        kwargs["address"] = "auto"
+    try:
+        ray.init(**kwargs)
+    except Exception as err:  # Ray raises ConnectionError, RuntimeError, ValueError, ...
+        first = (str(err).strip().splitlines() or [type(err).__name__])[0]
+        raise RegraspInputError(f"--ray {address}: cannot join the cluster: {first}") from err
+    return ray, True
+
+
+def _default_parts(ray: Any, cpus_per_part: int, grasps_per_object: int) -> int:
+    cpus = int(ray.cluster_resources().get("CPU", 1))
+    return max(1, min(cpus // cpus_per_part, grasps_per_object))
+
+
+def _part_grasps(index: int, count: int, grasps_per_object: int, grasps: int) -> int:
+    """Grasps of part ``index`` of ``count`` (every object's share of the indices)."""
+    objects = grasps // grasps_per_object
+    lo = index * grasps_per_object // count
+    hi = (index + 1) * grasps_per_object // count
+    return objects * (hi - lo)
+
+
+def _error_line(err: BaseException) -> str:
+    """The one line that says why a part failed (Ray wraps the task's exception)."""
+    cause = getattr(err, "cause", None)
+    if isinstance(cause, PartFailed | PartCrashed):
+        return str(cause)
+    text = str(err).strip().splitlines()
+    return next((line for line in reversed(text) if line.strip()), type(err).__name__)
+
+
+def drive(argv: Sequence[str] | None = None) -> None:
+    """Parses the driver's command line (``KIND OPTIONS -- SUBCOMMAND_OPTIONS``) and runs the
+    parts, then the merge."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    cut = words.index("--") if "--" in words else len(words)
+    args = _parser().parse_args(words[:cut])
+    args.args = words[cut + 1 :]
+    if args.parts is not None and args.parts > args.grasps_per_object:
+        raise RegraspInputError(
+            f"--parts {args.parts} is more than the {args.grasps_per_object} grasps per object "
+            "(a part would hold no grasp)"
+        )
+    loaded = [_load_input(*spec.split("=", 1)) for spec in args.input]
+    started = time.monotonic()
+    ray, owned = connect(args.address)
+    try:
+        _run_on_cluster(ray, args, loaded, started)
+    finally:
+        if owned:
+            ray.shutdown()
+
+
+def _run_on_cluster(
+    ray: Any, args: argparse.Namespace, loaded: list[tuple[InputFile, list[bytes]]], started: float
+) -> None:
+    from tqdm import tqdm
+
+    connected_s = time.monotonic() - started
+    parts = args.parts or _default_parts(ray, args.cpus_per_part, args.grasps_per_object)
+    blobs = [ray.put(data) for _, datas in loaded for data in datas]
+    task = ray.remote(run_part).options(
+        num_cpus=args.cpus_per_part,
+        max_retries=args.retries,
+        retry_exceptions=[PartCrashed],
+    )
+    fault = os.environ.get(FAULT_ENV)
+    pending = {}
+    for k in range(parts):
+        spec = PartSpec(
+            kind=args.kind,
+            index=k,
+            count=parts,
+            cpus=args.cpus_per_part,
+            args=list(args.args),
+            inputs=[inp for inp, _ in loaded],
+            regrasp_command=list(args.regrasp_command or []),
+            fault=fault,
+        )
+        pending[task.remote(spec, *blobs)] = k
+    staging_owned = args.staging is None
+    staging = Path(tempfile.mkdtemp(prefix="regrasp-ray-")) if staging_owned else args.staging
+    staging.mkdir(parents=True, exist_ok=True)
+    outputs: dict[int, Path] = {}
+    part_s = 0.0
+    bar = tqdm(total=args.grasps, unit="grasp", desc=f"{args.kind} on Ray, {parts} parts")
+    try:
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
+            for ref in ready:
+                k = pending.pop(ref)
+                try:
+                    result = ray.get(ref)
+                except Exception as err:
+                    for other in pending:
+                        ray.cancel(other, force=True)
+                    raise RegraspInputError(
+                        f"part {k}/{parts} failed (after up to {args.retries} retries): "
+                        f"{_error_line(err)}"
+                    ) from err
+                outputs[k] = _stage(args.kind, staging, k, parts, result["files"])
+                part_s += result["seconds"]
+                bar.update(_part_grasps(k, parts, args.grasps_per_object, args.grasps))
+                bar.set_postfix_str(f"{len(outputs)}/{parts} parts done")
+        bar.close()
+        merge_started = time.monotonic()
+        _merge(args, [outputs[k] for k in range(parts)])
+        wall_s = time.monotonic() - started
+        print(
+            f"ray: {parts} parts of {args.cpus_per_part} CPU in {wall_s:.1f} s (cluster joined "
+            f"in {connected_s:.1f} s, parts {part_s:.1f} s of task time, merge "
+            f"{time.monotonic() - merge_started:.1f} s)",
+            file=sys.stderr,
+        )
+    finally:
+        bar.close()
+        if staging_owned:
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def _stage(kind: str, staging: Path, k: int, parts: int, files: dict[str, bytes]) -> Path:
+    """Writes part ``k``'s output under ``staging``; returns the file (collect) or folder."""
+    if kind == "collect":
+        path = staging / f"part-{k:04d}-of-{parts:04d}.mcap"
+        path.write_bytes(files["part.mcap"])
+        return path
+    folder = staging / f"part-{k:04d}-of-{parts:04d}"
+    folder.mkdir(exist_ok=True)
+    for name, data in files.items():
+        (folder / Path(name).name).write_bytes(data)
+    return folder
+
+
+def _merge(args: argparse.Namespace, outputs: list[Path]) -> None:
+    """Joins the parts into ``--out`` with the command's own ``--merge`` on this machine."""
+    command = _regrasp_command(list(args.regrasp_command or [])) + SUBCOMMANDS[args.kind]
+    command += ["--merge", *map(str, outputs), "--out", str(args.out)]
+    proc = subprocess.run(command, capture_output=True, text=True)
+    sys.stdout.write(proc.stdout)
+    if proc.returncode != 0:
+        lines = proc.stderr.strip().splitlines() or [f"exit status {proc.returncode}"]
+        raise RegraspInputError(f"merging the parts: {lines[-1].removeprefix('regrasp: error: ')}")
+    sys.stderr.write(proc.stderr)
+    if args.kind == "collect" and f": {args.grasps} grasps" not in proc.stdout:
+        raise RegraspInputError(f"{args.out}: the merged parts do not hold the run's grasps")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = ArgumentParser(prog=f"{PROG} (ray driver)", description=__doc__.split("\n\n")[0])
+    p.add_argument("kind", choices=sorted(SUBCOMMANDS))
+    p.add_argument("--address", required=True, help="local, auto or HOST:PORT")
+    p.add_argument("--grasps-per-object", type=int, required=True)
+    p.add_argument("--grasps", type=int, required=True, help="grasps of the whole run")
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--parts", type=int)
+    p.add_argument("--cpus-per-part", type=int, default=1)
+    p.add_argument("--retries", type=int, default=2)
+    p.add_argument("--staging", type=Path)
+    p.add_argument("--regrasp-command", action="append", help="one word per use")
+    p.add_argument(
+        "--input", action="append", default=[], metavar="OPTION=PATH", help="a file the parts read"
+    )
+    return p
+
+
+if __name__ == "__main__":
+    raise SystemExit(run_main(PROG, drive, None))
+
+
+def _absolute(path: str | os.PathLike[str]) -> str:
+    return os.path.abspath(os.fspath(path))
+
+
+def _call_with_files(
+    fn: Any, args: tuple[Any, ...], files: list[tuple[str, str]], *blobs: bytes
+) -> Any:
+    """The body of a :class:`RayPool` task: ``fn(*args)`` with every argument (or list element)
+    that names one of ``files`` (absolute path, sha256) replaced by a path on this node: the
+    file itself when this node holds it, else the shipped copy."""
+    with tempfile.TemporaryDirectory(prefix="regrasp-task-") as tmp:
+        local: dict[str, str] = {}
+        for k, ((path, sha), blob) in enumerate(zip(files, blobs, strict=True)):
+            if Path(path).is_file() and _sha256(Path(path)) == sha:
+                local[path] = path
+                continue
+            copy = Path(tmp) / f"file{k}" / Path(path).name
+            copy.parent.mkdir()
+            copy.write_bytes(blob)
+            local[path] = str(copy)
+
+        def here(value: Any) -> Any:
+            if isinstance(value, str | os.PathLike) and _absolute(value) in local:
+                return local[_absolute(value)]
+            if isinstance(value, list):
+                return [here(v) for v in value]
+            return value
+
+        return fn(*[here(a) for a in args])
+
+
+class RayPool:
+    """A ``concurrent.futures``-style executor whose tasks are Ray tasks (``eval quality
+    --ray``): :meth:`submit` returns a ``Future``. The ``files`` (data the tasks read) go to the
+    cluster once, through the object store; a task's arguments naming one of them are rewritten
+    to where the file is on the task's node. Each task reserves ``cpus_per_task`` CPUs and is run
+    again after a lost worker or node (``retries`` times)."""
+
+    def __init__(
+        self,
+        address: str,
+        files: Sequence[str | os.PathLike[str]],
+        cpus_per_task: int = 1,
+        retries: int = 2,
+    ) -> None:
+        loaded = []
+        for path in dict.fromkeys(_absolute(f) for f in files):
+            try:
+                data = Path(path).read_bytes()
+            except OSError as err:
+                raise RegraspInputError(f"{path}: cannot read: {err.strerror}") from err
+            loaded.append((path, hashlib.sha256(data).hexdigest(), data))
+        self._ray, self._owned = connect(address)
+        self._files = [(path, sha) for path, sha, _ in loaded]
+        self._blobs = [self._ray.put(data) for _, _, data in loaded]
+        self._task = self._ray.remote(_call_with_files).options(
+            num_cpus=cpus_per_task, max_retries=retries
+        )
+
+    def cpus(self) -> int:
+        """The cluster's CPUs."""
+        return int(self._ray.cluster_resources().get("CPU", 1))
+
+    def submit(self, fn: Any, *args: Any) -> Any:
+        """Runs ``fn(*args)`` as a Ray task; returns a ``concurrent.futures.Future``."""
+        return self._task.remote(fn, args, self._files, *self._blobs).future()
+
+    def __enter__(self) -> RayPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._owned:
+            self._ray.shutdown()

@@ -1,0 +1,134 @@
+"""``--ray ADDRESS`` on ``collect``, ``eval regrasp`` and ``eval quality``, on a 2-CPU Ray cluster
+started by this module: the results equal the single-machine run's (the collect file byte for
+byte, the Table II files but for their timings and the parts they name, the Table I rows), a part
+whose worker dies on its first attempt is run again, and a bad address is one error line with exit
+status 2. Skipped without Ray (``pip install 'regrasp[ray]'``; ``make test`` installs it)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from regrasp import _native
+from regrasp._cli import run_main
+
+ray = pytest.importorskip("ray")
+
+COLLECT = ["collect", "--objects", "dog_bone,metal_bar", "--grasps-per-object", "4"]
+COLLECT += ["--seed", "3", "--random-regrasp-mm", "30"]
+
+
+@pytest.fixture(scope="module")
+def cluster() -> Iterator[str]:
+    """The address of a local 2-CPU cluster, shut down after the module's tests."""
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR")
+    try:
+        yield ray.get_runtime_context().gcs_address
+    finally:
+        ray.shutdown()
+
+
+def _run(binary: str, args: list[str], cwd: Path, **env: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [binary, *args],
+        cwd=cwd,
+        env={**os.environ, **env},
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def test_collect_on_the_cluster_equals_the_plain_run_even_after_a_lost_worker(
+    regrasp_binary, cluster, tmp_path
+):
+    plain = _run(regrasp_binary, [*COLLECT, "--out", "plain.mcap"], tmp_path)
+    assert plain.returncode == 0, plain.stderr
+    faults = tmp_path / "faults"
+    on_ray = _run(
+        regrasp_binary,
+        [*COLLECT, "--out", "ray.mcap", "--ray", cluster, "--staging", "staging"],
+        tmp_path,
+        REGRASP_CLUSTER_FAULT=f"exit-once:{faults}",
+    )
+    assert on_ray.returncode == 0, on_ray.stderr
+    # Part 0's first worker died (the marker it left); the part ran again.
+    assert (faults / "part0-failed-once").is_file()
+    assert (tmp_path / "plain.mcap").read_bytes() == (tmp_path / "ray.mcap").read_bytes()
+    assert "ray.mcap: 8 grasps (merged from 2 parts" in on_ray.stdout
+    assert "ray: 2 parts of 1 CPU" in on_ray.stderr
+    assert len(list((tmp_path / "staging").glob("part-*.mcap"))) == 2
+
+
+def _comparable_table2(folder: Path) -> tuple[str, str, dict]:
+    report = json.loads((folder / "table2.json").read_text())
+    for timing in ("wall_s", "grasps_per_s", "parts"):
+        report.pop(timing)
+    return (
+        (folder / "table2.csv").read_text(),
+        (folder / "grasps.csv").read_text(),
+        report,
+    )
+
+
+def test_eval_regrasp_on_the_cluster_gives_the_plain_tables(regrasp_binary, cluster, tmp_path):
+    args = ["eval", "regrasp", "--objects", "metal_bar,dog_bone", "--grasps-per-object", "2"]
+    plain = _run(regrasp_binary, [*args, "--out", "plain"], tmp_path)
+    assert plain.returncode == 0, plain.stderr
+    on_ray = _run(regrasp_binary, [*args, "--out", "ray", "--ray", cluster], tmp_path)
+    assert on_ray.returncode == 0, on_ray.stderr
+    assert _comparable_table2(tmp_path / "plain") == _comparable_table2(tmp_path / "ray")
+    assert json.loads((tmp_path / "ray" / "table2.json").read_text())["parts"] == [
+        {"index": 0, "count": 2},
+        {"index": 1, "count": 2},
+    ]
+
+
+def test_eval_quality_folds_on_the_cluster_give_the_same_table(cluster, tmp_path):
+    from regrasp.quality import main
+
+    data = tmp_path / "g.mcap"
+    _native._write_synthetic_dataset(data, 24, objects=["bar_a", "bar_b", "bar_c"], seed=5)
+    tables = {}
+    for mode, extra in (("jobs", ["--jobs", "1"]), ("ray", ["--ray", cluster])):
+        out = tmp_path / mode
+        argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "48"]
+        argv += ["64", *extra]
+        assert run_main("regrasp eval quality", main, argv) == 0
+        report = json.loads((out / "table1.json").read_text())
+        rows = [(r["object"], r["accuracy"], r["grasps"]) for r in report["unknown"]["rows"]]
+        known = report["known"]
+        tables[mode] = (rows, known["train_accuracy"], known["test_accuracy"])
+    assert tables["jobs"] == tables["ray"]
+    assert "Ray cluster" in (tmp_path / "ray" / "table1.md").read_text()
+
+
+@pytest.mark.parametrize(
+    ("address", "needle"),
+    [
+        ("127.0.0.1:1", "cannot reach the cluster's head"),
+        ("no-port", "not local, auto or HOST:PORT"),
+    ],
+)
+def test_a_bad_address_is_one_error_line(regrasp_binary, tmp_path, address, needle):
+    out = _run(regrasp_binary, [*COLLECT, "--out", "x.mcap", "--ray", address], tmp_path)
+    assert out.returncode == 2, out
+    assert out.stderr.count("\n") == 1 and needle in out.stderr, out.stderr
+    assert not (tmp_path / "x.mcap").exists()
+
+
+def test_ray_options_are_checked_before_anything_runs(regrasp_binary, tmp_path):
+    for extra, needle in (
+        (["--ray", "local", "--shard", "0/2"], "cannot be combined with --shard"),
+        (["--ray", "local", "--parts", "0"], "--parts must be at least 1"),
+        (["--ray", "local", "--parts", "5"], "more than the 4 grasps per object"),
+        (["--parts", "2"], "--ray"),
+    ):
+        out = _run(regrasp_binary, [*COLLECT, "--out", "x.mcap", *extra], tmp_path)
+        assert out.returncode == 2, (extra, out)
+        assert out.stderr.count("\n") == 1 and needle in out.stderr, (extra, out.stderr)
