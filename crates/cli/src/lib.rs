@@ -37,10 +37,6 @@ struct Cli {
     /// searched before `ROS_PACKAGE_PATH`; see `regrasp_sim::package`).
     #[arg(long = "package-path", value_name = "DIR", global = true)]
     package_path: Vec<std::path::PathBuf>,
-    /// A folder to look ROS packages up in, for `package://` mesh URIs in URDFs (repeatable;
-    /// searched before `ROS_PACKAGE_PATH`; see `regrasp_sim::package`).
-    #[arg(long = "package-path", value_name = "DIR", global = true)]
-    package_path: Vec<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -89,25 +85,6 @@ enum EvalCommand {
     Regrasp(Box<eval_regrasp::Args>),
     /// The planner's choice replayed on densely explored grasps (an offline Table II proxy).
     Choice(eval_choice::Args),
-/// Puts `dirs` in front of the package search path (`ROS_PACKAGE_PATH`, which the URDF loaders
-/// read and the Python subcommands inherit), before any thread starts.
-fn prepend_package_path(dirs: &[std::path::PathBuf]) -> Result<(), String> {
-    if dirs.is_empty() {
-        return Ok(());
-    }
-    for dir in dirs {
-        if !dir.is_dir() {
-            return Err(format!("{}: not a folder", dir.display()));
-        }
-    }
-    let var = regrasp_sim::package::PACKAGE_PATH_ENV;
-    let mut all: Vec<std::path::PathBuf> = dirs.to_vec();
-    all.extend(regrasp_sim::package::search_path_from_env());
-    let joined = std::env::join_paths(&all).map_err(|e| e.to_string())?;
-    std::env::set_var(var, joined);
-    Ok(())
-}
-
     /// Trained grasp-quality models scored on the initial grasps of collect files.
     Model(eval_model::Args),
 }
@@ -125,10 +102,6 @@ fn prepend_package_path(dirs: &[std::path::PathBuf]) -> Result<(), String> {
     }
     let var = regrasp_sim::package::PACKAGE_PATH_ENV;
     let mut all: Vec<std::path::PathBuf> = dirs.to_vec();
-    if let Err(err) = prepend_package_path(&cli.package_path) {
-        eprintln!("regrasp: error: --package-path: {err}");
-        return 2;
-    }
     all.extend(regrasp_sim::package::search_path_from_env());
     let joined = std::env::join_paths(&all).map_err(|e| e.to_string())?;
     std::env::set_var(var, joined);
