@@ -48,7 +48,6 @@ import numpy as np
 import numpy.typing as npt
 from gymnasium import spaces
 
-from regrasp import _native
 from regrasp.sim import (
     REGRASP_STROKE_M,
     Cell,
@@ -278,23 +277,11 @@ class TactileRegraspEnv(gymnasium.Env[Observation, Any]):
 def model_input(imprints: Imprints, params: Any) -> npt.NDArray[np.float32]:
     """Both imprints preprocessed as the planner does with ``params``
     (``regrasp.dataset.PreprocessParams``): float32 ``(2, 3, h, w)``, left then right."""
-    h, w = params.input_hw
-    out = np.empty((2, 3, h, w), dtype=np.float32)
-    pads = (
-        (imprints.left, imprints.background_left),
-        (imprints.right, imprints.background_right),
-    )
-    for k, (image, background) in enumerate(pads):
-        out[k] = _native.preprocess(
-            image,
-            background if params.subtract_background else None,
-            height_px=h,
-            width_px=w,
-            mean=list(params.mean),
-            std=list(params.std),
-            mirror_width_px=params.mirror_width_px,
-        )
-    return out
+    from regrasp.preprocessing import preprocess_batch
+
+    images = np.stack([imprints.left, imprints.right])
+    backgrounds = np.stack([imprints.background_left, imprints.background_right])
+    return preprocess_batch(images, backgrounds, params)
 
 
 def _model_input_space(params: Any) -> spaces.Box:

@@ -194,15 +194,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut cfg = cell_config(args.gripper_urdf.as_deref())?;
     args.noise.apply(&mut objects, &mut cfg)?;
     args.physics.apply(&mut cfg)?;
-    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        if !parent.is_dir() {
-            bail!(
-                "{}: cannot write the output: folder {} does not exist",
-                args.out.display(),
-                parent.display()
-            );
-        }
-    }
+    out_folder_exists(&args.out)?;
     if let Some(address) = &args.cluster.ray {
         return on_cluster(&args, &objects, address);
     }
@@ -331,15 +323,7 @@ fn on_cluster(args: &Args, objects: &[ObjectSpec], address: &str) -> Result<()> 
 
 /// `--merge`: the whole run's file from its parts' files.
 fn merge(args: &Args) -> Result<()> {
-    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        if !parent.is_dir() {
-            bail!(
-                "{}: cannot write the output: folder {} does not exist",
-                args.out.display(),
-                parent.display()
-            );
-        }
-    }
+    out_folder_exists(&args.out)?;
     let _lock = crate::output_lock::lock_output_file(&args.out, "collect --merge")?;
     let started = Instant::now();
     let summary = regrasp_sim::collect::merge_parts(&args.merge, &args.out)?;
@@ -389,4 +373,18 @@ fn print_summary(summary: &CollectSummary) {
             l / n as f64
         );
     }
+}
+
+/// The output's folder must exist (one error line naming both otherwise).
+fn out_folder_exists(out: &std::path::Path) -> Result<()> {
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        if !parent.is_dir() {
+            bail!(
+                "{}: cannot write the output: folder {} does not exist",
+                out.display(),
+                parent.display()
+            );
+        }
+    }
+    Ok(())
 }

@@ -133,6 +133,18 @@ pub fn episode_seed(seed: u64, object: &str, index: u32) -> u64 {
     h
 }
 
+/// A regrasp motion must be finite.
+fn finite_motion(dy_m: f64, dz_m: f64) -> Result<(), SimError> {
+    if dy_m.is_finite() && dz_m.is_finite() {
+        Ok(())
+    } else {
+        Err(SimError::InvalidParameter {
+            name: "regrasp motion".into(),
+            reason: format!("({dy_m}, {dz_m}) is not finite"),
+        })
+    }
+}
+
 impl Episode {
     /// Resets the cell for `(seed, object, index)`: drops the object at a random pose, lets it
     /// settle, takes the depth image, proposes a grasp and adds the lateral noise.
@@ -334,12 +346,7 @@ impl Episode {
                 "regrasp() needs a grasp that was not shaken or regrasped yet".into(),
             ));
         }
-        if !(dy_m.is_finite() && dz_m.is_finite()) {
-            return Err(SimError::InvalidParameter {
-                name: "regrasp motion".into(),
-                reason: format!("({dy_m}, {dz_m}) is not finite"),
-            });
-        }
+        finite_motion(dy_m, dz_m)?;
         let target = offset_pose(&self.grasp_pose, dy_m, dz_m);
         let opening = self.approach_opening_m(&target);
         self.set_opening(opening);

@@ -491,3 +491,19 @@ pub fn builtin_urdf_path() -> PathBuf {
         "/../../assets/gripper/wsg50_gelslim.urdf"
     ))
 }
+
+/// The sensor config of a gripper URDF by the project's convention: `<dir>/<stem>.sensor.json`
+/// beside it (the CLI's `--gripper-urdf` and the Python `Cell(gripper_urdf=...)`).
+///
+/// ```
+/// use std::path::Path;
+/// let p = regrasp_sim::gripper::sensor_config_for(Path::new("/g/wsg50.urdf"));
+/// assert_eq!(p, Path::new("/g/wsg50.sensor.json"));
+/// ```
+pub fn sensor_config_for(urdf: &std::path::Path) -> std::path::PathBuf {
+    let stem = urdf
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    urdf.with_file_name(format!("{stem}.sensor.json"))
+}

@@ -8,7 +8,7 @@
 //! (`CellConfig::builtin()`, the cell `collect` uses).
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use regrasp_sim::cell::CellConfig;
 use regrasp_sim::gripper::GripperSpec;
@@ -75,7 +75,7 @@ impl CellOptions {
         let mut cfg = match gripper_urdf {
             None => CellConfig::builtin().map_err(|e| format!("built-in gripper: {e}"))?,
             Some(urdf) => {
-                let sensor = sensor_config_for(urdf);
+                let sensor = regrasp_sim::gripper::sensor_config_for(urdf);
                 let gripper = GripperSpec::from_files(urdf, &sensor)
                     .map_err(|e| format!("gripper {}: {e}", urdf.display()))?;
                 CellConfig::with_gripper(gripper)
@@ -171,16 +171,6 @@ impl CellOptions {
         }
         Ok(())
     }
-}
-
-/// The gripper's sensor config path for a gripper URDF: `<dir>/<stem>.sensor.json` (the CLI's
-/// convention, `args::sensor_config_for`).
-pub fn sensor_config_for(urdf: &Path) -> PathBuf {
-    let stem = urdf
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    urdf.with_file_name(format!("{stem}.sensor.json"))
 }
 
 /// The object called `name`: one of the library's, or a generated one by its name

@@ -10,21 +10,12 @@ use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
 use regrasp_sim::procedural::procedural_objects;
 use regrasp_sim::record::ObjectSet;
 
-/// The gripper's sensor config path for a gripper URDF: `<dir>/<stem>.sensor.json`.
-pub fn sensor_config_for(urdf: &Path) -> PathBuf {
-    let stem = urdf
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    urdf.with_file_name(format!("{stem}.sensor.json"))
-}
-
 /// The cell with the given gripper (or the built-in one).
 pub fn cell_config(gripper_urdf: Option<&Path>) -> Result<CellConfig> {
     match gripper_urdf {
         None => CellConfig::builtin().context("built-in gripper"),
         Some(urdf) => {
-            let sensor = sensor_config_for(urdf);
+            let sensor = regrasp_sim::gripper::sensor_config_for(urdf);
             let gripper = GripperSpec::from_files(urdf, &sensor)
                 .with_context(|| format!("gripper {}", urdf.display()))?;
             Ok(CellConfig::with_gripper(gripper))

@@ -40,12 +40,7 @@ impl Episode {
                 "regrasp_again() needs a regrasped grasp that was not shaken yet".into(),
             ));
         };
-        if !(dy_m.is_finite() && dz_m.is_finite()) {
-            return Err(SimError::InvalidParameter {
-                name: "regrasp motion".into(),
-                reason: format!("({dy_m}, {dz_m}) is not finite"),
-            });
-        }
+        super::finite_motion(dy_m, dz_m)?;
         let target = crate::grasp::offset_pose(&self.grasp_pose, dy_m, dz_m);
         let opening = self.approach_opening_m(&target);
         self.set_opening(opening);
