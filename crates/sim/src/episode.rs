@@ -346,6 +346,14 @@ impl Episode {
                 "regrasp() needs a grasp that was not shaken or regrasped yet".into(),
             ));
         }
+        self.move_and_close(dy_m, dz_m)?;
+        self.regrasp = Some([dy_m, dz_m]);
+        Ok(())
+    }
+
+    /// Opens, moves the hand by `(dy_m, dz_m)` in the hand frame from the current grasp,
+    /// closes again and captures new imprints: the motion of a regrasp.
+    fn move_and_close(&mut self, dy_m: f64, dz_m: f64) -> Result<(), SimError> {
         finite_motion(dy_m, dz_m)?;
         let target = offset_pose(&self.grasp_pose, dy_m, dz_m);
         let opening = self.approach_opening_m(&target);
@@ -353,9 +361,7 @@ impl Episode {
         let reference = self.mean_load_over(0.25);
         self.move_hand(target, Some(reference));
         self.grasp_pose = self.cell.hand_pose();
-        self.close_and_capture()?;
-        self.regrasp = Some([dy_m, dz_m]);
-        Ok(())
+        self.close_and_capture()
     }
 
     /// Lifts, shakes for T_s and labels the grasp by Eq. 1 from the load-cell detector; also

@@ -40,14 +40,7 @@ impl Episode {
                 "regrasp_again() needs a regrasped grasp that was not shaken yet".into(),
             ));
         };
-        super::finite_motion(dy_m, dz_m)?;
-        let target = crate::grasp::offset_pose(&self.grasp_pose, dy_m, dz_m);
-        let opening = self.approach_opening_m(&target);
-        self.set_opening(opening);
-        let reference = self.mean_load_over(0.25);
-        self.move_hand(target, Some(reference));
-        self.grasp_pose = self.cell.hand_pose();
-        self.close_and_capture()?;
+        self.move_and_close(dy_m, dz_m)?;
         self.regrasp = Some([total[0] + dy_m, total[1] + dz_m]);
         Ok(())
     }
