@@ -419,6 +419,20 @@ def _call_with_files(
         return fn(*[here(a) for a in args])
 
 
+def _importable(fn: Any) -> Any:
+    """``fn`` as its module's importable name when it was defined in ``__main__`` (``python -m
+    regrasp.quality``): pickled by reference, not by value, so that a worker runs the installed
+    module's function (and its module-level state, e.g. a cache, works)."""
+    if getattr(fn, "__module__", None) != "__main__":
+        return fn
+    spec = getattr(sys.modules["__main__"], "__spec__", None)
+    if spec is None:
+        return fn
+    import importlib
+
+    return getattr(importlib.import_module(spec.name), fn.__qualname__, fn)
+
+
 class RayPool:
     """A ``concurrent.futures``-style executor whose tasks are Ray tasks (``eval quality
     --ray``): :meth:`submit` returns a ``Future``. The ``files`` (data the tasks read) go to the
@@ -453,7 +467,7 @@ class RayPool:
 
     def submit(self, fn: Any, *args: Any) -> Any:
         """Runs ``fn(*args)`` as a Ray task; returns a ``concurrent.futures.Future``."""
-        return self._task.remote(fn, args, self._files, *self._blobs).future()
+        return self._task.remote(_importable(fn), args, self._files, *self._blobs).future()
 
     def __enter__(self) -> RayPool:
         return self

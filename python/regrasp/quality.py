@@ -28,7 +28,9 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -341,11 +343,20 @@ def _read_extra(extra_paths: Sequence[str | Path]) -> GraspDataset | None:
     return GraspDataset(list(extra_paths)) if extra_paths else None
 
 
-def _loo_pool(
-    paths: Sequence[str | Path], grasps_per_object: int | None, objects: Sequence[str]
+def _read_in_worker(paths: Sequence[str | Path], grasps_per_object: int | None) -> GraspDataset:
+    """:func:`_read_limited` once per worker process and set of files: a worker that runs
+    several folds (a process pool's or a Ray worker's) reads the files for the first only. The
+    files' sizes and modification times are part of the key, so a long-lived worker re-reads a
+    file that changed; nothing mutates a dataset (subsets and views are new objects)."""
+    stats = tuple((str(p), os.stat(p).st_size, os.stat(p).st_mtime_ns) for p in paths)
+    return _read_once(stats, grasps_per_object)
+
+
+@functools.lru_cache(maxsize=2)
+def _read_once(
+    stats: tuple[tuple[str, int, int], ...], grasps_per_object: int | None
 ) -> GraspDataset:
-    dataset = _read_limited(paths, grasps_per_object)
-    return dataset.subset(np.isin(dataset.objects, list(objects)))
+    return _read_limited([path for path, _, _ in stats], grasps_per_object)
 
 
 def _fold_in_worker(
@@ -357,7 +368,8 @@ def _fold_in_worker(
     extra_paths: Sequence[str | Path] = (),
 ) -> dict[str, Any]:
     """:func:`_fold` in a worker process: reads the data itself (nothing large is pickled)."""
-    pool = _loo_pool(paths, grasps_per_object, objects)
+    dataset = _read_in_worker(paths, grasps_per_object)
+    pool = dataset.subset(np.isin(dataset.objects, list(objects)))
     return _fold(pool, obj, config, _read_extra(extra_paths))
 
 
@@ -369,7 +381,7 @@ def _known_in_worker(
     extra_paths: Sequence[str | Path] = (),
 ) -> dict[str, Any]:
     """:func:`known_objects` in a worker process, on the data :func:`evaluate` reads."""
-    dataset = _read_limited(paths, grasps_per_object)
+    dataset = _read_in_worker(paths, grasps_per_object)
     return known_objects(dataset, config, test_fraction, _read_extra(extra_paths))
 
 

@@ -89,18 +89,22 @@ def test_eval_regrasp_on_the_cluster_gives_the_plain_tables(regrasp_binary, clus
     ]
 
 
-def test_eval_quality_folds_on_the_cluster_give_the_same_table(cluster, tmp_path):
+def test_eval_quality_folds_on_the_cluster_give_the_same_table(regrasp_binary, cluster, tmp_path):
     from regrasp.quality import main
 
     data = tmp_path / "g.mcap"
     _native._write_synthetic_dataset(data, 24, objects=["bar_a", "bar_b", "bar_c"], seed=5)
+    argv = ["--data", str(data), "--epochs", "1", "--input-size", "48", "64"]
+    jobs = [*argv, "--jobs", "1", "--out", str(tmp_path / "jobs")]
+    assert run_main("regrasp eval quality", main, jobs) == 0
+    # Through the command (python -m regrasp.quality: the fold functions live in __main__ there).
+    ray_run = _run(
+        regrasp_binary, ["eval", "quality", *argv, "--ray", cluster, "--out", "ray"], tmp_path
+    )
+    assert ray_run.returncode == 0, ray_run.stderr
     tables = {}
-    for mode, extra in (("jobs", ["--jobs", "1"]), ("ray", ["--ray", cluster])):
-        out = tmp_path / mode
-        argv = ["--data", str(data), "--out", str(out), "--epochs", "1", "--input-size", "48"]
-        argv += ["64", *extra]
-        assert run_main("regrasp eval quality", main, argv) == 0
-        report = json.loads((out / "table1.json").read_text())
+    for mode in ("jobs", "ray"):
+        report = json.loads((tmp_path / mode / "table1.json").read_text())
         rows = [(r["object"], r["accuracy"], r["grasps"]) for r in report["unknown"]["rows"]]
         known = report["known"]
         tables[mode] = (rows, known["train_accuracy"], known["test_accuracy"])
