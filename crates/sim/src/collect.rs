@@ -47,9 +47,13 @@ use crate::objects::ObjectSpec;
 use crate::record::{GraspInfo, GraspRecord};
 use crate::SimError;
 
+mod explore;
 mod merge;
+mod shard;
 
+pub use explore::RandomRegrasp;
 pub use merge::merge_parts;
+pub use shard::Shard;
 
 /// What to collect and where.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,186 +75,6 @@ pub struct CollectPlan {
     pub random_regrasp: Option<RandomRegrasp>,
     /// Collect only this part of the run (see [`Shard`]); `None` collects every grasp.
     pub shard: Option<Shard>,
-}
-
-/// Part `index` of a run split into `count` disjoint parts (`--shard index/count`): grasp indices
-/// `⌊index·G/count⌋ .. ⌊(index+1)·G/count⌋` of every object, `G` the grasps per object. Every
-/// grasp being a function of `(seed, object, index)` alone, the parts can run anywhere (e.g. as
-/// Ray tasks) and together hold exactly the grasps of the whole run.
-///
-/// ```
-/// use regrasp_sim::collect::Shard;
-/// let parts: Vec<Shard> = (0..3).map(|k| Shard::new(k, 3).unwrap()).collect();
-/// assert_eq!(parts[0].indices(10), 0..3);
-/// assert_eq!(parts[1].indices(10), 3..6);
-/// assert_eq!(parts[2].indices(10), 6..10);
-/// assert_eq!("2/3".parse::<Shard>().unwrap(), parts[2]);
-/// assert!("3/3".parse::<Shard>().is_err());
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Shard {
-    /// Which part, `0..count`.
-    pub index: u32,
-    /// Number of parts (≥ 1).
-    pub count: u32,
-}
-
-impl Shard {
-    /// A validated shard.
-    ///
-    /// # Errors
-    /// [`SimError::InvalidParameter`] unless `count ≥ 1` and `index < count`.
-    pub fn new(index: u32, count: u32) -> Result<Self, SimError> {
-        if count == 0 || index >= count {
-            return Err(SimError::InvalidParameter {
-                name: "shard".into(),
-                reason: format!("{index}/{count}: need K/N with N >= 1 and 0 <= K < N"),
-            });
-        }
-        Ok(Self { index, count })
-    }
-
-    /// The grasp indices of each object in this part, for `grasps_per_object` grasps per object.
-    pub fn indices(&self, grasps_per_object: u32) -> std::ops::Range<u32> {
-        let bound =
-            |k: u32| (u64::from(k) * u64::from(grasps_per_object) / u64::from(self.count)) as u32;
-        bound(self.index)..bound(self.index + 1)
-    }
-
-    /// [`Shard::indices`], or an error when this part holds no grasp (more parts than grasps).
-    ///
-    /// # Errors
-    /// [`SimError::InvalidParameter`] for an empty part.
-    pub fn nonempty_indices(
-        &self,
-        grasps_per_object: u32,
-    ) -> Result<std::ops::Range<u32>, SimError> {
-        let indices = self.indices(grasps_per_object);
-        if indices.is_empty() {
-            return Err(SimError::InvalidParameter {
-                name: "shard".into(),
-                reason: format!(
-                    "{self} of {grasps_per_object} grasps per object holds no grasp (use fewer parts)"
-                ),
-            });
-        }
-        Ok(indices)
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
-
-impl std::str::FromStr for Shard {
-    type Err = SimError;
-    /// Parses `K/N`.
-    fn from_str(s: &str) -> Result<Self, SimError> {
-        let bad = || SimError::InvalidParameter {
-            name: "shard".into(),
-            reason: format!("{s:?}: expected K/N, e.g. 0/4"),
-        };
-        let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let k: u32 = k.trim().parse().map_err(|_| bad())?;
-        let n: u32 = n.trim().parse().map_err(|_| bad())?;
-        Self::new(k, n)
-    }
-}
-
-/// Random lateral regrasp motions for exploration data: grasp `(seed, object, index)` is moved by
-/// `k * step_m` along the hand's lateral axis, `k` drawn uniformly from `-n..=n` with
-/// `n = floor(max_m / step_m)` by a generator seeded from the triple alone (so sharded runs draw
-/// the same motions). With the defaults this is the planner's 11 lateral candidates (±30 mm in
-/// 6 mm steps, zero included).
-///
-/// ```
-/// use regrasp_sim::collect::RandomRegrasp;
-/// let explore = RandomRegrasp::default();
-/// let dy_m = explore.motion_m(1, "dog_bone", 7);
-/// assert_eq!(dy_m, explore.motion_m(1, "dog_bone", 7));
-/// assert!(dy_m.abs() <= 0.030 + 1e-12);
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RandomRegrasp {
-    /// Largest |motion|, metres (> 0).
-    pub max_m: f64,
-    /// Motion step, metres (> 0, ≤ `max_m`).
-    pub step_m: f64,
-    /// Dense exploration: also execute every other non-zero motion of the grid, each in its own
-    /// twin episode, and record their outcomes ([`GraspInfo::explored`]); the planner's whole
-    /// candidate line is then labelled for every grasp (about `2·max/step + 1` episodes a grasp
-    /// instead of 2).
-    pub every_motion: bool,
-}
-
-impl Default for RandomRegrasp {
-    fn default() -> Self {
-        Self {
-            max_m: 0.030,
-            step_m: 0.006,
-            every_motion: false,
-        }
-    }
-}
-
-impl RandomRegrasp {
-    /// Checks the parameters.
-    ///
-    /// # Errors
-    /// [`SimError::InvalidParameter`] unless `0 < step_m <= max_m <= 0.1` (finite).
-    pub fn validate(&self) -> Result<(), SimError> {
-        let ok = self.max_m.is_finite()
-            && self.step_m.is_finite()
-            && self.step_m > 0.0
-            && self.step_m <= self.max_m
-            && self.max_m <= 0.1;
-        if ok {
-            Ok(())
-        } else {
-            Err(SimError::InvalidParameter {
-                name: "random-regrasp".into(),
-                reason: format!(
-                    "need 0 < step <= max <= 100 mm, got max {} mm, step {} mm",
-                    self.max_m * 1e3,
-                    self.step_m * 1e3
-                ),
-            })
-        }
-    }
-
-    /// Number of motions on each side of zero.
-    pub fn steps_per_side(&self) -> i64 {
-        (self.max_m / self.step_m + 1e-9).floor() as i64
-    }
-
-    /// Every non-zero motion of the grid, metres, ascending (`-max … -step, step … max`).
-    ///
-    /// ```
-    /// use regrasp_sim::collect::RandomRegrasp;
-    /// let grid = RandomRegrasp::default().grid_m();
-    /// assert_eq!(grid.len(), 10);
-    /// assert!((grid[0] + 0.030).abs() < 1e-12 && (grid[9] - 0.030).abs() < 1e-12);
-    /// ```
-    pub fn grid_m(&self) -> Vec<f64> {
-        let n = self.steps_per_side();
-        (-n..=n)
-            .filter(|&k| k != 0)
-            .map(|k| k as f64 * self.step_m)
-            .collect()
-    }
-
-    /// The lateral motion (`dy` in the hand frame, metres) of grasp `(seed, object, index)`.
-    pub fn motion_m(&self, seed: u64, object: &str, index: u32) -> f64 {
-        use rand::{Rng, SeedableRng};
-        // A stream of its own: the episode's seed mixed with a constant, so the motion draw
-        // never correlates with the episode's own noise.
-        let stream = crate::episode::episode_seed(seed, object, index) ^ 0x005e_ed0f_7e67_a5b1;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(stream);
-        let n = self.steps_per_side();
-        rng.random_range(-n..=n) as f64 * self.step_m
-    }
 }
 
 /// One grasp to run.
