@@ -5,13 +5,8 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn regrasp(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_regrasp"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run regrasp")
-}
+mod common;
+use common::regrasp;
 
 fn collect(cwd: &Path, out: &str, threads: &str, resume: bool) -> Output {
     let mut args = vec![

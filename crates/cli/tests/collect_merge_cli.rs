@@ -3,15 +3,10 @@
 //! one-line errors with exit code 2.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn regrasp(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_regrasp"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run regrasp")
-}
+mod common;
+use common::regrasp;
 
 /// Two objects (whose cell calibrations differ: each records its own noise tailoring), five
 /// grasps each, every grasp regrasped by its exploration motion.

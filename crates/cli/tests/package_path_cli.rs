@@ -1,17 +1,8 @@
 //! `--package-path` (issue 22): a URDF whose mesh is `package://pkg/...` in another folder loads
 //! once that folder is given, and a bad folder is one error line, exit 2.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn regrasp(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_regrasp"))
-        .args(args)
-        .current_dir(cwd)
-        .env_remove("ROS_PACKAGE_PATH")
-        .output()
-        .expect("run regrasp")
-}
+mod common;
+use common::regrasp;
 
 const BOX_OBJ: &str = "v -0.02 -0.015 -0.01\nv 0.02 -0.015 -0.01\nv 0.02 0.015 -0.01\n\
 v -0.02 0.015 -0.01\nv -0.02 -0.015 0.01\nv 0.02 -0.015 0.01\nv 0.02 0.015 0.01\n\
