@@ -23,6 +23,7 @@ from regrasp._native import shift_mirror as shift_mirror
 # are their typed wrappers in regrasp.sim (lazy, below).
 for _raw in ("Cell", "Episode"):
     globals().pop(_raw, None)
+del _raw
 
 try:
     #: The installed package's version (the workspace version in Cargo.toml, via maturin).
