@@ -104,7 +104,7 @@ pub fn propose(
         eig.eigenvectors.column(1).into_owned()
     };
     let yaw0 = minor.y.atan2(minor.x);
-    let [finger_half_y, _] = gripper.finger_footprint_m();
+    let [finger_half_y, finger_depth] = gripper.finger_footprint_m();
     let cone_sin = (cfg.assumed_friction.atan()).sin();
 
     // Bands across the object, nearest the centroid first: ring 0 is the band through the
@@ -130,6 +130,9 @@ pub fn propose(
         gripper,
         cfg,
         cone_sin,
+        finger_half_y,
+        finger_depth,
+        max_open: gripper.max_opening_m(),
     };
     let mut best: Option<BandGrasp> = None;
     for ring in 0..=rings {
@@ -191,6 +194,12 @@ struct Band<'a> {
     gripper: &'a GripperSpec,
     cfg: &'a ProposalConfig,
     cone_sin: f64,
+    /// Half the fingers' width along the lateral axis, metres.
+    finger_half_y: f64,
+    /// The fingers' depth along the closing axis, metres.
+    finger_depth: f64,
+    /// The widest opening, metres.
+    max_open: f64,
 }
 
 impl Band<'_> {
@@ -200,8 +209,8 @@ impl Band<'_> {
     fn grasp(&self, yaw: f64, offset_m: f64) -> Option<BandGrasp> {
         let (cloud, c, cfg, bin, gripper) =
             (self.cloud, self.centroid, self.cfg, self.bin, self.gripper);
-        let [finger_half_y, finger_depth] = gripper.finger_footprint_m();
-        let max_open = gripper.max_opening_m();
+        let (finger_half_y, finger_depth, max_open) =
+            (self.finger_half_y, self.finger_depth, self.max_open);
         let cone_sin = self.cone_sin;
         let top_z = self.top_z;
         let idx = self.idx;
@@ -312,7 +321,7 @@ impl Band<'_> {
     /// ends at the object's corners, where the fingers would close on two slanted edges.
     fn outline_antipodal(&self, band: &[(usize, f64)], yaw: f64, offset_m: f64) -> bool {
         const BINS: usize = 4;
-        let [finger_half_y, _] = self.gripper.finger_footprint_m();
+        let finger_half_y = self.finger_half_y;
         let l = Vector2::new(-yaw.sin(), yaw.cos());
         let mut lo = [f64::INFINITY; BINS];
         let mut hi = [f64::NEG_INFINITY; BINS];
