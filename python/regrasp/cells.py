@@ -14,13 +14,23 @@ CELL_NOT_RECORDED = "not recorded"
 """The ``GraspRecords.cells`` key of grasps whose file does not record their cell."""
 
 
-PHYSICS_FIELDS = ("gel_friction", "solver_iterations", "coulomb_friction", "dt_s", "pad_contact")
-"""The fields of a cell calibration that are the contact physics (the rest is the noise)."""
+PHYSICS_FIELDS = (
+    "gel_friction",
+    "solver_iterations",
+    "coulomb_friction",
+    "dt_s",
+    "pad_contact",
+    "skin_relief_m",
+)
+"""The fields of a cell calibration that are the contact physics and the imprints' optics (the
+rest is the noise)."""
 
 
-PHYSICS_DEFAULTS: dict[str, Any] = {"pad_contact": "rigid"}
+PHYSICS_DEFAULTS: dict[str, Any] = {"pad_contact": "rigid", "skin_relief_m": 0.0}
 """Values of physics fields a cell record leaves out: ``pad_contact`` is absent for the rigid
-pads (records written before the soft pad contact, 2026-12-18, and ``--pad-contact rigid``)."""
+pads (records written before the soft pad contact, 2026-12-18, and ``--pad-contact rigid``),
+``skin_relief_m`` for a bare gel (before the printed weave, 2026-12-18 session 21, and
+``--gel-skin none``)."""
 
 
 def merge_cells(parts: Sequence[dict[str, dict[str, int]]]) -> dict[str, dict[str, int]]:

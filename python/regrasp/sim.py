@@ -203,6 +203,7 @@ class Cell:
     border noise ± 20 mm). ``config`` holds the research options of ``collect`` (each left
     out keeps the documented value): ``gel_friction``, ``solver_iterations``,
     ``friction_model`` (``"twist"``/``"coulomb"``), ``pad_contact`` (``"soft"``/``"rigid"``),
+    ``gel_skin`` (``"fabric"``/``"none"``: the gel's printed weave in the imprints),
     ``noise`` (``"border"``/``"uniform"``), ``border_noise_mm``, ``noise_scale``,
     ``object_noise_scale`` (``{name: scale}``) and ``fixed_offset_m`` (every grasp at this
     lateral offset from its proposal instead of the noise). ``gripper_urdf`` replaces the

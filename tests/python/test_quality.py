@@ -89,9 +89,11 @@ def test_table1_states_the_cells_and_warns_on_mixed_physics(fake_file, tmp_path,
                                                    *argv]) == 0  # fmt: skip
     report = json.loads((tmp_path / "a" / "table1.json").read_text())
     assert report["cells"] == {str(one): [{"cell": cell, "grasps": 12}]}
-    # A record without `pad_contact` (written before the soft pads, or with rigid ones) is rigid.
+    # A record without `pad_contact` (written before the soft pads, or with rigid ones) is rigid,
+    # one without `skin_relief_m` (before the gel's printed weave, or `--gel-skin none`) bare.
     fields = ("coulomb_friction", "dt_s", "gel_friction", "solver_iterations")
-    assert report["physics"] == [{**{k: cell[k] for k in fields}, "pad_contact": "rigid"}]
+    legacy = {"pad_contact": "rigid", "skin_relief_m": 0.0}
+    assert report["physics"] == [{**{k: cell[k] for k in fields}, **legacy}]
     assert (
         "Cell physics of the data: coulomb_friction False, dt_s 0.002, gel_friction 2.0"
         in (tmp_path / "a" / "table1.md").read_text()

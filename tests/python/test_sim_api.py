@@ -55,6 +55,16 @@ def test_an_episode_is_the_grasp_collect_records(regrasp_binary, tmp_path, cell)
         assert episode.state == "shaken"
 
 
+def test_the_gel_skin_changes_the_imprints_not_the_outcome(cell):
+    bare = Cell({"gel_skin": "none"})
+    with_skin, without = cell.episode("metal_bar", 2, 0), bare.episode("metal_bar", 2, 0)
+    assert with_skin.calibration["skin_relief_m"] > 0
+    assert "skin_relief_m" not in without.calibration
+    assert not np.array_equal(with_skin.imprints().left, without.imprints().left)
+    assert np.array_equal(with_skin.imprints().background_left, without.imprints().background_left)
+    assert with_skin.lift_and_shake().label == without.lift_and_shake().label
+
+
 def test_regrasps_move_the_hand_and_the_episode_ends_with_the_shake(cell):
     episode = cell.episode("speed_stick", 9, 0)
     assert episode.state == "grasped" and episode.regrasps == []
@@ -98,7 +108,12 @@ def test_bad_input_raises_one_line_errors(cell):
             episode.regrasp(motion)
         one_line(err)
     assert episode.regrasps == [], "a refused motion does not move the hand"
-    for config in [{"gel_friction": -1}, {"solver_iterations": 0}, {"pad_contact": "soft!"}]:
+    for config in [
+        {"gel_friction": -1},
+        {"solver_iterations": 0},
+        {"pad_contact": "soft!"},
+        {"gel_skin": "silk"},
+    ]:
         with pytest.raises(SimInputError) as err:
             Cell(config)
         one_line(err)

@@ -151,7 +151,7 @@ fn check_resume_cell(
     if let Some(then) = info.cell.filter(|then| *then != now) {
         bail!(
             "{}: grasp {} was collected in another cell ({}), this run's is {} (different \
-             --gel-friction, --solver-iterations, --friction-model, --pad-contact, \
+             --gel-friction, --solver-iterations, --friction-model, --pad-contact, --gel-skin, \
              --noise-scale, --object-noise-scale or --border-noise-mm?)",
             out.display(),
             info.grasp_id,

@@ -317,8 +317,8 @@ fn border_noise_is_recorded_and_resumes_only_into_its_own_file() {
     // Neither file takes the other's grasps, and both are left as they were.
     for (file, extra, needle) in [
         ("border.mcap", &["--noise", "uniform"][..], "border noise ± 30 mm), this run's is"),
-        ("uniform.mcap", &["--border-noise-mm", "30"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, soft pads, dt 2 ms, border noise"),
-        ("border.mcap", &["--border-noise-mm", "20"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, soft pads, dt 2 ms, border noise ± 20 mm"),
+        ("uniform.mcap", &["--border-noise-mm", "30"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, soft pads, fabric skin 40 µm, dt 2 ms, border noise"),
+        ("border.mcap", &["--border-noise-mm", "20"][..], "this run's is gel friction 2, 16 solver iterations, twist friction, soft pads, fabric skin 40 µm, dt 2 ms, border noise ± 20 mm"),
     ] {
         let before = std::fs::read(d.join(file)).unwrap();
         let out = collect_metal_bar(d, &[&["--resume"][..], extra].concat(), file);
@@ -578,5 +578,37 @@ fn pad_contact_is_recorded_and_resumes_only_into_its_own_file() {
         assert_eq!(before, std::fs::read(d.join(file)).unwrap());
     }
     let out = collect_metal_bar(d, &["--pad-contact", "gel"], "bad.mcap");
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+}
+
+#[test]
+fn gel_skin_changes_the_imprints_not_the_outcomes_and_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let fabric = collect_metal_bar(d, &[], "fabric.mcap");
+    let bare = collect_metal_bar(d, &["--gel-skin", "none"], "bare.mcap");
+    assert!(fabric.status.success() && bare.status.success(), "{bare:?}");
+    // The skin is optics only: the same grasps, the same outcomes (the summary table).
+    let table = |o: &Output| {
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        text.lines().skip(1).collect::<Vec<_>>().join("\n")
+    };
+    assert_eq!(table(&fabric), table(&bare));
+    assert_ne!(
+        std::fs::read(d.join("fabric.mcap")).unwrap(),
+        std::fs::read(d.join("bare.mcap")).unwrap()
+    );
+    let show = |file: &str| {
+        let out = regrasp(&["show", file, "--out", "k.png"], d);
+        assert!(out.status.success(), "{out:?}");
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    assert!(show("fabric.mcap").contains("fabric skin 40 µm"));
+    assert!(show("bare.mcap").contains("bare gel"));
+    let before = std::fs::read(d.join("bare.mcap")).unwrap();
+    let out = collect_metal_bar(d, &["--resume"], "bare.mcap");
+    assert_one_line_error(&out, "fabric skin");
+    assert_eq!(before, std::fs::read(d.join("bare.mcap")).unwrap());
+    let out = collect_metal_bar(d, &["--gel-skin", "silk"], "bad.mcap");
     assert_eq!(out.status.code(), Some(2), "{out:?}");
 }

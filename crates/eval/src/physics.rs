@@ -28,6 +28,10 @@ pub struct CellPhysics {
     pub friction_model: Option<FrictionModel>,
     /// The pads' friction model.
     pub pad_contact: Option<PadContactModel>,
+    /// Relief of the gel's printed fabric weave, metres (0: a bare gel; the imprints' optics,
+    /// `tactile::render::skin`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skin_relief_m: Option<f64>,
 }
 
 impl CellPhysics {
@@ -38,6 +42,7 @@ impl CellPhysics {
             cfg.solver_iterations,
             cfg.coulomb_friction,
             cfg.pad_contact,
+            cfg.gel.skin_relief_m,
         )
     }
 
@@ -48,6 +53,7 @@ impl CellPhysics {
             cell.solver_iterations,
             cell.coulomb_friction,
             cell.pad_contact,
+            cell.skin_relief_m.unwrap_or(0.0),
         )
     }
 
@@ -56,6 +62,7 @@ impl CellPhysics {
         solver_iterations: usize,
         coulomb_friction: bool,
         pad_contact: PadContactModel,
+        skin_relief_m: f64,
     ) -> Self {
         Self {
             gel_friction: Some(gel_friction),
@@ -66,19 +73,22 @@ impl CellPhysics {
                 FrictionModel::Twist
             }),
             pad_contact: Some(pad_contact),
+            skin_relief_m: Some(skin_relief_m),
         }
     }
 
     /// Fills the fields a record left unset with the built-in cell's earlier calibration (gel
     /// friction 0.5, 4 solver iterations, Coulomb friction; the default until 2026-12-17):
     /// records written until then left a field unset when the run kept that calibration. An
-    /// unset pad contact is the rigid one (records before 2026-12-18 ran with it).
+    /// unset pad contact is the rigid one (records before 2026-12-18 ran with it), an unset
+    /// skin a bare gel (before 2026-12-18, session 21).
     pub fn or_legacy(self) -> Self {
         Self {
             gel_friction: self.gel_friction.or(Some(0.5)),
             solver_iterations: self.solver_iterations.or(Some(4)),
             friction_model: self.friction_model.or(Some(FrictionModel::Coulomb)),
             pad_contact: self.pad_contact.or(Some(PadContactModel::Rigid)),
+            skin_relief_m: self.skin_relief_m.or(Some(0.0)),
         }
     }
 
@@ -100,6 +110,11 @@ impl CellPhysics {
         match self.pad_contact {
             Some(PadContactModel::Soft) => words.push("soft pads".to_string()),
             Some(PadContactModel::Rigid) => words.push("rigid pads".to_string()),
+            None => {}
+        }
+        match self.skin_relief_m {
+            Some(r) if r > 0.0 => words.push(format!("fabric skin {} µm", r * 1e6)),
+            Some(_) => words.push("bare gel".to_string()),
             None => {}
         }
         (!words.is_empty()).then(|| words.join(", "))

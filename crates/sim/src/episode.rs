@@ -253,6 +253,7 @@ impl Episode {
             object_noise_scale: self.object.lateral_noise_scale,
             noise_border_spread_m: cfg.noise.border_spread_m,
             pad_contact: cfg.pad_contact,
+            skin_relief_m: (cfg.gel.skin_relief_m > 0.0).then_some(cfg.gel.skin_relief_m),
         }
     }
 

@@ -168,6 +168,12 @@ pub struct CellCalibration {
         skip_serializing_if = "PadContactModel::is_rigid"
     )]
     pub pad_contact: PadContactModel,
+    /// Relief of the gel's printed fabric weave, metres (`tactile::render::skin`;
+    /// `regrasp collect --gel-skin`): the imprints show a flat face pressed over the whole gel.
+    /// `None` (absent from the JSON) for a bare gel, so that files written before the skin
+    /// (2026-12-18, session 21) read as bare and `--gel-skin none` writes the same records.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin_relief_m: Option<f64>,
 }
 
 /// The scalar part of a grasp: exactly the JSON body of the `/grasp` message.

@@ -411,6 +411,28 @@ fn the_cell_record_names_the_pad_contact_and_older_records_read_as_rigid() {
     assert_eq!(read, rigid);
 }
 
+#[test]
+fn the_cell_record_names_the_gel_skin_and_older_records_read_as_bare() {
+    let cfg = CellConfig::builtin().unwrap();
+    let library = regrasp_sim::objects::ObjectLibrary::builtin().unwrap();
+    let object = library.get("metal_bar").unwrap();
+    let fabric = regrasp_sim::episode::Episode::new(&cfg, object, 1, 0)
+        .unwrap()
+        .cell_calibration();
+    assert_eq!(fabric.skin_relief_m, Some(cfg.gel.skin_relief_m));
+    let mut bare_cfg = cfg.clone();
+    bare_cfg.gel.skin_relief_m = 0.0;
+    let bare = regrasp_sim::episode::Episode::new(&bare_cfg, object, 1, 0)
+        .unwrap()
+        .cell_calibration();
+    let json = serde_json::to_value(bare).unwrap();
+    assert!(json.get("skin_relief_m").is_none(), "{json}");
+    let mut older = serde_json::to_value(fabric).unwrap();
+    older.as_object_mut().unwrap().remove("skin_relief_m");
+    let read: regrasp_sim::record::CellCalibration = serde_json::from_value(older).unwrap();
+    assert_eq!(read, bare);
+}
+
 /// Regression: an object of several shapes under a pad gives the pair several manifolds, which
 /// rapier clusters and solves as clusters, leaving the plain manifolds without solver contacts.
 /// The pads' normal force read from the plain manifolds was 0 N under a 30 N squeeze (a blank

@@ -119,3 +119,11 @@ fn golden_background() {
         &render(&GapField::no_contact(&SensorGeometry::default())),
     );
 }
+
+#[test]
+fn golden_flat_face_over_whole_pad() {
+    // A flat face covering the whole pad, parallel to the gel: uniformly indented, so only the
+    // printed weave of the skin (`render::skin`) tells it from no contact.
+    let gap = GapField::from_ray_casts(&SensorGeometry::default(), 1, |_| Some(0.0)).unwrap();
+    check_golden("flat_face_whole_pad_30n", &render(&gap));
+}

@@ -134,6 +134,7 @@ fn options_from_dict(config: Option<&Bound<'_, PyDict>>) -> PyResult<CellOptions
             }
             "friction_model" => options.friction_model = Some(text()?),
             "pad_contact" => options.pad_contact = Some(text()?),
+            "gel_skin" => options.gel_skin = Some(text()?),
             "noise" => options.noise = Some(text()?),
             "border_noise_mm" => options.border_noise_mm = Some(number()?),
             "noise_scale" => options.noise_scale = Some(number()?),

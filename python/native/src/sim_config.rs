@@ -18,11 +18,12 @@ use regrasp_sim::procedural::{procedural_name, procedural_object, PROCEDURAL_PRE
 use regrasp_sim::record::ObjectSet;
 
 /// The keys a `config` dict may hold (anything else is refused, so that a typo is not ignored).
-pub const CONFIG_KEYS: [&str; 9] = [
+pub const CONFIG_KEYS: [&str; 10] = [
     "gel_friction",
     "solver_iterations",
     "friction_model",
     "pad_contact",
+    "gel_skin",
     "noise",
     "border_noise_mm",
     "noise_scale",
@@ -41,6 +42,8 @@ pub struct CellOptions {
     pub friction_model: Option<String>,
     /// `"soft"` or `"rigid"` (`--pad-contact`).
     pub pad_contact: Option<String>,
+    /// `"fabric"` or `"none"` (`--gel-skin`).
+    pub gel_skin: Option<String>,
     /// `"border"` or `"uniform"` (`--noise`).
     pub noise: Option<String>,
     /// The border noise's spread, mm (`--border-noise-mm`).
@@ -109,6 +112,18 @@ impl CellOptions {
             Some(other) => {
                 return Err(format!(
                     "config \"pad_contact\" must be \"soft\" or \"rigid\", got {other:?}"
+                ))
+            }
+        }
+        match self.gel_skin.as_deref() {
+            None => {}
+            Some("fabric") => {
+                cfg.gel.skin_relief_m = regrasp_tactile::render::GelModel::default().skin_relief_m
+            }
+            Some("none") => cfg.gel.skin_relief_m = 0.0,
+            Some(other) => {
+                return Err(format!(
+                    "config \"gel_skin\" must be \"fabric\" or \"none\", got {other:?}"
                 ))
             }
         }

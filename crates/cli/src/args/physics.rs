@@ -1,4 +1,4 @@
-//! `--gel-friction`, `--solver-iterations`, `--friction-model`, `--pad-contact`: the cell's
+//! `--gel-friction`, `--solver-iterations`, `--friction-model`, `--pad-contact`, `--gel-skin`: the cell's
 //! contact-physics options shared by `collect` and `eval regrasp`, and the one-line description
 //! of a cell calibration.
 
@@ -36,6 +36,21 @@ pub struct PhysicsArgs {
     /// pad's torque).
     #[arg(long, value_enum)]
     pub pad_contact: Option<PadContactArg>,
+    /// The gel's cover in the imprints: `fabric` (the default): the weave of a textured skin is
+    /// printed where the gel is pressed, so a flat face over the whole gel shows
+    /// (`tactile::render::skin`); `none`: a bare gel (the cell until 2026-12-18, session 21;
+    /// such a contact images as the background).
+    #[arg(long, value_enum)]
+    pub gel_skin: Option<GelSkinArg>,
+}
+
+/// `--gel-skin` values.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GelSkinArg {
+    /// The printed fabric weave (`GelModel::default`'s skin).
+    Fabric,
+    /// A bare gel (no relief).
+    None,
 }
 
 /// `--pad-contact` values.
@@ -90,6 +105,13 @@ impl PhysicsArgs {
         }
         if let Some(pad) = self.pad_contact {
             cfg.pad_contact = pad.into();
+        }
+        match self.gel_skin {
+            Some(GelSkinArg::Fabric) => {
+                cfg.gel.skin_relief_m = regrasp_tactile::render::GelModel::default().skin_relief_m
+            }
+            Some(GelSkinArg::None) => cfg.gel.skin_relief_m = 0.0,
+            None => {}
         }
         Ok(())
     }

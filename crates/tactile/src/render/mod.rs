@@ -23,6 +23,8 @@
 //!    coloured directional lights at grazing elevation (red, green and blue from azimuths 120°
 //!    apart, as in GelSight/GelSlim) and added to the pad's no-contact background image (a smooth
 //!    illumination gradient plus a little seeded texture); then seeded sensor noise is added.
+//!    Where the gel is pressed, the weave of its fabric skin is printed into the surface first
+//!    ([`skin`]), so that a flat face pressed over the whole gel shows too.
 //!
 //! Everything is deterministic: the same inputs and seeds give the same bytes (ChaCha8 streams).
 //!
@@ -84,6 +86,7 @@ mod gap;
 mod indentation;
 mod model;
 mod renderer;
+pub mod skin;
 
 pub use effects::SensorEffects;
 pub use gap::GapField;

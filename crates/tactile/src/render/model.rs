@@ -67,6 +67,17 @@ pub struct GelModel {
     /// Standard deviation of the per-frame sensor noise, DN (approximately Gaussian: a sum of four
     /// uniform bytes). 0 turns it off. Default 1.
     pub noise_std_dn: f64,
+    /// Amplitude `a` of the fabric weave printed into the coating where the gel is pressed
+    /// (`render::skin`), metres: what makes a flat face pressed over the whole gel visible.
+    /// 0 turns the skin off (a bare gel: such a contact images as the background). Default
+    /// 40 µm (a woven fabric of threads about 0.1–0.2 mm thick).
+    pub skin_relief_m: f64,
+    /// Pitch `P` of the weave, metres; at least two pixel pitches when the relief is on.
+    /// Default 1 mm.
+    pub skin_pitch_m: f64,
+    /// Pressure at which the weave is 63 % printed (`m(p) = 1 − exp(−p/p_s)`), pascals.
+    /// Default 20 kPa (about half the mean pressure of 30 N spread over the whole pad).
+    pub skin_saturation_pa: f64,
 }
 
 impl Default for GelModel {
@@ -102,6 +113,9 @@ impl Default for GelModel {
             texture_cell_m: 0.0015,
             grain_dn: 1.0,
             noise_std_dn: 1.0,
+            skin_relief_m: 40e-6,
+            skin_pitch_m: 1e-3,
+            skin_saturation_pa: 20e3,
         }
     }
 }
@@ -134,6 +148,8 @@ impl GelModel {
             ("thickness_m", self.thickness_m),
             ("effective_modulus_pa", self.effective_modulus_pa),
             ("texture_cell_m", self.texture_cell_m),
+            ("skin_pitch_m", self.skin_pitch_m),
+            ("skin_saturation_pa", self.skin_saturation_pa),
         ];
         for (name, x) in positive {
             if !(x.is_finite() && x > 0.0) {
@@ -148,6 +164,7 @@ impl GelModel {
             ("texture_dn", self.texture_dn),
             ("grain_dn", self.grain_dn),
             ("noise_std_dn", self.noise_std_dn),
+            ("skin_relief_m", self.skin_relief_m),
         ];
         for (name, x) in non_negative {
             if !(x.is_finite() && x >= 0.0) {

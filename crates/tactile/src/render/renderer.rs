@@ -5,6 +5,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::gap::check_geometry;
 use super::indentation::solve;
+use super::skin::{printed_surface, weave_pattern};
 use super::{GapField, GelModel, Indentation};
 use crate::{Image, SensorGeometry, TactileError};
 
@@ -35,6 +36,8 @@ pub struct ImprintRenderer {
     model: GelModel,
     geometry: SensorGeometry,
     lights: [Light; 3],
+    /// The skin's weave pattern per pixel (`render::skin`); empty without a skin.
+    weave: Vec<f32>,
     background_dn: Vec<f32>,
     background: Image,
 }
@@ -70,6 +73,17 @@ impl ImprintRenderer {
                 ),
             });
         }
+        if model.skin_relief_m > 0.0 && model.skin_pitch_m < 2.0 * finest_pitch_m {
+            return Err(TactileError::InvalidParameter {
+                name: "skin_pitch_m",
+                reason: format!(
+                    "{} m is less than two pixel pitches ({} m): the weave would alias",
+                    model.skin_pitch_m,
+                    2.0 * finest_pitch_m
+                ),
+            });
+        }
+        let weave = weave_pattern(&model, &geometry);
         let background_dn = draw_background(&model, &geometry, pad_seed);
         let bytes = background_dn.iter().map(|x| quantise(*x)).collect();
         let background = Image::from_vec(rows, cols, 3, bytes)?;
@@ -77,6 +91,7 @@ impl ImprintRenderer {
             model,
             geometry,
             lights,
+            weave,
             background_dn,
             background,
         })
@@ -143,7 +158,12 @@ impl ImprintRenderer {
         }
         let mut value_dn = self.background_dn.clone();
         if let Some(support) = indentation.support() {
-            self.shade(indentation.as_slice(), support, &mut value_dn);
+            if self.weave.is_empty() {
+                self.shade(indentation.as_slice(), support, &mut value_dn);
+            } else {
+                let surface_m = printed_surface(&self.model, indentation.as_slice(), &self.weave);
+                self.shade(&surface_m, support, &mut value_dn);
+            }
         }
         let bytes = self.add_noise_and_quantise(&value_dn, frame_seed);
         Image::from_vec(rows, cols, 3, bytes)
