@@ -134,19 +134,20 @@ fn eval_writes_paired_tables() {
     assert!(md.contains("--smooth-mm"));
     // The contact-physics calibration: the cell's by default, recorded and stated either way.
     let assert_physics =
-        |json: &serde_json::Value, md: &str, gel: f64, iterations: u64, pads: &str| {
+        |json: &serde_json::Value, md: &str, gel: f64, iterations: u64, pads: &str, skin: &str| {
             assert_eq!(json["run"]["gel_friction"], gel, "{json}");
             assert_eq!(json["run"]["solver_iterations"], iterations, "{json}");
             assert_eq!(json["run"]["friction_model"], "twist", "{json}");
             assert_eq!(json["run"]["pad_contact"], pads, "{json}");
             let line = format!(
                 "Cell physics: gel friction {gel}, {iterations} solver iterations, twist \
-                 friction, {pads} pads."
+                 friction, {pads} pads, {skin}."
             );
             assert!(md.contains(&line), "{md}");
         };
     // `md` is the smoothed run's, whose physics are the defaults as the first run's.
-    assert_physics(&report, &md, 2.0, 16, "soft");
+    assert_physics(&report, &md, 2.0, 16, "soft", "fabric skin 40 µm");
+    assert_eq!(report["run"]["skin_relief_m"], 4e-5, "{report}");
     let physics = [
         "--gel-friction",
         "1.5",
@@ -156,9 +157,12 @@ fn eval_writes_paired_tables() {
         "twist",
         "--pad-contact",
         "rigid",
+        "--gel-skin",
+        "none",
     ];
     let (physical, md) = with_option("physics", &physics);
-    assert_physics(&physical, &md, 1.5, 8, "rigid");
+    assert_physics(&physical, &md, 1.5, 8, "rigid", "bare gel");
+    assert_eq!(physical["run"]["skin_relief_m"], 0.0, "{physical}");
     // Bad input: one line, exit 2.
     let bad = Command::new(env!("CARGO_BIN_EXE_regrasp"))
         .args(["eval", "regrasp", "--policies", "none,greedy", "--out"])
