@@ -96,6 +96,26 @@ fn render_cases<M: Measurement>(group: &mut BenchmarkGroup<'_, M>) {
             })
         });
     }
+    // The same sphere on a bare gel (no printed weave, `render::skin`): the skin's cost.
+    let bare = ImprintRenderer::new(
+        GelModel {
+            skin_relief_m: 0.0,
+            ..GelModel::default()
+        },
+        geometry,
+        1,
+    )
+    .expect("valid model");
+    let mut frame_seed = 0u64;
+    group.bench_function("sphere_r20mm_30n_bare_gel", |b| {
+        b.iter(|| {
+            frame_seed += 1;
+            black_box(
+                bare.render(black_box(&cases[0].1), 30.0, frame_seed)
+                    .expect("render"),
+            )
+        })
+    });
     let gap = &cases[0].1;
     group.bench_function("one_call_gel_model_render_sphere", |b| {
         let model = GelModel::default();
