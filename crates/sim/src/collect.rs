@@ -320,13 +320,14 @@ fn describe_regrasp(regrasp_dy_m: Option<f64>, explored: usize) -> String {
 /// How often a worker waiting for the writer looks at [`collect_until`]'s stop flag.
 const STOP_POLL: Duration = Duration::from_millis(50);
 
-/// A sibling path for the resume rewrite (`run.mcap` → `run.mcap.resume-tmp`).
-fn temp_path(out: &Path) -> PathBuf {
+/// A sibling path of `out` for a rewrite in progress (`run.mcap` → `run.mcap<suffix>`, e.g.
+/// `.resume-tmp` for the resume rewrite, `.merge-tmp` for a merge).
+pub(crate) fn temp_path(out: &Path, suffix: &str) -> PathBuf {
     let mut name = out
         .file_name()
         .map(|n| n.to_os_string())
         .unwrap_or_default();
-    name.push(".resume-tmp");
+    name.push(suffix);
     out.with_file_name(name)
 }
 
@@ -360,7 +361,7 @@ fn open_output(
     if !existing {
         return Ok((LogWriter::create(out)?, 0, None));
     }
-    let tmp = temp_path(out);
+    let tmp = temp_path(out, ".resume-tmp");
     let copied = copy_complete_grasps(out, &tmp, tasks, tally, progress);
     match copied {
         Ok((writer, n, note)) => {

@@ -101,14 +101,7 @@ pub fn merge_parts(parts: &[PathBuf], out: &Path) -> Result<CollectSummary, SimE
     // Parts in index order: part K's first grasp has the lowest index of its range.
     open.sort_by_key(|p| p.next.as_ref().map_or(u32::MAX, |(_, info)| info.index));
 
-    let tmp = {
-        let mut name = out
-            .file_name()
-            .map(|n| n.to_os_string())
-            .unwrap_or_default();
-        name.push(".merge-tmp");
-        out.with_file_name(name)
-    };
+    let tmp = super::temp_path(out, ".merge-tmp");
     let result = write_merged(&mut open, &tmp);
     match result {
         Ok(summary) => {

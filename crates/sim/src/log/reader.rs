@@ -351,7 +351,8 @@ impl RawGrasp {
         self.messages.last().map_or(0, |m| m.log_time_ns)
     }
 
-    fn grasp_message(&self, source: &Path) -> Result<GraspMessage, SimError> {
+    /// The grasp's closing `/grasp` record, decoded (`source` names the file in errors).
+    pub(crate) fn grasp_message(&self, source: &Path) -> Result<GraspMessage, SimError> {
         let fmt = |reason: String| SimError::Format {
             path: source.to_path_buf(),
             reason,

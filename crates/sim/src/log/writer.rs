@@ -330,13 +330,7 @@ impl<W: Write + Seek> LogWriter<W> {
             path: source.to_path_buf(),
             reason,
         };
-        let last = raw
-            .messages
-            .last()
-            .filter(|m| m.topic == Topic::Grasp)
-            .ok_or_else(|| fmt("grasp without its /grasp record".into()))?;
-        let mut grasp: GraspMessage = serde_json::from_slice(&last.data)
-            .map_err(|e| fmt(format!("malformed /grasp record: {e}")))?;
+        let mut grasp = raw.grasp_message(source)?;
         let (old_start, start) = (grasp.log_start_ns, self.next_start_ns);
         let id = grasp.info.grasp_id.clone();
         let moved = |t_ns: u64| {
