@@ -117,10 +117,8 @@ impl CellOptions {
         }
         match self.gel_skin.as_deref() {
             None => {}
-            Some("fabric") => {
-                cfg.gel.skin_relief_m = regrasp_tactile::render::GelModel::default().skin_relief_m
-            }
-            Some("none") => cfg.gel.skin_relief_m = 0.0,
+            Some("fabric") => cfg.gel.set_skin(true),
+            Some("none") => cfg.gel.set_skin(false),
             Some(other) => {
                 return Err(format!(
                     "config \"gel_skin\" must be \"fabric\" or \"none\", got {other:?}"

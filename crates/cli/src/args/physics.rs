@@ -106,12 +106,8 @@ impl PhysicsArgs {
         if let Some(pad) = self.pad_contact {
             cfg.pad_contact = pad.into();
         }
-        match self.gel_skin {
-            Some(GelSkinArg::Fabric) => {
-                cfg.gel.skin_relief_m = regrasp_tactile::render::GelModel::default().skin_relief_m
-            }
-            Some(GelSkinArg::None) => cfg.gel.skin_relief_m = 0.0,
-            None => {}
+        if let Some(skin) = self.gel_skin {
+            cfg.gel.set_skin(skin == GelSkinArg::Fabric);
         }
         Ok(())
     }

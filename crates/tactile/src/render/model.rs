@@ -136,6 +136,25 @@ impl GelModel {
             * (1.0 + self.stiffening * d / self.thickness_m)
     }
 
+    /// Puts the fabric skin on (the default relief, [`GelModel::default`]'s) or takes it off (a
+    /// bare gel, relief 0): `--gel-skin fabric|none`.
+    ///
+    /// ```
+    /// use regrasp_tactile::render::GelModel;
+    /// let mut m = GelModel::default();
+    /// m.set_skin(false);
+    /// assert_eq!(m.skin_relief_m, 0.0);
+    /// m.set_skin(true);
+    /// assert_eq!(m, GelModel::default());
+    /// ```
+    pub fn set_skin(&mut self, on: bool) {
+        self.skin_relief_m = if on {
+            Self::default().skin_relief_m
+        } else {
+            0.0
+        };
+    }
+
     /// Checks every parameter (finite, positive where it must be).
     ///
     /// # Errors
