@@ -6,9 +6,11 @@ PY := $(VENV)/bin/python
 STAMPS := .stamps
 export PYO3_PYTHON := $(PY)
 RUST_SRC := Cargo.toml $(wildcard Cargo.lock) $(shell find crates python/native -name '*.rs' -o -name 'Cargo.toml' -o -name '*.urdf' -o -name '*.json' 2>/dev/null | grep -v /target/)
-# maturin builds the extension with other pyo3 settings: give it its own target dir
-# so that it and the workspace builds do not invalidate each other.
-MATURIN_TARGET := $(abspath target/maturin)
+# One target dir for the extension, the CLI and the tests: the dependency tree (rapier, parry,
+# mcap, clap, ...) compiles once. maturin's extension-module setting changes
+# only pyo3's build script, so only pyo3 and the crates above it (planner, eval, cli, native)
+# rebuild when the extension and the workspace builds alternate.
+MATURIN_TARGET := $(abspath target)
 
 .PHONY: setup demo test lint bench clean
 

@@ -6,8 +6,8 @@ The slow test of the suite (one module-scoped fixture): the first build compiles
 crates from the unpacked source package, about 4 min on 2 cores; later runs rebuild only what
 changed. The source package is unpacked at a fixed path (``target/wheel/src``, files rewritten
 only when their content changed, because the sdist's files all carry one old timestamp) and built
-with ``CARGO_TARGET_DIR=target/maturin``, the ``maturin develop`` build's target dir, so that the
-registry dependencies are compiled once for both.
+with ``CARGO_TARGET_DIR=target``, the target dir of ``maturin develop`` and of the workspace, so
+that the registry dependencies are compiled once for all of them.
 
 The new venv has none of the registry's packages installed: the wheel is installed with
 ``--no-deps`` and a ``.pth`` file appends this interpreter's site-packages (torch, numpy, ...)
@@ -143,7 +143,7 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Installed]:
 
         t0 = time.monotonic()
         env = {k: v for k, v in os.environ.items() if not k.startswith("VIRTUAL_ENV")}
-        env["CARGO_TARGET_DIR"] = str(REPO / "target" / "maturin")
+        env["CARGO_TARGET_DIR"] = str(REPO / "target")
         build = subprocess.run(
             [maturin, "build", "--release", "-i", sys.executable, "--out", str(tmp / "dist")],
             cwd=src,

@@ -14,3 +14,9 @@ pub use cluster::{ClusterArgs, ClusterRun, Input};
 pub use model::{choice_rule, load_model, model_path, rule_options, RuleSource};
 pub use noise::NoiseArgs;
 pub use physics::{describe_calibration, PhysicsArgs};
+
+/// A cell knob's command-line flag, as `sim::options` names it in an error line:
+/// `gel_friction` → `--gel-friction`.
+pub fn flag(key: &str) -> String {
+    format!("--{}", key.replace('_', "-"))
+}

@@ -17,6 +17,7 @@ pub mod limits;
 pub mod log;
 pub mod mesh;
 pub mod objects;
+pub mod options;
 pub mod package;
 pub mod pad_contact;
 pub mod procedural;

@@ -2,10 +2,10 @@
 //! cell it gives ([`CellOptions::cell_config`]) and the objects it can drop
 //! ([`resolve_object`], [`object_names`]).
 //!
-//! The options and their checks are those of the CLI's option groups `--noise*` and the contact
-//! physics (`crates/cli/src/args/{noise,physics}.rs`), so that `Cell(config)` is the cell of
-//! `regrasp collect` with the same options; every option left out keeps the documented default
-//! (`CellConfig::builtin()`, the cell `collect` uses).
+//! The dict's values are parsed here; they are resolved and checked by
+//! `regrasp_sim::options::CellOptions`, as the CLI's `--noise*` and contact-physics options are,
+//! so that `Cell(config)` is the cell of `regrasp collect` with the same options; every option
+//! left out keeps the documented default (`CellConfig::builtin()`, the cell `collect` uses).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -13,9 +13,11 @@ use std::path::Path;
 use regrasp_sim::cell::CellConfig;
 use regrasp_sim::gripper::GripperSpec;
 use regrasp_sim::objects::{ObjectLibrary, ObjectSpec};
+use regrasp_sim::options::{CellOptions as SimOptions, NoiseKind};
 use regrasp_sim::pad_contact::PadContactModel;
 use regrasp_sim::procedural::{procedural_name, procedural_object, PROCEDURAL_PREFIX};
 use regrasp_sim::record::ObjectSet;
+use regrasp_sim::SimError;
 
 /// The keys a `config` dict may hold (anything else is refused, so that a typo is not ignored).
 pub const CONFIG_KEYS: [&str; 10] = [
@@ -57,14 +59,26 @@ pub struct CellOptions {
     pub fixed_offset_m: Option<f64>,
 }
 
-/// A value that must be a finite number ≥ 0.
-fn non_negative(name: &str, value: f64) -> Result<f64, String> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(format!(
-            "config {name:?} must be a finite number >= 0, got {value}"
-        ))
+/// A `config` key as an error line names it: `config "gel_friction"`.
+fn key(name: &str) -> String {
+    format!("config {name:?}")
+}
+
+/// `value` of `config[name]` as one of `choices` (`(string, value)`).
+fn choice<T: Copy>(
+    name: &str,
+    value: Option<&str>,
+    choices: [(&str, T); 2],
+) -> Result<Option<T>, String> {
+    let Some(value) = value else {
+        return Ok(None);
+    };
+    match choices.iter().find(|(s, _)| *s == value) {
+        Some(&(_, v)) => Ok(Some(v)),
+        None => Err(format!(
+            "config {name:?} must be {:?} or {:?}, got {value:?}",
+            choices[0].0, choices[1].0
+        )),
     }
 }
 
@@ -84,105 +98,55 @@ impl CellOptions {
                 CellConfig::with_gripper(gripper)
             }
         };
-        if let Some(mu) = self.gel_friction {
-            std::sync::Arc::make_mut(&mut cfg.gripper)
-                .sensor
-                .gel_friction = non_negative("gel_friction", mu)?;
-        }
-        if let Some(n) = self.solver_iterations {
-            if n == 0 {
-                return Err("config \"solver_iterations\" must be at least 1, got 0".into());
-            }
-            cfg.solver_iterations = n;
-        }
-        match self.friction_model.as_deref() {
-            None => {}
-            Some("twist") => cfg.coulomb_friction = false,
-            Some("coulomb") => cfg.coulomb_friction = true,
-            Some(other) => {
-                return Err(format!(
-                    "config \"friction_model\" must be \"twist\" or \"coulomb\", got {other:?}"
-                ))
-            }
-        }
-        match self.pad_contact.as_deref() {
-            None => {}
-            Some("soft") => cfg.pad_contact = PadContactModel::Soft,
-            Some("rigid") => cfg.pad_contact = PadContactModel::Rigid,
-            Some(other) => {
-                return Err(format!(
-                    "config \"pad_contact\" must be \"soft\" or \"rigid\", got {other:?}"
-                ))
-            }
-        }
-        match self.gel_skin.as_deref() {
-            None => {}
-            Some("fabric") => cfg.gel.set_skin(true),
-            Some("none") => cfg.gel.set_skin(false),
-            Some(other) => {
-                return Err(format!(
-                    "config \"gel_skin\" must be \"fabric\" or \"none\", got {other:?}"
-                ))
-            }
-        }
-        self.apply_noise(&mut cfg)?;
+        self.options()?.apply(&mut cfg, &key).map_err(|e| match e {
+            // `config "gel_friction": must be ...`: the option first, as the others read.
+            SimError::InvalidParameter { name, reason } => format!("{name}: {reason}"),
+            e => e.to_string(),
+        })?;
         Ok(cfg)
     }
 
-    /// The noise options, resolved as the CLI's `NoiseArgs` does: `noise` if given, else the
-    /// uniform noise when a uniform-noise option is given, else the border noise.
-    fn apply_noise(&self, cfg: &mut CellConfig) -> Result<(), String> {
-        let uniform_given = self.noise_scale.is_some() || !self.object_noise_scale.is_empty();
-        let border = match self.noise.as_deref() {
-            None => !uniform_given,
-            Some("border") if uniform_given => {
-                return Err(
-                    "config \"noise_scale\" and \"object_noise_scale\" set the uniform noise; \
-                     drop them or drop \"noise\": \"border\""
-                        .into(),
-                )
-            }
-            Some("border") => true,
-            Some("uniform") if self.border_noise_mm.is_some() => {
-                return Err(
-                    "config \"border_noise_mm\" sets the border noise; drop it or use \
-                            \"noise\": \"border\""
-                        .into(),
-                )
-            }
-            Some("uniform") => false,
-            Some(other) => {
-                return Err(format!(
-                    "config \"noise\" must be \"border\" or \"uniform\", got {other:?}"
-                ))
-            }
-        };
-        if let Some(scale) = self.noise_scale {
-            cfg.noise.fraction_of_half_extent = non_negative("noise_scale", scale)?;
-        }
-        cfg.noise.border_spread_m = if border {
-            let default_mm = regrasp_sim::grasp::DEFAULT_BORDER_SPREAD_M * 1e3;
-            let mm = non_negative(
-                "border_noise_mm",
-                self.border_noise_mm.unwrap_or(default_mm),
-            )?;
-            Some(mm * 1e-3)
-        } else {
-            None
-        };
-        for (name, &scale) in &self.object_noise_scale {
-            non_negative(&format!("object_noise_scale[{name:?}]"), scale)?;
-        }
-        if let Some(offset_m) = self.fixed_offset_m {
-            if !(offset_m.is_finite() && offset_m.abs() <= 0.2) {
-                return Err(format!(
-                    "config \"fixed_offset_m\" must be a finite number in [-0.2, 0.2] m, got \
-                     {offset_m}"
-                ));
-            }
-            cfg.noise.fixed_offset_m = Some(offset_m);
-        }
-        Ok(())
+    /// The options as the cell's knobs (`sim::options`, where they are resolved and checked,
+    /// as for the CLI's options).
+    fn options(&self) -> Result<SimOptions, String> {
+        Ok(SimOptions {
+            gel_friction: self.gel_friction,
+            solver_iterations: self.solver_iterations,
+            coulomb_friction: choice(
+                "friction_model",
+                self.friction_model.as_deref(),
+                [("twist", false), ("coulomb", true)],
+            )?,
+            pad_contact: choice(
+                "pad_contact",
+                self.pad_contact.as_deref(),
+                [
+                    ("soft", PadContactModel::Soft),
+                    ("rigid", PadContactModel::Rigid),
+                ],
+            )?,
+            gel_skin: choice(
+                "gel_skin",
+                self.gel_skin.as_deref(),
+                [("fabric", true), ("none", false)],
+            )?,
+            noise: choice(
+                "noise",
+                self.noise.as_deref(),
+                [
+                    ("border", NoiseKind::Border),
+                    ("uniform", NoiseKind::Uniform),
+                ],
+            )?,
+            noise_scale: self.noise_scale,
+            object_noise_scale: self
+                .object_noise_scale
+                .iter()
+                .map(|(name, &scale)| (name.clone(), scale))
+                .collect(),
+            border_noise_mm: self.border_noise_mm,
+            fixed_offset_m: self.fixed_offset_m,
+        })
     }
 }
 

@@ -4,6 +4,9 @@
 use anyhow::{bail, Context, Result};
 use regrasp_sim::cell::CellConfig;
 use regrasp_sim::objects::ObjectSpec;
+use regrasp_sim::options::CellOptions;
+
+use super::flag;
 
 /// Which lateral noise a run infuses (`--noise`).
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,108 +48,68 @@ pub struct NoiseArgs {
     pub border_noise_mm: Option<f64>,
 }
 
-/// The uniform noise's default amplitude, half lengths.
-const DEFAULT_NOISE_SCALE: f64 = 1.5;
-
-impl NoiseArgs {
-    /// The noise this run infuses: `--noise` if given, else uniform when a uniform-noise
-    /// option is given, else border.
-    ///
-    /// # Errors
-    /// Options of the other noise (`--border-noise-mm` with the uniform noise, a scale with
-    /// the border noise).
-    pub fn kind(&self) -> Result<NoiseKind> {
-        let uniform_given = self.noise_scale.is_some() || !self.object_noise_scale.is_empty();
-        let kind = self.noise.unwrap_or(if uniform_given {
-            NoiseKind::Uniform
-        } else {
-            NoiseKind::Border
-        });
-        match kind {
-            NoiseKind::Border if uniform_given => bail!(
-                "--noise-scale and --object-noise-scale set the uniform noise; drop them or \
-                 drop --noise border"
-            ),
-            NoiseKind::Uniform if self.border_noise_mm.is_some() => {
-                bail!("--border-noise-mm sets the border noise; drop it or use --noise border")
-            }
-            k => Ok(k),
+impl From<NoiseKind> for regrasp_sim::options::NoiseKind {
+    fn from(k: NoiseKind) -> Self {
+        match k {
+            NoiseKind::Border => Self::Border,
+            NoiseKind::Uniform => Self::Uniform,
         }
     }
+}
 
-    /// The border noise's spread in mm, `None` for the uniform noise.
+impl NoiseArgs {
+    /// The options as the cell's knobs (`sim::options`, where they are resolved and checked).
     ///
     /// # Errors
-    /// See [`Self::kind`].
-    pub fn border_mm(&self) -> Result<Option<f64>> {
-        Ok(match self.kind()? {
-            NoiseKind::Border => Some(
-                self.border_noise_mm
-                    .unwrap_or(regrasp_sim::grasp::DEFAULT_BORDER_SPREAD_M * 1e3),
-            ),
-            NoiseKind::Uniform => None,
+    /// A malformed `--object-noise-scale` entry (not `NAME=F` with a number).
+    pub fn options(&self) -> Result<CellOptions> {
+        let object_noise_scale = self
+            .object_noise_scale
+            .iter()
+            .map(|entry| {
+                let Some((name, value)) = entry.split_once('=') else {
+                    bail!("--object-noise-scale {entry:?}: expected NAME=F, e.g. metal_bar=0.5");
+                };
+                let scale: f64 = value.trim().parse().with_context(|| {
+                    format!(
+                        "--object-noise-scale {entry:?}: the scale must be a finite number >= 0"
+                    )
+                })?;
+                Ok((name.trim().to_string(), scale))
+            })
+            .collect::<Result<_>>()?;
+        Ok(CellOptions {
+            noise: self.noise.map(Into::into),
+            noise_scale: self.noise_scale,
+            object_noise_scale,
+            border_noise_mm: self.border_noise_mm,
+            ..Default::default()
         })
     }
 
     /// The uniform noise's amplitude in half lengths (1.5 unless `--noise-scale`).
     pub fn scale(&self) -> f64 {
-        self.noise_scale.unwrap_or(DEFAULT_NOISE_SCALE)
+        self.noise_scale
+            .unwrap_or(regrasp_sim::options::DEFAULT_NOISE_SCALE)
+    }
+
+    /// The border noise's spread in mm, `None` for the uniform noise.
+    ///
+    /// # Errors
+    /// Options of the other noise (`sim::options::CellOptions::noise_kind`).
+    pub fn border_mm(&self) -> Result<Option<f64>> {
+        Ok(self.options()?.border_mm(&flag)?)
     }
 
     /// Applies the options: the per-object scales to `objects`, the noise to `cfg`.
     ///
     /// # Errors
-    /// See [`Self::kind`], [`apply_object_noise_scales`] and [`set_noise_scale`]; a
-    /// `--border-noise-mm` that is not a finite number ≥ 0.
+    /// One line naming the option: a malformed or out-of-range value, an object that is not
+    /// among `objects`, options of the other noise.
     pub fn apply(&self, objects: &mut [ObjectSpec], cfg: &mut CellConfig) -> Result<()> {
-        apply_object_noise_scales(objects, &self.object_noise_scale)?;
-        set_noise_scale(cfg, self.scale())?;
-        let border_mm = self.border_mm()?;
-        if let Some(mm) = border_mm {
-            if !(mm.is_finite() && mm >= 0.0) {
-                bail!("--border-noise-mm must be a finite number >= 0, got {mm}");
-            }
-        }
-        cfg.noise.border_spread_m = border_mm.map(|mm| mm * 1e-3);
+        let options = self.options()?;
+        options.apply_noise(cfg, &flag)?;
+        options.apply_to_objects(objects, &flag)?;
         Ok(())
     }
-}
-
-/// Applies `--object-noise-scale NAME=F` overrides to the resolved objects.
-///
-/// # Errors
-/// A malformed entry, an object that is not among `objects`, or a scale that is not a finite
-/// number ≥ 0.
-pub fn apply_object_noise_scales(objects: &mut [ObjectSpec], overrides: &[String]) -> Result<()> {
-    for entry in overrides {
-        let Some((name, value)) = entry.split_once('=') else {
-            bail!("--object-noise-scale {entry:?}: expected NAME=F, e.g. metal_bar=0.5");
-        };
-        let scale: f64 = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|s: &f64| s.is_finite() && *s >= 0.0)
-            .with_context(|| {
-                format!("--object-noise-scale {entry:?}: the scale must be a finite number >= 0")
-            })?;
-        let name = name.trim();
-        let Some(object) = objects.iter_mut().find(|o| o.name == name) else {
-            bail!("--object-noise-scale {entry:?}: '{name}' is not one of the objects of this run");
-        };
-        object.lateral_noise_scale = scale;
-    }
-    Ok(())
-}
-
-/// Sets the cell's lateral noise multiplier from `--noise-scale`.
-///
-/// # Errors
-/// The scale is not a finite number ≥ 0.
-pub fn set_noise_scale(cfg: &mut CellConfig, scale: f64) -> Result<()> {
-    if !(scale.is_finite() && scale >= 0.0) {
-        bail!("--noise-scale must be a finite number >= 0, got {scale}");
-    }
-    cfg.noise.fraction_of_half_extent = scale;
-    Ok(())
 }

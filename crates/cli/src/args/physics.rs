@@ -2,11 +2,14 @@
 //! contact-physics options shared by `collect` and `eval regrasp`, and the one-line description
 //! of a cell calibration.
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use regrasp_eval::CellPhysics;
 use regrasp_sim::cell::CellConfig;
+use regrasp_sim::options::CellOptions;
 use regrasp_sim::pad_contact::PadContactModel;
 use regrasp_sim::record::CellCalibration;
+
+use super::flag;
 
 /// The cell's contact-physics options shared by `collect` and `eval regrasp`: a researcher's
 /// handles on the calibration that decides where along an object grasps fail
@@ -81,34 +84,25 @@ pub enum FrictionModelArg {
 }
 
 impl PhysicsArgs {
+    /// The options as the cell's knobs (`sim::options`, where they are checked).
+    pub fn options(&self) -> CellOptions {
+        CellOptions {
+            gel_friction: self.gel_friction,
+            solver_iterations: self.solver_iterations,
+            coulomb_friction: self.friction_model.map(|m| m == FrictionModelArg::Coulomb),
+            pad_contact: self.pad_contact.map(Into::into),
+            gel_skin: self.gel_skin.map(|s| s == GelSkinArg::Fabric),
+            ..Default::default()
+        }
+    }
+
     /// Applies the options that are set to `cfg`.
     ///
     /// # Errors
-    /// A gel friction that is not a finite number ≥ 0, or zero solver iterations.
+    /// One line naming the option: a gel friction that is not a finite number ≥ 0, zero
+    /// solver iterations (`sim::options::CellOptions::apply_physics`).
     pub fn apply(&self, cfg: &mut CellConfig) -> Result<()> {
-        if let Some(mu) = self.gel_friction {
-            if !(mu.is_finite() && mu >= 0.0) {
-                bail!("--gel-friction must be a finite number >= 0, got {mu}");
-            }
-            std::sync::Arc::make_mut(&mut cfg.gripper)
-                .sensor
-                .gel_friction = mu;
-        }
-        if let Some(n) = self.solver_iterations {
-            if n == 0 {
-                bail!("--solver-iterations must be at least 1, got 0");
-            }
-            cfg.solver_iterations = n;
-        }
-        if let Some(model) = self.friction_model {
-            cfg.coulomb_friction = model == FrictionModelArg::Coulomb;
-        }
-        if let Some(pad) = self.pad_contact {
-            cfg.pad_contact = pad.into();
-        }
-        if let Some(skin) = self.gel_skin {
-            cfg.gel.set_skin(skin == GelSkinArg::Fabric);
-        }
+        self.options().apply_physics(cfg, &flag)?;
         Ok(())
     }
 }
