@@ -28,6 +28,34 @@ REGRASP_SAMPLES: tuple[str, ...] = ("none", "simulated")
 OFFSET_SCALE_M = 0.05
 
 
+#: Where :class:`TrainConfig` trains: ``auto`` (CUDA when torch sees a device, else the CPU),
+#: ``cpu``, ``cuda`` (or ``cuda:N``).
+DEVICES: tuple[str, ...] = ("auto", "cpu", "cuda")
+
+
+def resolve_device(name: str) -> torch.device:
+    """The torch device of :attr:`TrainConfig.device` ``name``. Raises
+    :class:`RegraspInputError` for an unknown name, or for CUDA when torch sees no CUDA device
+    (a CPU-only torch build, no driver, no GPU)."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name == "cpu":
+        return torch.device("cpu")
+    if name == "cuda" or (name.startswith("cuda:") and name[5:].isdigit()):
+        if not torch.cuda.is_available():
+            built = torch.version.cuda or "no CUDA"
+            raise RegraspInputError(
+                f"--device {name}: torch sees no CUDA device (torch {torch.__version__}, built "
+                f"with {built}); use --device cpu or auto"
+            )
+        if name != "cuda" and int(name[5:]) >= torch.cuda.device_count():
+            raise RegraspInputError(
+                f"--device {name}: torch sees {torch.cuda.device_count()} CUDA device(s)"
+            )
+        return torch.device(name)
+    raise RegraspInputError(f"--device {name}: unknown device; expected auto, cpu, cuda or cuda:N")
+
+
 #: The loss weightings :class:`TrainConfig` accepts.
 BALANCES: tuple[str, ...] = ("none", "objects")
 
@@ -167,6 +195,11 @@ class TrainConfig:
     #: layer is dropped, the exported model is the usual one. An addition to the paper's recipe;
     #: measured in docs/notebook/ (it does not raise the accuracy).
     offset_weight: float = 0.0
+    #: Where training runs (:data:`DEVICES`, :func:`resolve_device`). ``"cpu"`` by default: the
+    #: same data, seed and ``threads`` then give the same weights on every machine, which CUDA's
+    #: kernels do not promise. ``"auto"`` takes a GPU when torch sees one (a cluster's GPU node,
+    #: the paper's ResNet50 recipe). The exported model is on the CPU either way.
+    device: str = "cpu"
 
     def check(self) -> None:
         """Raises :class:`RegraspInputError` on an impossible parameter."""
@@ -203,6 +236,7 @@ class TrainConfig:
             raise RegraspInputError(
                 f"offset weight must be finite and >= 0, got {self.offset_weight}"
             )
+        resolve_device(self.device)
         if self.init_from is not None and self.pretrained is not None:
             raise RegraspInputError(
                 "--init-from and --pretrained both set the initial weights: give one"
@@ -255,6 +289,13 @@ def add_recipe_arguments(p: argparse.ArgumentParser) -> None:
         default=TrainConfig.offset_weight,
         help="weight of a training-only auxiliary loss regressing each grasp's |noise offset| "
         "from the joined features (default %(default)s: off)",
+    )
+    p.add_argument(
+        "--device",
+        default=TrainConfig.device,
+        metavar="{auto,cpu,cuda,cuda:N}",
+        help="where training runs: 'auto' takes a CUDA device when torch sees one "
+        "(default %(default)s: the same weights on every machine)",
     )
     p.add_argument(
         "--pair-weight",

@@ -63,6 +63,7 @@ from regrasp.recipe import (
     augment_batch,
     config_from_args,
     object_balance_weights,
+    resolve_device,
 )
 from regrasp.replay import (
     CandidateChoices as CandidateChoices,
@@ -235,6 +236,8 @@ def ranking_loss(
             generator,
         )
         left[rows], right[rows] = a.reshape(n, c, *hw), b.reshape(n, c, *hw)
+    device = next(model.parameters()).device
+    left, right, group, label = (t.to(device) for t in (left, right, group, label))
     logits = model.logits(left, right)
     same = (group[:, None] == group[None, :]).triu(diagonal=1)
     i, j = torch.nonzero(same, as_tuple=True)
@@ -257,8 +260,9 @@ def predict(
     preds, labels = [], []
     batches = Batches(dataset, batch_size, shuffle=False, seed=0)
     bar = tqdm(batches, desc=progress, unit="batch", disable=progress is None, leave=False)
+    device = next(model.parameters()).device
     for left, right, label, _, _ in bar:
-        preds.append(model(left, right).float().numpy())
+        preds.append(model(left.to(device), right.to(device)).float().cpu().numpy())
         labels.append(label.numpy())
     return np.concatenate(preds), np.concatenate(labels)
 
@@ -284,7 +288,8 @@ def recalibrate_batchnorm(
     index = np.unique(np.linspace(0, n - 1, num=min(n, max_grasps)).round().astype(np.int64))
     for start in range(0, len(index), batch_size):
         left, right = dataset.tensors(index[start : start + batch_size])
-        model(left, right)
+        device = next(model.parameters()).device
+        model(left.to(device), right.to(device))
     for m, momentum in saved:
         m.momentum = momentum
     model.train(was_training)
@@ -363,9 +368,11 @@ def fit(
             val_set = val_set.cached()
 
     torch.manual_seed(config.seed)
+    device = resolve_device(config.device)
     model = GraspQualityNet(config.backbone, pretrained=config.pretrained)
     if config.init_from is not None:
         load_initial_weights(model, config.init_from)
+    model.to(device)
     optimizer = torch.optim.Adam(model.parameters(), lr=config.lr)
     weights = (
         object_balance_weights(train_set.objects, train_set.labels)
@@ -380,7 +387,7 @@ def fit(
             raise RegraspInputError(
                 "--offset-weight: the training data records no noise offset for its grasps"
             )
-        offset_head = torch.nn.Linear(2 * model.feature_channels, 1)
+        offset_head = torch.nn.Linear(2 * model.feature_channels, 1).to(device)
         optimizer = torch.optim.Adam([*model.parameters(), *offset_head.parameters()], lr=config.lr)
     loader = Batches(
         train_set,
@@ -425,7 +432,11 @@ def fit(
                 loader, desc=f"epoch {epoch}/{config.epochs}", leave=False, file=sys.stderr
             )
         for left, right, label, weight, target in batches:
+            # Augmented on the CPU (its generator, so the draws do not depend on the device).
             left, right = augment_batch(left, right, config.augment, augment_generator)
+            left, right, label = left.to(device), right.to(device), label.to(device)
+            weight = None if weight is None else weight.to(device)
+            target = None if target is None else target.to(device)
             optimizer.zero_grad()
             joined = model.embedding(left, right)
             logits = model.head(joined).squeeze(1)
@@ -491,6 +502,8 @@ def fit(
             result.best_epoch = epoch
     if best_state is not None:
         model.load_state_dict(best_state)
+    # Back on the CPU: what follows (the final predictions, the TorchScript export) runs there.
+    model.to("cpu")
     model.eval()
     return result
 

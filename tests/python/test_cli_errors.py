@@ -621,6 +621,25 @@ def test_train_impossible_pair_weight(
     python_command_fails("train", tmp_path, ["--data", fx.mcap, *extra], ["--pair-weight"], message)
 
 
+@pytest.mark.parametrize(
+    "device, message", [("tpu", r"unknown device"), ("cuda:x", r"unknown device")]
+)
+def test_train_unknown_device(device: str, message: str, fx: Fixtures, tmp_path: Path) -> None:
+    python_command_fails(
+        "train", tmp_path, ["--data", fx.mcap, "--device", device], ["--device"], message
+    )
+
+
+def test_train_cuda_without_a_gpu(fx: Fixtures, tmp_path: Path) -> None:
+    import torch
+
+    if torch.cuda.is_available():
+        pytest.skip("this machine has a CUDA device")
+    python_command_fails(
+        "train", tmp_path, ["--data", fx.mcap, "--device", "cuda"], ["--device"], r"no CUDA device"
+    )
+
+
 def test_cam_random_bytes_model(fx: Fixtures, tmp_path: Path) -> None:
     proc = regrasp(
         ["cam", "--model", fx.random_model, "--data", fx.mcap, "--grasp", "0", "--out", "c.png"],

@@ -130,6 +130,32 @@ def test_same_seed_same_metrics_different_seed_different():
     assert c[-1]["train_loss"] != a[-1]["train_loss"]
 
 
+def test_device_auto_is_the_cpu_here_and_gives_the_cpu_weights():
+    """``--device auto`` on a machine without CUDA trains on the CPU: the same weights as
+    ``--device cpu``; the exported model is on the CPU whatever the device."""
+    train, val = _sets(8, 4)
+    base = dict(epochs=1, batch_size=8, seed=3, progress=False, input_size_px=(48, 64))
+    if torch.cuda.is_available():
+        pytest.skip("auto is CUDA on this machine")
+    cpu = fit(train, val, TrainConfig(**base, device="cpu"))
+    auto = fit(train, val, TrainConfig(**base, device="auto"))
+    expected, got = cpu.model.state_dict(), auto.model.state_dict()
+    assert expected.keys() == got.keys()
+    for name, a in expected.items():
+        assert torch.equal(a, got[name]), name
+    assert {p.device.type for p in auto.model.parameters()} == {"cpu"}
+
+
+def test_bad_devices_are_refused():
+    with pytest.raises(RegraspInputError, match="unknown device"):
+        TrainConfig(device="tpu").check()
+    with pytest.raises(RegraspInputError, match="unknown device"):
+        TrainConfig(device="cuda:x").check()
+    if not torch.cuda.is_available():
+        with pytest.raises(RegraspInputError, match="sees no CUDA device"):
+            TrainConfig(device="cuda").check()
+
+
 def test_early_stopping_keeps_the_best_epoch():
     train, val = _sets(10, 6)
     config = TrainConfig(
