@@ -44,9 +44,11 @@ setup: $(STAMPS)/native $(VENV)/bin/regrasp
 demo: setup
 	$(VENV)/bin/regrasp demo --out out/demo
 
+# --release: clippy's build scripts and proc macros (syn, serde_derive, zstd-sys's C build, ...)
+# are then the release build's, already compiled by the set-up, instead of a dev-profile copy.
 lint: setup
 	cargo fmt --all --check
-	cargo clippy --workspace --all-targets --locked -- -D warnings
+	cargo clippy --workspace --all-targets --locked --release -- -D warnings
 	$(VENV)/bin/ruff check python tests
 	$(VENV)/bin/ruff format --check python tests
 
