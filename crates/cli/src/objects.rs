@@ -10,8 +10,9 @@ use regrasp_sim::procedural::procedural_urdf;
 /// Arguments.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Only this set: `train`, `test` or `all`.
-    #[arg(long, default_value = "all")]
+    /// Only this set: `train`, `test` or `all` (`--objects` as in `collect` and `eval regrasp`,
+    /// which also take a list of names).
+    #[arg(long, visible_alias = "objects", default_value = "all")]
     set: String,
     /// Also list a user's object URDF (primitives or OBJ/STL meshes).
     #[arg(long = "object-urdf", value_name = "PATH")]

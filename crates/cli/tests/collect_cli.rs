@@ -211,6 +211,14 @@ fn procedural_objects_are_collected_listed_and_written() {
     assert!(listed.status.success(), "{listed:?}");
     let table = String::from_utf8_lossy(&listed.stdout);
     assert!(table.contains("proc_9_001") && table.contains("procedural"));
+    // `--objects` names the set as `collect --objects` does.
+    let aliased = regrasp(&["objects", "--objects", "test"], d);
+    assert!(aliased.status.success(), "{aliased:?}");
+    let aliased = String::from_utf8_lossy(&aliased.stdout);
+    assert!(
+        aliased.contains("metal_bar") && !aliased.contains("dog_bone"),
+        "{aliased}"
+    );
     // The written URDF is an ordinary user object that loads back with the same name.
     let again = regrasp(&["objects", "--object-urdf", "urdf/proc_9_001.urdf"], d);
     assert!(again.status.success(), "{again:?}");
