@@ -13,7 +13,8 @@ pub use cell::{cell_config, resolve_objects};
 pub use cluster::{ClusterArgs, ClusterRun, Input};
 pub use model::{choice_rule, load_model, model_path, rule_options, RuleSource};
 pub use noise::NoiseArgs;
-pub use physics::{describe_calibration, PhysicsArgs};
+pub use physics::PhysicsArgs;
+pub use regrasp_sim::calibration::describe_calibration;
 
 /// A cell knob's command-line flag, as `sim::options` names it in an error line:
 /// `gel_friction` → `--gel-friction`.

@@ -5,8 +5,8 @@ use std::path::Path;
 
 use regrasp_planner::CandidateLayout;
 
-use crate::physics::CellPhysics;
 use crate::{EvalError, EvalPolicy};
+use regrasp_sim::calibration::CellPhysics;
 
 /// A run's configuration as recorded (millimetres, names): the engine's
 /// [`crate::TrialConfig`] is derived from it ([`crate::TrialConfig::new`]).

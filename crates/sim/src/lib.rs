@@ -2,6 +2,7 @@
 //! on two load cells, a depth camera and the paper's object library, run in rapier3d; grasp
 //! episodes labelled by the paper's Eq. 1; MCAP logs.
 
+pub mod calibration;
 pub mod camera;
 pub mod cell;
 pub mod collect;

@@ -1,13 +1,10 @@
 //! `--gel-friction`, `--solver-iterations`, `--friction-model`, `--pad-contact`, `--gel-skin`: the cell's
-//! contact-physics options shared by `collect` and `eval regrasp`, and the one-line description
-//! of a cell calibration.
+//! contact-physics options shared by `collect` and `eval regrasp`.
 
 use anyhow::Result;
-use regrasp_eval::CellPhysics;
 use regrasp_sim::cell::CellConfig;
 use regrasp_sim::options::CellOptions;
 use regrasp_sim::pad_contact::PadContactModel;
-use regrasp_sim::record::CellCalibration;
 
 use super::flag;
 
@@ -105,19 +102,4 @@ impl PhysicsArgs {
         self.options().apply_physics(cfg, &flag)?;
         Ok(())
     }
-}
-
-/// One line for a cell calibration, e.g. `gel friction 2, 16 solver iterations, twist friction,
-/// dt 2 ms, noise scale 1.5 × 1` (the noise fraction of the half size × the object's own scale),
-/// or `…, dt 2 ms, border noise ± 30 mm` for border noise.
-pub fn describe_calibration(c: &CellCalibration) -> String {
-    let physics = CellPhysics::of_record(c).describe().unwrap_or_default();
-    let noise = match c.noise_border_spread_m {
-        Some(spread_m) => format!("border noise ± {} mm", spread_m * 1e3),
-        None => format!(
-            "noise scale {} × {}",
-            c.noise_fraction_of_half_extent, c.object_noise_scale
-        ),
-    };
-    format!("{physics}, dt {} ms, {noise}", c.dt_s * 1e3)
 }

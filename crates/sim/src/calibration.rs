@@ -1,8 +1,20 @@
-//! The cell's contact calibration as an evaluation records it in `table2.json`.
+//! The cell's calibration in words and as an evaluation records it: [`CellPhysics`] (the contact
+//! physics, in `eval regrasp`'s `table2.json`) and [`describe_calibration`] (one line for a
+//! grasp record's [`CellCalibration`], physics and noise, as `show` and `collect --resume`
+//! print it).
+//!
+//! ```
+//! use regrasp_sim::calibration::CellPhysics;
+//! use regrasp_sim::cell::CellConfig;
+//!
+//! let cfg = CellConfig::builtin().unwrap();
+//! let words = CellPhysics::of_cell(&cfg).describe().unwrap();
+//! assert!(words.starts_with("gel friction 2, 16 solver iterations"), "{words}");
+//! ```
 
-use regrasp_sim::cell::CellConfig;
-use regrasp_sim::pad_contact::PadContactModel;
-use regrasp_sim::record::CellCalibration;
+use crate::config::CellConfig;
+use crate::pad_contact::PadContactModel;
+use crate::record::CellCalibration;
 
 /// The friction model of the physics solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -119,4 +131,19 @@ impl CellPhysics {
         }
         (!words.is_empty()).then(|| words.join(", "))
     }
+}
+
+/// One line for a cell calibration, e.g. `gel friction 2, 16 solver iterations, twist friction,
+/// soft pads, fabric skin 40 µm, dt 2 ms, border noise ± 20 mm`, or `…, noise scale 1.5 × 1`
+/// for the uniform noise (the fraction of the half size × the object's own scale).
+pub fn describe_calibration(c: &CellCalibration) -> String {
+    let physics = CellPhysics::of_record(c).describe().unwrap_or_default();
+    let noise = match c.noise_border_spread_m {
+        Some(spread_m) => format!("border noise ± {} mm", spread_m * 1e3),
+        None => format!(
+            "noise scale {} × {}",
+            c.noise_fraction_of_half_extent, c.object_noise_scale
+        ),
+    };
+    format!("{physics}, dt {} ms, {noise}", c.dt_s * 1e3)
 }
