@@ -70,9 +70,7 @@ fn lock(out: &Path, lock_path: &Path, what: &str) -> Result<OutputLock> {
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {
-                let mut holder = String::new();
-                let _ = file.read_to_string(&mut holder);
-                let holder = holder.split_whitespace().collect::<Vec<_>>().join(" ");
+                let holder = read_holder(&mut file);
                 let by = if holder.is_empty() {
                     "another process".to_string()
                 } else {
@@ -108,6 +106,24 @@ fn lock(out: &Path, lock_path: &Path, what: &str) -> Result<OutputLock> {
         out.display(),
         lock_path.display()
     )
+}
+
+/// The holder's line in the locked sidecar `file` ("pid N, regrasp what"), whitespace-joined;
+/// empty if it does not say. A holder writes it right after taking the lock, so an empty
+/// sidecar is read again for up to 0.2 s (two runs started together otherwise race to it).
+fn read_holder(file: &mut File) -> String {
+    for attempt in 0..20 {
+        let mut holder = String::new();
+        let _ = file
+            .seek(SeekFrom::Start(0))
+            .and_then(|_| file.read_to_string(&mut holder));
+        let holder = holder.split_whitespace().collect::<Vec<_>>().join(" ");
+        if !holder.is_empty() || attempt == 19 {
+            return holder;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    String::new()
 }
 
 /// Whether `path` still names the open `file` (not removed or replaced since it was opened).
@@ -154,5 +170,35 @@ mod tests {
 
         let _d = lock_output_dir(dir.path(), "eval regrasp").unwrap();
         assert!(lock_output_dir(dir.path(), "eval regrasp").is_err());
+    }
+
+    /// Regression (session 22): two runs started together; the second read the sidecar after
+    /// the first had locked it but before it wrote its pid, and said "another process" only.
+    #[test]
+    fn a_holder_that_writes_its_pid_late_is_still_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("both.mcap");
+        let sidecar = lock_path_of_file(&out);
+        let mut held = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&sidecar)
+            .unwrap();
+        held.lock().unwrap();
+        let writer = std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            held.write_all(b"pid 4242, regrasp collect\n").unwrap();
+            held.flush().unwrap();
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            drop(held);
+        });
+        let err = format!("{:#}", lock_output_file(&out, "collect").unwrap_err());
+        assert!(
+            err.contains("another process (pid 4242, regrasp collect)"),
+            "{err}"
+        );
+        writer.join().unwrap();
     }
 }
