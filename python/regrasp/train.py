@@ -212,6 +212,11 @@ class GroupBatches:
         return left, right, group, self.labels[torch.from_numpy(index)]
 
 
+def model_device(model: torch.nn.Module) -> torch.device:
+    """The device ``model``'s weights are on (:attr:`TrainConfig.device` while it trains)."""
+    return next(model.parameters()).device
+
+
 def ranking_loss(
     model: GraspQualityNet,
     batch: tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor],
@@ -236,7 +241,7 @@ def ranking_loss(
             generator,
         )
         left[rows], right[rows] = a.reshape(n, c, *hw), b.reshape(n, c, *hw)
-    device = next(model.parameters()).device
+    device = model_device(model)
     left, right, group, label = (t.to(device) for t in (left, right, group, label))
     logits = model.logits(left, right)
     same = (group[:, None] == group[None, :]).triu(diagonal=1)
@@ -260,7 +265,7 @@ def predict(
     preds, labels = [], []
     batches = Batches(dataset, batch_size, shuffle=False, seed=0)
     bar = tqdm(batches, desc=progress, unit="batch", disable=progress is None, leave=False)
-    device = next(model.parameters()).device
+    device = model_device(model)
     for left, right, label, _, _ in bar:
         preds.append(model(left.to(device), right.to(device)).float().cpu().numpy())
         labels.append(label.numpy())
@@ -286,9 +291,9 @@ def recalibrate_batchnorm(
     model.train()
     n = len(dataset)
     index = np.unique(np.linspace(0, n - 1, num=min(n, max_grasps)).round().astype(np.int64))
+    device = model_device(model)
     for start in range(0, len(index), batch_size):
         left, right = dataset.tensors(index[start : start + batch_size])
-        device = next(model.parameters()).device
         model(left.to(device), right.to(device))
     for m, momentum in saved:
         m.momentum = momentum

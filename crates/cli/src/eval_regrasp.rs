@@ -177,6 +177,7 @@ fn run_config(
     physics: CellPhysics,
     (rule, rule_source): (&ChoiceRule, crate::args::RuleSource),
 ) -> Result<RunConfig> {
+    let noise = args.noise.options()?;
     Ok(RunConfig {
         model: model.display().to_string(),
         model_sha256: model_sha256(model)?,
@@ -186,8 +187,8 @@ fn run_config(
         policies: policies.to_vec(),
         objects: objects.iter().map(|o| o.name.clone()).collect(),
         object_noise_scales: objects.iter().map(|o| o.lateral_noise_scale).collect(),
-        noise_scale: args.noise.scale(),
-        border_noise_mm: args.noise.border_mm()?,
+        noise_scale: noise.uniform_scale(),
+        border_noise_mm: noise.border_mm(&crate::args::flag)?,
         gripper_urdf: args.gripper_urdf.as_ref().map(|p| p.display().to_string()),
         floor_clearance_mm: args.floor_clearance_mm,
         min_gain: rule.min_gain,

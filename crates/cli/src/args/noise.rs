@@ -87,20 +87,6 @@ impl NoiseArgs {
         })
     }
 
-    /// The uniform noise's amplitude in half lengths (1.5 unless `--noise-scale`).
-    pub fn scale(&self) -> f64 {
-        self.noise_scale
-            .unwrap_or(regrasp_sim::options::DEFAULT_NOISE_SCALE)
-    }
-
-    /// The border noise's spread in mm, `None` for the uniform noise.
-    ///
-    /// # Errors
-    /// Options of the other noise (`sim::options::CellOptions::noise_kind`).
-    pub fn border_mm(&self) -> Result<Option<f64>> {
-        Ok(self.options()?.border_mm(&flag)?)
-    }
-
     /// Applies the options: the per-object scales to `objects`, the noise to `cfg`.
     ///
     /// # Errors
