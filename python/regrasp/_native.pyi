@@ -5,6 +5,7 @@ copied). Wrong dtype, shape, contiguity or parameter values raise ``ValueError``
 """
 
 import os
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -126,8 +127,12 @@ def run_cli(
     ``--help`` and ``--version`` exit the process."""
 
 # The MCAP dataset reader (python/native/src/dataset.rs).
-def read_grasps(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Reads an MCAP grasp log into a dict of numpy arrays (see ``regrasp.dataset``)."""
+def read_grasps(path: str | os.PathLike[str], topics: Sequence[str] = ()) -> dict[str, Any]:
+    """Reads an MCAP grasp log or a ROS 2 bag into a dict of numpy arrays (see
+    ``regrasp.dataset``); ``topics`` (``KEY=TOPIC``) maps a lab's recording's topics."""
+
+def is_ros2_bag_path(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is a ROS 2 bag (a directory, or an MCAP file of profile ``ros2``)."""
 
 def _write_synthetic_dataset(
     path: str | os.PathLike[str],

@@ -55,6 +55,7 @@ from regrasp._cli import (
 from regrasp.dataset import (
     GraspDataset,
     GraspRecords,
+    add_topic_argument,
     files_sha256,
     read_records,
     with_simulated_regrasps,
@@ -212,13 +213,15 @@ def evaluate(
     max_motion_mm: float | None = None,
     smooth_mm: float | None = None,
     write_rule_to: str | Path | None = None,
+    topics: Sequence[str] = (),
 ) -> dict[str, Any]:
     """Replays the planner's choice for every model on the densely explored grasps of ``paths``
     (only ``objects`` if given; ``min_gain``, ``max_motion_mm`` and ``smooth_mm`` as the
     planner's ``--min-gain``, ``--max-motion-mm`` and ``--smooth-mm``; ``min_gain`` and
     ``smooth_mm`` default to the first model's ``choice_rule``, else the plain argmax), writes
     the report files into ``out_dir`` and returns the report. ``write_rule_to`` also writes a
-    copy of the first model with the evaluated rule in its metadata."""
+    copy of the first model with the evaluated rule in its metadata. ``topics`` maps a ROS 2
+    recording's topics (:func:`regrasp.dataset.read_records`)."""
     if not models:
         raise RegraspInputError("no model given")
     loaded = [(Path(model), *load_model(Path(model))) for model in models]
@@ -234,7 +237,7 @@ def evaluate(
         raise RegraspInputError(f"--smooth-mm must be a finite number >= 0, got {smooth_mm}")
     max_motion_m = math.inf if max_motion_mm is None else max_motion_mm / 1000.0
     start = time.perf_counter()
-    records = read_records(paths)
+    records = read_records(paths, topics)
     if records.explored_label is None:
         raise _not_dense(paths)
     records = only_objects(records, paths, objects)
@@ -455,9 +458,12 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
         help="TorchScript model(s); the later ones are compared with the first "
         "(default: the shipped assets/models/default.pt)",
     )
-    p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap")
+    p.add_argument(
+        "--data", nargs="+", required=True, metavar="FILE.mcap", help="grasp logs or ROS 2 bags"
+    )
     p.add_argument("--out", required=True, metavar="DIR")
     p.add_argument("--objects", nargs="+", default=None, help="only these objects' grasps")
+    add_topic_argument(p)
 
 
 def build_parser(prog: str = "regrasp eval choice") -> argparse.ArgumentParser:
@@ -515,6 +521,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         max_motion_mm=args.max_motion_mm,
         smooth_mm=args.smooth_mm,
         write_rule_to=args.write_rule_to,
+        topics=args.topic,
     )
     files = ["choice.md", "choice.csv", "choice.json", "choice.png", "grasps.csv"]
     if args.write_rule_to:

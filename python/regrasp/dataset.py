@@ -454,20 +454,26 @@ def records_from_dict(data: dict[str, Any], source: str) -> GraspRecords:
     )
 
 
-def read_records(paths: Sequence[str | Path]) -> GraspRecords:
-    """Reads collect MCAP files through the Rust binding into one :class:`GraspRecords`. Every
-    problem becomes a :class:`RegraspInputError` naming the file."""
+def read_records(paths: Sequence[str | Path], topics: Sequence[str] = ()) -> GraspRecords:
+    """Reads collect MCAP files or ROS 2 bags through the Rust binding into one
+    :class:`GraspRecords`. ``topics`` (``KEY=TOPIC``, see ``regrasp show --help``) maps the
+    topics of a lab's own recording; it applies to the bags among ``paths`` and needs at least
+    one. Every problem becomes a :class:`RegraspInputError` naming the file."""
     from regrasp import _native
 
     if not paths:
         raise RegraspInputError("no data files given")
+    if topics and not any(Path(p).exists() and _native.is_ros2_bag_path(str(p)) for p in paths):
+        raise RegraspInputError(
+            f"--topic maps a ROS 2 bag's topics, and none of {', '.join(map(str, paths))} is one"
+        )
     parts = []
     for path in paths:
         path = Path(path)
-        if not path.is_file():
+        if not path.exists():
             raise RegraspInputError(f"{path}: file not found")
         try:
-            data = _native.read_grasps(str(path))
+            data = _native.read_grasps(str(path), list(topics))
         except Exception as err:  # the binding raises ValueError/OSError with its own message
             message = " ".join(str(err).split())
             # The binding's message usually names the file already; name it once.
@@ -478,13 +484,29 @@ def read_records(paths: Sequence[str | Path]) -> GraspRecords:
     return GraspRecords.concatenate(parts)
 
 
+TOPIC_HELP = (
+    "read a lab's ROS 2 recording: which topic holds what, KEY=TOPIC, repeated; keys left, "
+    "right (sensor_msgs/Image, required), left_background, right_background, event, label "
+    "(std_msgs Bool/Float/Int); a bag written by `regrasp export ros2` needs none"
+)
+
+
+def add_topic_argument(p: Any) -> None:
+    """``--topic KEY=TOPIC`` (repeated): the topic map for ROS 2 recordings among ``--data``."""
+    p.add_argument("--topic", action="append", default=[], metavar="KEY=TOPIC", help=TOPIC_HELP)
+
+
 def files_sha256(paths: Sequence[str | Path]) -> str:
-    """sha256 over the input files' bytes, in the given order (the training data hash)."""
+    """sha256 over the input files' bytes, in the given order (the training data hash); a
+    directory (a rosbag2 bag) counts as its files in name order."""
     digest = hashlib.sha256()
     for path in paths:
-        with open(path, "rb") as handle:
-            for block in iter(lambda: handle.read(1 << 20), b""):
-                digest.update(block)
+        path = Path(path)
+        files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+        for file in files:
+            with open(file, "rb") as handle:
+                for block in iter(lambda: handle.read(1 << 20), b""):
+                    digest.update(block)
     return digest.hexdigest()
 
 
@@ -505,12 +527,15 @@ class GraspDataset(Dataset):
     """A ``torch`` dataset over collected grasps.
 
     Args:
-        paths: one or more ``regrasp collect`` MCAP files (read through the Rust binding).
+        paths: one or more ``regrasp collect`` MCAP files or ROS 2 bags (read through the Rust
+            binding).
         objects: keep only these object names (``None``: all). An unknown name is an error.
         preprocess: the preprocessing parameters (input size, normalisation, background).
         transform: optional callable applied to each ``(left, right)`` tensor pair after
             preprocessing (e.g. augmentation), returning the new pair.
         records: build from in-memory :class:`GraspRecords` instead of ``paths``.
+        topics: ``KEY=TOPIC`` entries mapping the topics of ROS 2 recordings among ``paths``
+            (:func:`read_records`).
 
     Items are ``(left, right, label, object, grasp_id)``; see the module docs.
 
@@ -527,13 +552,14 @@ class GraspDataset(Dataset):
         transform: Any = None,
         preprocess: PreprocessParams | None = None,
         records: GraspRecords | None = None,
+        topics: Sequence[str] = (),
     ) -> None:
         if records is None:
             if paths is None:
                 raise RegraspInputError("GraspDataset needs data files or records")
             if isinstance(paths, str | Path):
                 paths = [paths]
-            records = read_records(paths)
+            records = read_records(paths, topics)
         if objects is not None:
             known = sorted(set(records.objects.tolist()))
             unknown = [o for o in objects if o not in known]

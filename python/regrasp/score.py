@@ -91,15 +91,17 @@ def evaluate(
     paths: Sequence[str | Path],
     out_dir: str | Path,
     objects: Sequence[str] | None = None,
+    topics: Sequence[str] = (),
 ) -> dict[str, Any]:
-    """Scores every model on the initial grasps of ``paths`` (only ``objects`` if given), writes
-    the report files into ``out_dir`` and returns the report. Every model is checked before any
+    """Scores every model on the initial grasps of ``paths`` (grasp logs or ROS 2 bags, a lab's
+    recording read through ``topics``; only ``objects`` if given), writes the report files
+    into ``out_dir`` and returns the report. Every model is checked before any
     data is read; bad input is a :class:`RegraspInputError` and nothing is written."""
     if not models:
         raise RegraspInputError("no model given")
     start = time.perf_counter()
     loaded = [(Path(model), *load_model(Path(model))) for model in models]
-    records = only_objects(read_records(paths), paths, objects)
+    records = only_objects(read_records(paths, topics), paths, objects)
     if len(records) == 0:
         raise RegraspInputError(f"{', '.join(map(str, paths))}: no grasps")
     end_visible = lateral_end_visible(records)
@@ -251,7 +253,13 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of ``python -m regrasp.score``."""
     args = build_parser().parse_args(argv)
     torch.set_num_threads(args.threads)
-    report = evaluate(args.model or [default_model()], args.data, args.out, objects=args.objects)
+    report = evaluate(
+        args.model or [default_model()],
+        args.data,
+        args.out,
+        objects=args.objects,
+        topics=args.topic,
+    )
     files = ["score.md", "score.csv", "score.json", "score.png", "grasps.csv"]
     print_report(render_markdown(report), args.out, files, report["seconds"])
 

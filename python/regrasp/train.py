@@ -43,6 +43,7 @@ from regrasp.dataset import (
     GraspDataset,
     GraspRecords,
     PreprocessParams,
+    add_topic_argument,
     cells_by_file,
     channel_stats,
     files_sha256,
@@ -558,12 +559,14 @@ def train_files(
     out: str | Path,
     config: TrainConfig,
     objects: Sequence[str] | None = None,
+    topics: Sequence[str] = (),
 ) -> dict[str, Any]:
-    """Reads ``paths``, splits them (seeded, by grasp hash), trains, and exports TorchScript to
+    """Reads ``paths`` (grasp logs or ROS 2 bags, a lab's recording read through ``topics``),
+    splits them (seeded, by grasp hash), trains, and exports TorchScript to
     ``out``. Returns the metadata written into the model."""
     config.check()
     out = Path(out)
-    dataset = training_view(GraspDataset(paths, objects=objects), config)
+    dataset = training_view(GraspDataset(paths, objects=objects, topics=topics), config)
     held_out = split_mask(
         dataset.objects, dataset.records.grasp_ids, config.val_fraction, config.seed
     )
@@ -638,7 +641,10 @@ def train_files(
 def build_parser(prog: str = "regrasp train") -> argparse.ArgumentParser:
     """The command-line interface of ``python -m regrasp.train``."""
     p = ArgumentParser(prog=prog, description="Train the tactile grasp-quality network.")
-    p.add_argument("--data", nargs="+", required=True, metavar="FILE.mcap", help="collect files")
+    p.add_argument(
+        "--data", nargs="+", required=True, metavar="FILE.mcap", help="grasp logs or ROS 2 bags"
+    )
+    add_topic_argument(p)
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="TorchScript file to write")
     p.add_argument("--epochs", type=positive_int, default=TrainConfig.epochs)
     p.add_argument("--backbone", choices=BACKBONES, default=TrainConfig.backbone)
@@ -669,7 +675,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of ``python -m regrasp.train``."""
     args = build_parser().parse_args(argv)
     config = config_from_args(args)
-    metadata = train_files(args.data, args.out, config, objects=args.objects)
+    metadata = train_files(args.data, args.out, config, objects=args.objects, topics=args.topic)
     m = metadata["training"]["metrics"]
     summary = f"wrote {args.out}: train accuracy {m['train_accuracy']:.3f}"
     if "val_accuracy" in m:

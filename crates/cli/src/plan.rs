@@ -24,9 +24,14 @@ pub struct Args {
     /// TorchScript grasp-quality model (default: the shipped `assets/models/default.pt`).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// MCAP grasp log to read the grasp from.
+    /// Grasp log to read the grasp from: a `regrasp collect` MCAP file or a ROS 2 bag (a
+    /// `regrasp export ros2` bag, or a lab's recording read through `--topic`).
     #[arg(long, conflicts_with_all = ["left", "right"], requires = "grasp")]
     pub data: Option<PathBuf>,
+    /// With a ROS 2 recording as `--data`: which topic holds what, `KEY=TOPIC`, repeated
+    /// (keys: left, right, left_background, right_background, event, label).
+    #[arg(long = "topic", value_name = "KEY=TOPIC", requires = "data")]
+    pub topics: Vec<String>,
     /// Which grasp of `--data`: its position in the file (0-based) or its id `object/index`.
     #[arg(long, requires = "data")]
     pub grasp: Option<String>,
@@ -104,7 +109,8 @@ fn load_grasp(args: &Args) -> anyhow::Result<LoadedGrasp> {
         // Stream the file and stop at the grasp: logs hold thousands of grasps.
         let position: Option<usize> = which.parse().ok();
         // The reader's errors name the file already.
-        let file = regrasp_sim::log::GraspFile::open(data)?;
+        let map = crate::args::topic_map(&args.topics)?;
+        let file = regrasp_sim::log::GraspSource::open(data, map.as_ref())?;
         let mut seen = 0usize;
         let mut found = None;
         for item in file {

@@ -16,14 +16,19 @@ use anyhow::{bail, Context, Result};
 use image::{imageops, Rgb, RgbImage};
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
-use regrasp_sim::log::GraspFile;
+use regrasp_sim::log::GraspSource;
 use regrasp_sim::record::GraspRecord;
 
 /// Arguments of `regrasp show`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A `regrasp collect` MCAP file.
+    /// A `regrasp collect` MCAP file, or a ROS 2 bag (a `regrasp export ros2` bag, or a lab's
+    /// recording read through `--topic`).
     pub file: PathBuf,
+    /// With a ROS 2 recording: which topic holds what, `KEY=TOPIC`, repeated (keys: left,
+    /// right, left_background, right_background, event, label).
+    #[arg(long = "topic", value_name = "KEY=TOPIC")]
+    pub topics: Vec<String>,
     /// Which grasp: its position in the file (0-based) or its id (`<object>/<index>`).
     #[arg(long, default_value = "0")]
     pub grasp: String,
@@ -49,7 +54,8 @@ const PAD_LABEL_PX: u32 = 22;
 
 fn find_grasp(args: &Args) -> Result<GraspRecord> {
     let position: Option<usize> = args.grasp.parse().ok();
-    let file = GraspFile::open(&args.file)?;
+    let map = crate::args::topic_map(&args.topics)?;
+    let file = GraspSource::open(&args.file, map.as_ref())?;
     let mut seen = 0usize;
     for item in file {
         // The reader's errors name the file already.
@@ -97,9 +103,37 @@ fn outcome(label: f64, t0_s: f64, ti_s: Option<f64>) -> String {
     }
 }
 
+/// Whether the grasp is a lab's recording read through a topic map (no simulated shake: no
+/// shake start, no load cells) rather than a simulated or exported one.
+fn is_recording(record: &GraspRecord) -> bool {
+    !record.info.t0_s.is_finite() && record.loadcells.iter().all(Vec::is_empty)
+}
+
+/// A recorded grasp's label in words.
+fn recorded_label(label: f64) -> String {
+    if !label.is_finite() {
+        return "no label (map the recording's label topic: --topic label=TOPIC)".into();
+    }
+    let verdict = if regrasp_sim::collect::is_success(label) {
+        "success"
+    } else {
+        "failure"
+    };
+    format!("label {label:.3} from the recording's label topic: {verdict}")
+}
+
 /// The title lines: who the grasp is, and what happened to it.
 fn title_lines(record: &GraspRecord) -> Vec<String> {
     let info = &record.info;
+    if is_recording(record) {
+        return vec![
+            format!(
+                "grasp {} — from the ROS 2 recording {} (read through --topic)",
+                info.grasp_id, info.object
+            ),
+            recorded_label(info.label),
+        ];
+    }
     let mut lines = vec![
         format!(
             "grasp {} — {} ({} set, {:.3} kg), lateral noise {} mm",
@@ -259,7 +293,13 @@ fn figure(record: &GraspRecord) -> Result<RgbImage> {
     let title_h = GAP_PX + TITLE_PX + 6 + (title.len() as u32 - 1) * LINE_PX + GAP_PX;
     let width = 2 * w + 3 * GAP_PX;
     let rows = 1 + u32::from(record.regrasp_imprints.is_some());
-    let height = title_h + rows * (PAD_LABEL_PX + h + GAP_PX) + PLOT_HEIGHT_PX + GAP_PX;
+    // A recording has no load cells: no plot.
+    let plot_h = if is_recording(record) {
+        0
+    } else {
+        PLOT_HEIGHT_PX + GAP_PX
+    };
+    let height = title_h + rows * (PAD_LABEL_PX + h + GAP_PX) + plot_h;
     let mut canvas = RgbImage::from_pixel(width, height, Rgb([255, 255, 255]));
     let lines: Vec<_> = title
         .into_iter()
@@ -316,8 +356,10 @@ fn figure(record: &GraspRecord) -> Result<RgbImage> {
         }
         y += PAD_LABEL_PX + h + GAP_PX;
     }
-    let plot = draw_trace(record, width - 2 * GAP_PX, PLOT_HEIGHT_PX)?;
-    imageops::replace(&mut canvas, &plot, i64::from(GAP_PX), i64::from(y));
+    if plot_h > 0 {
+        let plot = draw_trace(record, width - 2 * GAP_PX, PLOT_HEIGHT_PX)?;
+        imageops::replace(&mut canvas, &plot, i64::from(GAP_PX), i64::from(y));
+    }
     Ok(canvas)
 }
 
@@ -329,6 +371,15 @@ pub fn run(args: Args) -> Result<()> {
         .save(&args.out)
         .with_context(|| format!("{}: cannot write the PNG", args.out.display()))?;
     let info = &record.info;
+    if is_recording(&record) {
+        println!(
+            "{} (ROS 2 recording): {}",
+            info.grasp_id,
+            recorded_label(info.label)
+        );
+        println!("wrote {}", args.out.display());
+        return Ok(());
+    }
     println!(
         "{} ({}, {:.3} kg): label {:.3}, noise offset {:+.1} mm, t0 {:.2} s, ti {}, drop {}{}",
         info.grasp_id,

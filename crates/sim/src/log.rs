@@ -61,6 +61,7 @@ mod framing;
 mod reader;
 pub mod ros2;
 mod schema;
+mod source;
 mod synthetic;
 mod writer;
 
@@ -69,6 +70,7 @@ pub use reader::{
     read_log, read_raw_log, GraspFile, GraspLogEvent, GraspLogReader, LogContents, MAX_READ_BYTES,
 };
 pub use schema::{LoadCellMessage, Topic};
+pub use source::GraspSource;
 pub use synthetic::synthetic_record;
 pub use writer::{LogWriter, RawGrasp, RawMessage, GRASP_GAP_NS, TIME_BASE_NS};
 

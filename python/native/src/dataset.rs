@@ -11,7 +11,8 @@ use numpy::IntoPyArray;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use regrasp_sim::log::{synthetic_record, GraspFile, LogWriter};
+use regrasp_sim::log::ros2::{is_ros2_bag, TopicMap};
+use regrasp_sim::log::{synthetic_record, GraspSource, LogWriter};
 use regrasp_sim::record::GraspRecord;
 use regrasp_sim::SimError;
 
@@ -70,6 +71,15 @@ struct Columns {
 
 impl Columns {
     fn push(&mut self, r: &GraspRecord, path: &Path) -> Result<(), SimError> {
+        if !r.info.label.is_finite() {
+            return Err(SimError::Format {
+                path: path.to_path_buf(),
+                reason: format!(
+                    "grasp {} has no label: map the recording's label topic (--topic label=TOPIC)",
+                    r.info.grasp_id
+                ),
+            });
+        }
         let shape = r.imprints.left.shape();
         match self.shape {
             None => self.shape = Some(shape),
@@ -141,10 +151,15 @@ impl Columns {
     }
 }
 
-/// Reads the whole file; returns the columns and the tail note (recovered grasps), if any.
-fn read_columns(path: &Path) -> Result<(Columns, Option<String>), SimError> {
+/// Reads the whole file (a native log or a ROS 2 bag, read through `map` if it is a bag);
+/// returns the columns and the tail note (recovered grasps), if any.
+fn read_columns(
+    path: &Path,
+    map: Option<&TopicMap>,
+) -> Result<(Columns, Option<String>), SimError> {
     let mut cols = Columns::default();
-    let mut file = GraspFile::open(path)?;
+    let map = if is_ros2_bag(path)? { map } else { None };
+    let mut file = GraspSource::open(path, map)?;
     let mut note = None;
     while let Some(item) = file.next() {
         match item {
@@ -229,11 +244,24 @@ fn matrix<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py,
 /// - `source` (the path) and `recovered` (None, or a note when a truncated/damaged tail was
 ///   dropped; a `UserWarning` is issued too).
 ///
+/// `path` may be a ROS 2 bag (a rosbag2 directory or an MCAP file of profile `ros2`): one
+/// written by `regrasp export ros2`, or a lab's recording read through `topics`, the
+/// `KEY=TOPIC` entries of `regrasp_sim::log::ros2::TopicMap` (ignored for native logs).
+///
 /// Raises `FileNotFoundError`/`OSError` (unreadable) or `ValueError` (empty, not an MCAP, wrong
-/// schema, no complete grasp), the message naming the file.
+/// schema, no complete grasp, a grasp without a label, a malformed topic map), the message
+/// naming the file.
 #[pyfunction]
-fn read_grasps<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let (cols, note) = py.detach(|| read_columns(&path)).map_err(to_py)?;
+#[pyo3(signature = (path, topics = Vec::new()))]
+fn read_grasps<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    topics: Vec<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let map = TopicMap::parse(&topics).map_err(PyValueError::new_err)?;
+    let (cols, note) = py
+        .detach(|| read_columns(&path, map.as_ref()))
+        .map_err(to_py)?;
     let n = cols.n;
     let shape = cols.shape.unwrap_or([0, 0, 3]);
     let d = PyDict::new(py);
@@ -353,9 +381,16 @@ fn _write_synthetic_dataset(
     .map_err(to_py)
 }
 
-/// Adds `read_grasps` and `_write_synthetic_dataset` to the extension module.
+/// Whether `path` is a ROS 2 bag (a directory, or an MCAP file of profile `ros2`).
+#[pyfunction]
+fn is_ros2_bag_path(path: PathBuf) -> PyResult<bool> {
+    is_ros2_bag(&path).map_err(to_py)
+}
+
+/// Adds `read_grasps`, `is_ros2_bag_path` and `_write_synthetic_dataset` to the extension module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_grasps, m)?)?;
+    m.add_function(wrap_pyfunction!(is_ros2_bag_path, m)?)?;
     m.add_function(wrap_pyfunction!(_write_synthetic_dataset, m)?)?;
     Ok(())
 }

@@ -23,7 +23,11 @@
 mod bag;
 pub mod cdr;
 mod convert;
+pub mod decode;
+mod grouping;
 pub mod msgs;
+mod read;
+mod topic_map;
 
 use std::path::Path;
 
@@ -32,7 +36,10 @@ pub use convert::{
     grasp_message, hand_from_pads, BagTopic, GraspConverter, HAND_FRAME, LOADCELL_FRAMES,
     PAD_FRAMES, WORLD_FRAME,
 };
+pub use grouping::{BagMessage, ExportGrouper, MappedGrouper};
 pub use msgs::Time;
+pub use read::{is_ros2_bag, BagGrasps};
+pub use topic_map::{TopicMap, TOPIC_KEYS};
 
 use super::GraspFile;
 use crate::SimError;

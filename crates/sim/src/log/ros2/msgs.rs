@@ -7,10 +7,10 @@
 //! native messages, so an export copies each image once, into the output.
 
 use serde::ser::{Serialize, Serializer};
-use serde::Serialize as DeriveSerialize;
+use serde::{Deserialize, Serialize as DeriveSerialize};
 
 /// `builtin_interfaces/msg/Time`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, DeriveSerialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, DeriveSerialize, Deserialize)]
 pub struct Time {
     /// Seconds.
     pub sec: i32,
@@ -75,7 +75,7 @@ pub struct Image<'a> {
 }
 
 /// `geometry_msgs/msg/Vector3`.
-#[derive(Clone, Copy, Debug, PartialEq, Default, DeriveSerialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, DeriveSerialize, Deserialize)]
 pub struct Vector3 {
     /// x.
     pub x: f64,
@@ -86,7 +86,7 @@ pub struct Vector3 {
 }
 
 /// `geometry_msgs/msg/Quaternion`.
-#[derive(Clone, Copy, Debug, PartialEq, DeriveSerialize)]
+#[derive(Clone, Copy, Debug, PartialEq, DeriveSerialize, Deserialize)]
 pub struct Quaternion {
     /// x.
     pub x: f64,
@@ -99,7 +99,7 @@ pub struct Quaternion {
 }
 
 /// `geometry_msgs/msg/Wrench`.
-#[derive(Clone, Copy, Debug, PartialEq, DeriveSerialize)]
+#[derive(Clone, Copy, Debug, PartialEq, DeriveSerialize, Deserialize)]
 pub struct Wrench {
     /// Force, newtons.
     pub force: Vector3,
@@ -117,7 +117,7 @@ pub struct WrenchStamped<'a> {
 }
 
 /// `geometry_msgs/msg/Transform`.
-#[derive(Clone, Copy, Debug, PartialEq, DeriveSerialize)]
+#[derive(Clone, Copy, Debug, PartialEq, DeriveSerialize, Deserialize)]
 pub struct Transform {
     /// Translation, metres.
     pub translation: Vector3,
@@ -145,7 +145,7 @@ pub struct TfMessage<'a> {
 
 /// `regrasp_msgs/msg/RegraspOutcome`: one executed regrasp motion and its label. Absent times
 /// are NaN.
-#[derive(Clone, Copy, Debug, PartialEq, DeriveSerialize)]
+#[derive(Clone, Copy, Debug, PartialEq, DeriveSerialize, Deserialize)]
 pub struct RegraspOutcome {
     /// `(dy, dz)` in the hand frame, metres.
     pub motion_in_hand_m: [f64; 2],

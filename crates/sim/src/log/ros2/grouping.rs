@@ -1,0 +1,386 @@
+//! Sans-IO grouping of a bag's messages into grasp records: the export's own topics
+//! ([`ExportGrouper`]) or a lab's recording through a [`TopicMap`] ([`MappedGrouper`]).
+//!
+//! Both take messages in file order (`push`) and give a [`GraspRecord`] whenever one is
+//! complete; `finish` gives the last one. Errors are one line, without the file name (the IO
+//! adapter adds it).
+
+use std::collections::HashMap;
+
+use super::convert::HAND_FRAME;
+use super::decode::WrenchStampedMsg;
+use super::decode::{decode, decode_borrowed, decode_label, GraspMsg, ImageMsg, TfMessageMsg};
+use super::topic_map::TopicMap;
+use crate::log::schema::{SchemaKind, Topic};
+use crate::log::writer::GraspMessage;
+use crate::record::{
+    ForceSample, GraspInfo, GraspProposal, GraspRecord, HandPose, HandPoseSample, ImprintPair,
+    ObjectSet,
+};
+use regrasp_tactile::Image;
+
+/// One message as the groupers see it.
+#[derive(Clone, Copy, Debug)]
+pub struct BagMessage<'a> {
+    /// Topic name.
+    pub topic: &'a str,
+    /// Message type (`pkg/msg/Type`), from the channel's schema.
+    pub type_name: &'a str,
+    /// The channel's message encoding (`cdr` in a ROS 2 bag).
+    pub encoding: &'a str,
+    /// Receive time, nanoseconds.
+    pub log_time_ns: u64,
+    /// The serialized message.
+    pub data: &'a [u8],
+}
+
+impl BagMessage<'_> {
+    fn expect_type(&self, wanted: &str) -> Result<(), String> {
+        if self.encoding != "cdr" {
+            return Err(format!(
+                "{}: message encoding {:?}, expected cdr",
+                self.topic, self.encoding
+            ));
+        }
+        if self.type_name.replace("/msg/", "/") != wanted.replace("/msg/", "/") {
+            return Err(format!(
+                "{} is {}, expected {wanted}",
+                self.topic,
+                if self.type_name.is_empty() {
+                    "<no schema>"
+                } else {
+                    self.type_name
+                }
+            ));
+        }
+        Ok(())
+    }
+
+    fn image(&self) -> Result<Image, String> {
+        self.expect_type("sensor_msgs/msg/Image")?;
+        decode_borrowed::<ImageMsg>(self.data)
+            .and_then(|m| m.to_rgb())
+            .map_err(|e| format!("{}: {e}", self.topic))
+    }
+}
+
+/// `t_ns - start_ns` in seconds, as the native reader computes it (the integer difference
+/// first, so that both readers give the same bits).
+fn seconds(t_ns: u64, start_ns: u64) -> f64 {
+    if t_ns >= start_ns {
+        (t_ns - start_ns) as f64 * 1.0e-9
+    } else {
+        -((start_ns - t_ns) as f64 * 1.0e-9)
+    }
+}
+
+/// Groups the topics `regrasp export ros2` writes back into the records they came from: a
+/// grasp's messages end with its `/grasp` (`regrasp_msgs/msg/Grasp`), whose `info_json` is the
+/// native record; other topics are ignored.
+#[derive(Default)]
+pub struct ExportGrouper {
+    images: HashMap<Topic, (Image, u64)>,
+    loadcells: [Vec<(u64, f64)>; 2],
+    hand: Vec<(u64, HandPose)>,
+    /// Messages of the grasp under way.
+    pending: usize,
+    /// Messages on `/grasp` seen (complete grasps).
+    pub grasps: usize,
+}
+
+impl ExportGrouper {
+    /// Takes the next message; gives a record when it is a `/grasp`.
+    ///
+    /// # Errors
+    /// A message of a wrong type or that does not decode, or a grasp missing its imprints.
+    pub fn push(&mut self, m: &BagMessage<'_>) -> Result<Option<GraspRecord>, String> {
+        if m.topic == "/grasp" {
+            m.expect_type("regrasp_msgs/msg/Grasp")?;
+            let grasp: GraspMsg = decode(m.data).map_err(|e| format!("/grasp: {e}"))?;
+            self.grasps += 1;
+            self.pending = 0;
+            return self.record(&grasp).map(Some);
+        }
+        if m.topic == "/tf" {
+            m.expect_type("tf2_msgs/msg/TFMessage")?;
+            let tf: TfMessageMsg = decode(m.data).map_err(|e| format!("/tf: {e}"))?;
+            for t in tf
+                .transforms
+                .iter()
+                .filter(|t| t.child_frame_id == HAND_FRAME)
+            {
+                let (p, q) = (t.transform.translation, t.transform.rotation);
+                let pose = HandPose {
+                    position_m: [p.x, p.y, p.z],
+                    yaw_rad: 2.0 * q.z.atan2(q.w),
+                };
+                self.hand.push((t.header.stamp.to_ns(), pose));
+            }
+            self.pending += 1;
+            return Ok(None);
+        }
+        let Some(topic) = Topic::from_name(m.topic) else {
+            return Ok(None);
+        };
+        match topic.schema_kind() {
+            SchemaKind::RawImage => {
+                let img = m.image()?;
+                self.images.insert(topic, (img, m.log_time_ns));
+            }
+            SchemaKind::LoadCell => {
+                m.expect_type("geometry_msgs/msg/WrenchStamped")?;
+                let w: WrenchStampedMsg =
+                    decode(m.data).map_err(|e| format!("{}: {e}", m.topic))?;
+                let cell = usize::from(topic == Topic::LoadCell1);
+                self.loadcells[cell].push((w.header.stamp.to_ns(), w.wrench.force.z));
+            }
+            SchemaKind::FrameTransform | SchemaKind::Grasp => return Ok(None),
+        }
+        self.pending += 1;
+        Ok(None)
+    }
+
+    /// Messages after the last `/grasp` (an unfinished grasp), if any.
+    pub fn unfinished(&self) -> usize {
+        self.pending
+    }
+
+    fn record(&mut self, grasp: &GraspMsg) -> Result<GraspRecord, String> {
+        let GraspMessage { info, log_start_ns } = serde_json::from_str(&grasp.info_json)
+            .map_err(|e| format!("/grasp {}: info_json: {e}", grasp.grasp_id))?;
+        let id = info.grasp_id.clone();
+        let mut images = std::mem::take(&mut self.images);
+        let mut pair = |l: Topic, r: Topic| match (images.remove(&l), images.remove(&r)) {
+            (Some((left, t)), Some((right, _))) => Ok(Some(ImprintPair {
+                left,
+                right,
+                captured_t_s: seconds(t, log_start_ns),
+            })),
+            (None, None) => Ok(None),
+            _ => Err(format!(
+                "grasp {id}: only one of {} and {} is present",
+                l.name(),
+                r.name()
+            )),
+        };
+        let missing = |what: &str| format!("grasp {id}: {what} images missing");
+        let imprints = pair(Topic::TactileLeft, Topic::TactileRight)?
+            .ok_or_else(|| missing("/tactile/{left,right}"))?;
+        let background = pair(Topic::BackgroundLeft, Topic::BackgroundRight)?
+            .ok_or_else(|| missing("/tactile/{left,right}/background"))?;
+        let regrasp_imprints = pair(Topic::RegraspLeft, Topic::RegraspRight)?;
+        let loadcells = std::mem::take(&mut self.loadcells).map(|cell| {
+            cell.into_iter()
+                .map(|(t, f)| ForceSample {
+                    t_s: seconds(t, log_start_ns),
+                    force_n: f,
+                })
+                .collect()
+        });
+        let hand_poses = std::mem::take(&mut self.hand)
+            .into_iter()
+            .map(|(t, pose)| HandPoseSample {
+                t_s: seconds(t, log_start_ns),
+                world_from_hand: pose,
+            })
+            .collect();
+        Ok(GraspRecord {
+            info,
+            imprints,
+            background,
+            regrasp_imprints,
+            loadcells,
+            hand_poses,
+        })
+    }
+}
+
+/// A grasp under way in a mapped recording.
+struct Open {
+    imprints: [(Image, u64); 2],
+    background: [(Image, u64); 2],
+    label: Option<f64>,
+}
+
+/// Groups a lab's recording into grasps through a [`TopicMap`]: see its table for the roles.
+///
+/// Records get `grasp_id` `"<object>/<k>"` (`object` the bag's name), set `user`, and NaN for
+/// what a recording does not say (mass, proposal, force, times other than the imprints');
+/// the label is NaN when no label topic is mapped or none came for the grasp.
+pub struct MappedGrouper {
+    map: TopicMap,
+    object: String,
+    background: [Option<(Image, u64)>; 2],
+    latest: [Option<(Image, u64)>; 2],
+    fresh: [bool; 2],
+    open: Option<Open>,
+    /// Grasps given so far.
+    pub grasps: u32,
+}
+
+impl MappedGrouper {
+    /// A grouper for `map`, naming the grasps' object `object`.
+    pub fn new(map: TopicMap, object: impl Into<String>) -> Self {
+        Self {
+            map,
+            object: object.into(),
+            background: [None, None],
+            latest: [None, None],
+            fresh: [false; 2],
+            open: None,
+            grasps: 0,
+        }
+    }
+
+    /// The map.
+    pub fn map(&self) -> &TopicMap {
+        &self.map
+    }
+
+    /// Takes the next message; gives the previous grasp when this one starts a new grasp.
+    ///
+    /// # Errors
+    /// A message of a wrong type or that does not decode, a label outside `[0, 1]` or two
+    /// labels for one grasp, an event before both sensors have a frame.
+    pub fn push(&mut self, m: &BagMessage<'_>) -> Result<Option<GraspRecord>, String> {
+        let side = |t: &Option<String>| t.as_deref() == Some(m.topic);
+        for (i, topic) in [&self.map.left_background, &self.map.right_background]
+            .into_iter()
+            .enumerate()
+        {
+            if side(topic) {
+                self.background[i] = Some((m.image()?, m.log_time_ns));
+                return Ok(None);
+            }
+        }
+        for i in 0..2 {
+            let (topic, own_background) = if i == 0 {
+                (&self.map.left, self.map.left_background.is_some())
+            } else {
+                (&self.map.right, self.map.right_background.is_some())
+            };
+            if m.topic == topic {
+                let frame = (m.image()?, m.log_time_ns);
+                if !own_background && self.background[i].is_none() {
+                    self.background[i] = Some(frame);
+                    return Ok(None);
+                }
+                self.latest[i] = Some(frame);
+                self.fresh[i] = true;
+                if self.map.event.is_none() && self.fresh == [true, true] {
+                    return self.start(m.log_time_ns);
+                }
+                return Ok(None);
+            }
+        }
+        if side(&self.map.event) {
+            return self.start(m.log_time_ns);
+        }
+        if side(&self.map.label) {
+            let label =
+                decode_label(m.type_name, m.data).map_err(|e| format!("{}: {e}", m.topic))?;
+            if !(0.0..=1.0).contains(&label) {
+                return Err(format!(
+                    "{}: label {label} at t = {:.3} s is outside [0, 1]",
+                    m.topic,
+                    m.log_time_ns as f64 * 1e-9
+                ));
+            }
+            match &mut self.open {
+                Some(open) if open.label.is_none() => open.label = Some(label),
+                Some(_) => {
+                    return Err(format!(
+                        "{}: two labels for grasp {} (the second at t = {:.3} s)",
+                        m.topic,
+                        self.grasps.saturating_sub(1),
+                        m.log_time_ns as f64 * 1e-9
+                    ))
+                }
+                // A label before the first grasp belongs to nothing recorded here.
+                None => {}
+            }
+        }
+        Ok(None)
+    }
+
+    /// The last grasp, if one is under way.
+    pub fn finish(&mut self) -> Option<GraspRecord> {
+        self.open.take().map(|open| self.record(open))
+    }
+
+    fn start(&mut self, t_ns: u64) -> Result<Option<GraspRecord>, String> {
+        let at = format!("at t = {:.3} s", t_ns as f64 * 1e-9);
+        let names = [&self.map.left, &self.map.right];
+        let frame = |i: usize| {
+            self.latest[i]
+                .clone()
+                .ok_or_else(|| format!("grasp {at}: no frame on {} before it", names[i]))
+        };
+        let imprints = [frame(0)?, frame(1)?];
+        let bg = |i: usize| {
+            self.background[i].clone().ok_or_else(|| {
+                format!(
+                    "grasp {at}: no background frame on {} before it",
+                    [&self.map.left_background, &self.map.right_background][i]
+                        .as_deref()
+                        .unwrap_or(names[i])
+                )
+            })
+        };
+        let background = [bg(0)?, bg(1)?];
+        self.fresh = [false; 2];
+        let done = self.open.replace(Open {
+            imprints,
+            background,
+            label: None,
+        });
+        Ok(done.map(|open| self.record(open)))
+    }
+
+    fn record(&mut self, open: Open) -> GraspRecord {
+        let index = self.grasps;
+        self.grasps += 1;
+        let nan = f64::NAN;
+        let [(left, t_ns), (right, _)] = open.imprints;
+        let [(bg_left, bg_ns), (bg_right, _)] = open.background;
+        GraspRecord {
+            info: GraspInfo {
+                grasp_id: GraspInfo::make_id(&self.object, index),
+                index,
+                seed: 0,
+                object: self.object.clone(),
+                object_mass_kg: nan,
+                set: ObjectSet::User,
+                proposal: GraspProposal {
+                    world_from_hand: HandPose {
+                        position_m: [nan; 3],
+                        yaw_rad: nan,
+                    },
+                    width_m: nan,
+                },
+                noise_offset_m: nan,
+                grip_force_n: nan,
+                t0_s: nan,
+                ti_s: None,
+                label: open.label.unwrap_or(nan),
+                drop_time_s: None,
+                regrasp: None,
+                explored: Vec::new(),
+                cell: None,
+            },
+            imprints: ImprintPair {
+                left,
+                right,
+                captured_t_s: 0.0,
+            },
+            background: ImprintPair {
+                left: bg_left,
+                right: bg_right,
+                captured_t_s: seconds(bg_ns, t_ns),
+            },
+            regrasp_imprints: None,
+            loadcells: [Vec::new(), Vec::new()],
+            hand_poses: Vec::new(),
+        }
+    }
+}
