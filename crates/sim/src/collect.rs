@@ -242,7 +242,7 @@ impl CollectPlan {
 /// argument of [`collect`] for `(cfg, objects)`.
 ///
 /// # Errors
-/// As [`run_episode`](crate::episode::run_episode).
+/// As [`crate::episode::run_episode`].
 pub fn run_task(
     cfg: &CellConfig,
     object: &ObjectSpec,

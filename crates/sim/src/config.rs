@@ -282,7 +282,7 @@ pub struct NoiseConfig {
     /// noise above is replaced by a grasp at one of the object's two ends along `y_hand` (the
     /// side drawn at random), placed so that the pad's outer edge lies on the end, plus a
     /// uniform offset in `±border_spread_m` (metres). The fraction and the objects' noise
-    /// scales are then unused. See [`border_offset_m`].
+    /// scales are then unused. See [`border_offset_m`](crate::grasp::border_offset_m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub border_spread_m: Option<f64>,
 }

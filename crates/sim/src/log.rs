@@ -31,7 +31,8 @@
 //! # ROS 2
 //!
 //! [`ros2::export_ros2`] writes a log as a rosbag2 directory (MCAP storage, CDR messages,
-//! `ros2msg` schemas): `regrasp export ros2`.
+//! `ros2msg` schemas): `regrasp export ros2`. [`GraspSource`] reads a native log or a ROS 2 bag
+//! (an export, or a lab's recording through a [`ros2::TopicMap`]): every reader opens it.
 //!
 //! # Reading
 //!

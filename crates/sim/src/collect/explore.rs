@@ -23,7 +23,7 @@ pub struct RandomRegrasp {
     /// Motion step, metres (> 0, ≤ `max_m`).
     pub step_m: f64,
     /// Dense exploration: also execute every other non-zero motion of the grid, each in its own
-    /// twin episode, and record their outcomes ([`GraspInfo::explored`]); the planner's whole
+    /// twin episode, and record their outcomes ([`GraspInfo::explored`](crate::record::GraspInfo::explored)); the planner's whole
     /// candidate line is then labelled for every grasp (about `2·max/step + 1` episodes a grasp
     /// instead of 2).
     pub every_motion: bool,

@@ -1,4 +1,7 @@
-//! Export of a grasp log as a ROS 2 bag (rosbag2, MCAP storage): `regrasp export ros2`.
+//! ROS 2 bags both ways: export of a grasp log as a rosbag2 bag (MCAP storage, `regrasp export
+//! ros2`), and reading bags back into grasp records ([`BagGrasps`], behind
+//! [`GraspSource`](super::GraspSource)): an export as it is, a lab's recording through a
+//! [`TopicMap`].
 //!
 //! The bag is a directory with one MCAP file (profile `ros2`, message encoding `cdr`, schema
 //! encoding `ros2msg`: the `.msg` text with its dependencies, as rosbag2's MCAP storage
@@ -18,7 +21,9 @@
 //!
 //! The parts: [`msgs`] (the message types and `.msg` definitions), [`cdr`] (the encoder),
 //! [`GraspConverter`] (sans-IO: one native grasp → CDR messages), [`BagWriter`] (the
-//! directory) and [`export_ros2`] (file to bag).
+//! directory) and [`export_ros2`] (file to bag); for reading, [`decode`] (CDR to the message
+//! types), [`ExportGrouper`] and [`MappedGrouper`] (sans-IO: messages → grasp records),
+//! [`TopicMap`] and [`BagGrasps`] (the bag's files to records).
 
 mod bag;
 pub mod cdr;
