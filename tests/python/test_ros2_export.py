@@ -113,7 +113,8 @@ def check_against_source(native: Path, messages: dict[str, list]) -> None:
             assert msg.header.frame_id == ("pad_left" if "left" in topic else "pad_right")
             np.testing.assert_array_equal(image_array(msg), src[key][i], err_msg=topic)
     counts = native_counts(native)
-    assert len(messages["/tf"]) == counts["/hand"]
+    assert len(messages["/tf"]) == counts["/hand"] + counts["/object"]
+    assert counts["/object"] == counts["/hand"]  # the object is sampled with the hand
     for topic, forces in native_forces(native).items():
         assert len(messages[topic]) == counts[topic]
         got = [m.wrench.force.z for m in messages[topic]]
@@ -121,9 +122,23 @@ def check_against_source(native: Path, messages: dict[str, list]) -> None:
     statics = messages["/tf_static"]
     assert len(statics) == n
     frames = {(t.header.frame_id, t.child_frame_id) for m in statics for t in m.transforms}
-    assert frames == {("hand", "pad_left"), ("hand", "pad_right")}
-    hand = {(t.header.frame_id, t.child_frame_id) for m in messages["/tf"] for t in m.transforms}
-    assert hand == {("world", "hand")}
+    assert frames == {("hand", "pad_left"), ("hand", "pad_right"), ("world", "camera")}
+    moving = {(t.header.frame_id, t.child_frame_id) for m in messages["/tf"] for t in m.transforms}
+    assert moving == {("world", "hand"), ("world", "object")}
+    # The depth camera: one 32FC1 image and its CameraInfo per grasp, as the native file has.
+    depth, info = messages["/camera/depth"], messages["/camera/camera_info"]
+    assert len(depth) == len(info) == n == counts["/camera/depth"]
+    with native.open("rb") as f:
+        native_depth = [
+            m.data for _, ch, m in mcap_reader.make_reader(f).iter_messages()
+            if ch.topic == "/camera/depth"
+        ]  # fmt: skip
+    for d, c, raw in zip(depth, info, native_depth, strict=True):
+        # The float bytes unchanged (the native message is a foxglove.RawImage protobuf).
+        assert bytes(d.data) in raw and len(d.data) == 4 * d.width * d.height
+        assert d.encoding == "32FC1" and d.header.frame_id == c.header.frame_id == "camera"
+        assert (d.width, d.height) == (c.width, c.height)
+        assert c.k[0] > 0 and c.k[2] == d.width / 2 - 0.5 and c.distortion_model == "plumb_bob"
 
 
 def test_rosbags_reads_the_bag_message_by_message(exported) -> None:
@@ -180,6 +195,7 @@ def test_standard_schemas_are_the_definitions_rosbags_generates(exported) -> Non
         "sensor_msgs/msg/Image",
         "geometry_msgs/msg/WrenchStamped",
         "tf2_msgs/msg/TFMessage",
+        "sensor_msgs/msg/CameraInfo",
     ]
     for name in standard:
         text, _ = store.generate_msgdef(name, ros_version=2)

@@ -11,6 +11,7 @@ use rapier3d::prelude::*;
 
 use crate::cell::Cell;
 pub use crate::config::DepthCameraConfig;
+pub use crate::depth_image::DepthImage;
 
 impl DepthCameraConfig {
     /// The intrinsic matrix `K`.
@@ -34,15 +35,6 @@ impl DepthCameraConfig {
         let d_cam = k_inv * Vector3::new(u as f64 + 0.5, v as f64 + 0.5, 1.0);
         Vector3::new(d_cam.x, -d_cam.y, -d_cam.z).normalize()
     }
-}
-
-/// A depth image: distance along the optical axis per pixel (metres), `NaN` where nothing was hit.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DepthImage {
-    /// Width and height, pixels.
-    pub size_px: [usize; 2],
-    /// Row-major depths, metres.
-    pub depth_m: Vec<f32>,
 }
 
 /// A point cloud in the world frame, with normals estimated from the depth image.

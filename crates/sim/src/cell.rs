@@ -52,7 +52,7 @@ use rapier3d::prelude::*;
 pub use crate::config::{BinConfig, CellConfig, GRAVITY_M_S2};
 use crate::objects::ObjectSpec;
 use crate::pad_contact::PadContactModel;
-use crate::record::{ForceSample, HandPose, HandPoseSample};
+use crate::record::{ForceSample, HandPose, HandPoseSample, ObjectPoseSample, Pose3};
 pub use crate::shake::ShakeProfile;
 use crate::soft_pads::{PadFrictionHook, SoftPads};
 use crate::SimError;
@@ -66,6 +66,17 @@ pub enum FingerCommand {
     Position(f64),
     /// Close at the configured speed with the force limited to this value (newtons).
     Squeeze(f64),
+}
+
+/// The streams a cell records at its record rate ([`Cell::take_streams`]).
+#[derive(Clone, Debug, Default)]
+pub struct CellStreams {
+    /// The two load cells' readings.
+    pub loadcells: [Vec<ForceSample>; 2],
+    /// The commanded hand pose.
+    pub hand_poses: Vec<HandPoseSample>,
+    /// The object body's pose (empty without an object).
+    pub object_poses: Vec<ObjectPoseSample>,
 }
 
 /// The live cell: the rapier world plus handles, time and recorded streams.
@@ -92,6 +103,7 @@ pub struct Cell {
     acc_steps: usize,
     loadcells: [Vec<ForceSample>; 2],
     hand_poses: Vec<HandPoseSample>,
+    object_poses: Vec<ObjectPoseSample>,
     last_force_n: [f64; 2],
     squeeze_n: Option<f64>,
     /// Each pad's normal force from the last step (soft pad contact only), newtons.
@@ -322,6 +334,7 @@ impl Cell {
             acc_steps: 0,
             loadcells: [Vec::new(), Vec::new()],
             hand_poses: Vec::new(),
+            object_poses: Vec::new(),
             last_force_n: [0.0; 2],
             squeeze_n: None,
             last_pad_normal_n: [0.0; 2],
@@ -551,6 +564,17 @@ impl Cell {
                 t_s: self.t_s,
                 world_from_hand: self.world_from_hand,
             });
+            if let Some((body, _)) = self.object {
+                let pose = self.world.bodies[body].position();
+                let (p, q) = (pose.translation, pose.rotation);
+                self.object_poses.push(ObjectPoseSample {
+                    t_s: self.t_s,
+                    world_from_object: Pose3 {
+                        position_m: [p.x, p.y, p.z].map(f64::from),
+                        rotation_xyzw: [q.x, q.y, q.z, q.w].map(f64::from),
+                    },
+                });
+            }
             self.acc_force_n = [0.0; 2];
             self.acc_steps = 0;
             self.next_record_t_s += 1.0 / self.cfg.record_rate_hz;
@@ -589,17 +613,23 @@ impl Cell {
         &self.loadcells
     }
 
+    /// The recorded object poses so far (empty without an object).
+    pub fn object_pose_stream(&self) -> &[ObjectPoseSample] {
+        &self.object_poses
+    }
+
     /// The recorded hand poses so far.
     pub fn hand_pose_stream(&self) -> &[HandPoseSample] {
         &self.hand_poses
     }
 
-    /// Takes the recorded streams out of the cell.
-    pub fn take_streams(&mut self) -> ([Vec<ForceSample>; 2], Vec<HandPoseSample>) {
-        (
-            std::mem::take(&mut self.loadcells),
-            std::mem::take(&mut self.hand_poses),
-        )
+    /// Takes the recorded streams out of the cell: load cells, hand poses, object poses.
+    pub fn take_streams(&mut self) -> CellStreams {
+        CellStreams {
+            loadcells: std::mem::take(&mut self.loadcells),
+            hand_poses: std::mem::take(&mut self.hand_poses),
+            object_poses: std::mem::take(&mut self.object_poses),
+        }
     }
 
     /// World pose of pad `k`'s frame (from the finger body's actual pose).

@@ -47,7 +47,9 @@ pub use crate::gap::{gap_field_for, gap_field_in_pad};
 use crate::grasp::{border_offset_m, clear_opening_m, offset_pose, propose, Proposal};
 use crate::label::{detect, eq1_label, Detection};
 use crate::objects::ObjectSpec;
-use crate::record::{CellCalibration, GraspInfo, GraspRecord, HandPose, ImprintPair, RegraspInfo};
+use crate::record::{
+    CellCalibration, DepthCapture, GraspInfo, GraspRecord, HandPose, ImprintPair, RegraspInfo,
+};
 use crate::SimError;
 
 mod motion;
@@ -494,13 +496,26 @@ impl Episode {
 
     fn build_record(mut self, first: Outcome, regrasp: Option<RegraspInfo>) -> GraspRecord {
         let t_start = self.t_start_s;
-        let (mut loadcells, mut hand_poses) = self.cell.take_streams();
+        let crate::cell::CellStreams {
+            mut loadcells,
+            mut hand_poses,
+            mut object_poses,
+        } = self.cell.take_streams();
         for s in loadcells.iter_mut() {
             s.retain(|x| x.t_s >= t_start);
             s.iter_mut().for_each(|x| x.t_s -= t_start);
         }
         hand_poses.retain(|x| x.t_s >= t_start);
         hand_poses.iter_mut().for_each(|x| x.t_s -= t_start);
+        object_poses.retain(|x| x.t_s >= t_start);
+        object_poses.iter_mut().for_each(|x| x.t_s -= t_start);
+        let camera = &self.cell.config().camera;
+        let depth = Some(DepthCapture {
+            image: self.depth.clone(),
+            focal_px: camera.focal_px,
+            position_m: camera.position_m,
+            captured_t_s: 0.0,
+        });
         let imprints = self
             .first_imprints
             .clone()
@@ -531,6 +546,8 @@ impl Episode {
             regrasp_imprints,
             loadcells,
             hand_poses,
+            object_poses,
+            depth,
         }
     }
 

@@ -7,6 +7,7 @@ pub mod camera;
 pub mod cell;
 pub mod collect;
 pub mod config;
+pub mod depth_image;
 pub mod episode;
 mod error;
 pub mod gap;

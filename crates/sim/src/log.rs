@@ -61,6 +61,7 @@ mod fields;
 mod framing;
 mod reader;
 pub mod ros2;
+mod scene;
 mod schema;
 mod source;
 mod synthetic;

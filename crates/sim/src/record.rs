@@ -46,10 +46,13 @@
 //!     regrasp_imprints: None,
 //!     loadcells: [Vec::new(), Vec::new()],
 //!     hand_poses: Vec::new(),
+//!     object_poses: Vec::new(),
+//!     depth: None,
 //! };
 //! assert!(record.validate().is_ok());
 //! ```
 
+use crate::depth_image::DepthImage;
 use crate::pad_contact::PadContactModel;
 use regrasp_tactile::Image;
 use schemars::JsonSchema;
@@ -240,6 +243,44 @@ pub struct ImprintPair {
     pub captured_t_s: f64,
 }
 
+/// A rigid pose in the world: position and unit quaternion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose3 {
+    /// Origin, world frame, metres.
+    pub position_m: [f64; 3],
+    /// Rotation as a unit quaternion `[x, y, z, w]`.
+    pub rotation_xyzw: [f64; 4],
+}
+
+/// One sample of the object's pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObjectPoseSample {
+    /// Episode sim time, seconds.
+    pub t_s: f64,
+    /// `world_from_object`: the object body's frame (its URDF link frame).
+    pub world_from_object: Pose3,
+}
+
+/// The depth camera's picture of the scene from which the grasp was proposed, with its
+/// calibration (see [`crate::camera`] for the frame: `z_cam` along world −z, `x_cam` world +x).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DepthCapture {
+    /// The depth image (metres along the optical axis, NaN where nothing was hit).
+    pub image: DepthImage,
+    /// Focal length, pixels (square pixels; the principal point is the image centre).
+    pub focal_px: f64,
+    /// Optical centre in the world, metres (the camera looks straight down).
+    pub position_m: [f64; 3],
+    /// When it was taken, episode sim time, seconds (before the approach; 0 in the log).
+    pub captured_t_s: f64,
+}
+
+impl DepthCapture {
+    /// The camera's rotation `world_from_camera` as a quaternion `[x, y, z, w]`: half a turn
+    /// about world x (`x_cam` = +x, `y_cam` = −y, `z_cam` = −z).
+    pub const ROTATION_XYZW: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
+}
+
 /// Everything recorded for one grasp.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GraspRecord {
@@ -257,6 +298,12 @@ pub struct GraspRecord {
     pub loadcells: [Vec<ForceSample>; 2],
     /// Hand pose samples over the episode, sorted by time.
     pub hand_poses: Vec<HandPoseSample>,
+    /// Object pose samples over the episode, sorted by time (at the hand poses' times); empty
+    /// in files written before they were logged and for recordings.
+    pub object_poses: Vec<ObjectPoseSample>,
+    /// The depth image the grasp was proposed from; `None` in files written before it was
+    /// logged and for recordings.
+    pub depth: Option<DepthCapture>,
 }
 
 impl GraspRecord {
@@ -326,6 +373,34 @@ impl GraspRecord {
         if self.hand_poses.windows(2).any(|w| w[0].t_s > w[1].t_s) {
             return Err("hand poses not sorted by time".into());
         }
+        if self.object_poses.windows(2).any(|w| w[0].t_s > w[1].t_s) {
+            return Err("object poses not sorted by time".into());
+        }
+        let pose_finite = |p: &Pose3| {
+            p.position_m
+                .iter()
+                .chain(&p.rotation_xyzw)
+                .all(|v| v.is_finite())
+        };
+        if self
+            .object_poses
+            .iter()
+            .any(|p| !p.t_s.is_finite() || !pose_finite(&p.world_from_object))
+        {
+            return Err("object poses have a non-finite sample".into());
+        }
+        if let Some(d) = &self.depth {
+            let [w, h] = d.image.size_px;
+            if w == 0 || h == 0 || d.image.depth_m.len() != w * h {
+                return Err(format!(
+                    "depth image {w}x{h} holds {} values",
+                    d.image.depth_m.len()
+                ));
+            }
+            if !(d.focal_px.is_finite() && d.focal_px > 0.0 && d.captured_t_s.is_finite()) {
+                return Err("depth capture: focal length or time not finite and positive".into());
+            }
+        }
         Ok(())
     }
 
@@ -336,6 +411,9 @@ impl GraspRecord {
             end = end.max(s.t_s);
         }
         for p in &self.hand_poses {
+            end = end.max(p.t_s);
+        }
+        for p in &self.object_poses {
             end = end.max(p.t_s);
         }
         if let Some(r) = &self.info.regrasp {

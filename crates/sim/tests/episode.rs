@@ -272,3 +272,67 @@ fn border_noise_grasps_at_the_ends_within_the_spread() {
         assert!(Episode::new(&cfg, obj, 5, 0).is_err(), "{bad}");
     }
 }
+
+#[test]
+fn a_record_carries_the_depth_picture_and_the_object_pose_for_foxglove() {
+    let lib = ObjectLibrary::builtin().unwrap();
+    let obj = lib.get("staples_box").unwrap();
+    let cfg = cfg_with_offset(0.0);
+    let (record, out, _) = run_episode_with_outcome(&cfg, obj, 11, 0).unwrap();
+    assert_eq!(out.label, 1.0);
+    let depth = record.depth.as_ref().expect("a depth capture");
+    assert_eq!(depth.image.size_px, cfg.camera.size_px);
+    assert_eq!(depth.focal_px, cfg.camera.focal_px);
+    // The camera 0.70 m above the bin sees the floor and, nearer, the object.
+    let seen: Vec<f32> = depth
+        .image
+        .depth_m
+        .iter()
+        .copied()
+        .filter(|d| d.is_finite())
+        .collect();
+    let (near, far) = seen
+        .iter()
+        .fold((f32::MAX, 0f32), |(a, b), &d| (a.min(d), b.max(d)));
+    assert!(
+        seen.len() > depth.image.depth_m.len() / 2,
+        "{} seen",
+        seen.len()
+    );
+    assert!(far - near > 0.02, "depths {near}..{far}");
+    // One object pose per hand pose; a held object rises with the hand.
+    assert_eq!(record.object_poses.len(), record.hand_poses.len());
+    let z = |k: usize| record.object_poses[k].world_from_object.position_m[2];
+    let hand_z = |k: usize| record.hand_poses[k].world_from_hand.position_m[2];
+    // From the closing (the imprints) to the end, the hand lifts and the held object with it.
+    let closed = record
+        .hand_poses
+        .iter()
+        .position(|p| p.t_s >= record.imprints.captured_t_s)
+        .unwrap();
+    let last = record.object_poses.len() - 1;
+    assert!(hand_z(last) - hand_z(closed) > 0.02, "the hand lifts");
+    let rise = z(last) - z(closed);
+    assert!(
+        (rise - (hand_z(last) - hand_z(closed))).abs() < 0.01,
+        "object rises {rise}"
+    );
+    for p in &record.object_poses {
+        let q = p.world_from_object.rotation_xyzw;
+        let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-5, "{q:?}");
+    }
+    // They survive the log.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("one.mcap");
+    let mut writer = regrasp_sim::log::LogWriter::create(&path).unwrap();
+    writer.write_grasp(&record).unwrap();
+    writer.finish().unwrap();
+    let back = regrasp_sim::log::read_log(&path).unwrap().grasps.remove(0);
+    assert_eq!(back.depth, record.depth);
+    assert_eq!(back.object_poses.len(), record.object_poses.len());
+    for (a, b) in back.object_poses.iter().zip(&record.object_poses) {
+        assert!((a.t_s - b.t_s).abs() < 1e-9);
+        assert_eq!(a.world_from_object, b.world_from_object);
+    }
+}

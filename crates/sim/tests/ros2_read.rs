@@ -47,6 +47,8 @@ fn assert_same(bag: &GraspRecord, native: &GraspRecord) {
     assert_eq!(bag.background, native.background);
     assert_eq!(bag.regrasp_imprints, native.regrasp_imprints);
     assert_eq!(bag.hand_poses, native.hand_poses);
+    assert_eq!(bag.object_poses, native.object_poses);
+    assert_eq!(bag.depth, native.depth);
     for (b, n) in bag.loadcells.iter().zip(&native.loadcells) {
         assert_eq!(b.len(), n.len());
         for (b, n) in b.iter().zip(n) {
@@ -64,6 +66,7 @@ fn an_exported_bag_reads_back_as_its_native_log() {
     export_ros2(&native, &bag, |_| {}).unwrap();
     let expected = read_log(&native).unwrap().grasps;
     assert!(expected[1].regrasp_imprints.is_some());
+    assert!(expected[0].depth.is_some() && !expected[0].object_poses.is_empty());
 
     assert!(is_ros2_bag(&bag).unwrap());
     assert!(!is_ros2_bag(&native).unwrap());

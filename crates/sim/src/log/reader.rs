@@ -5,15 +5,19 @@ use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 
-use foxglove::messages::{FrameTransform, RawImage};
+use foxglove::messages::{CameraCalibration, FrameTransform, FrameTransforms, RawImage};
 use foxglove::Decode;
 use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
 use regrasp_tactile::Image;
 
 use super::framing::{record_length_limit, FramingGuard};
+use super::scene::{camera_position, decode_depth, focal_of, pose_of};
 use super::schema::{LoadCellMessage, SchemaKind, Topic};
 use super::writer::{GraspMessage, RawGrasp, RawMessage};
-use crate::record::{ForceSample, GraspInfo, GraspRecord, HandPose, HandPoseSample, ImprintPair};
+use crate::record::{
+    DepthCapture, ForceSample, GraspInfo, GraspRecord, HandPose, HandPoseSample, ImprintPair,
+    ObjectPoseSample,
+};
 use crate::SimError;
 
 /// The most bytes a [`GraspLogEvent::ReadRequest`] asks for at once (1 MiB).
@@ -383,16 +387,26 @@ impl RawGrasp {
         let mut images: HashMap<Topic, (Image, f64)> = HashMap::new();
         let mut loadcells: [Vec<ForceSample>; 2] = [Vec::new(), Vec::new()];
         let mut hand_poses = Vec::new();
+        let mut object_poses = Vec::new();
+        let mut depth_image = None;
+        let mut focal_px = None;
+        let mut camera_position_m = None;
         for m in &self.messages {
+            let what = |e: String| fmt(format!("{}: {e}", m.topic.name()));
             match m.topic.schema_kind() {
+                SchemaKind::RawImage if m.topic == Topic::Depth => {
+                    let img =
+                        RawImage::decode(m.data.as_slice()).map_err(|e| what(e.to_string()))?;
+                    depth_image =
+                        Some((decode_depth(&img).map_err(what)?, sim_time(m.log_time_ns)));
+                }
                 SchemaKind::RawImage => {
-                    let img = decode_image(&m.data)
-                        .map_err(|e| fmt(format!("{}: {e}", m.topic.name())))?;
+                    let img = decode_image(&m.data).map_err(what)?;
                     images.insert(m.topic, (img, sim_time(m.log_time_ns)));
                 }
                 SchemaKind::LoadCell => {
-                    let s: LoadCellMessage = serde_json::from_slice(&m.data)
-                        .map_err(|e| fmt(format!("{}: {e}", m.topic.name())))?;
+                    let s: LoadCellMessage =
+                        serde_json::from_slice(&m.data).map_err(|e| what(e.to_string()))?;
                     let cell = usize::from(m.topic == Topic::LoadCell1);
                     loadcells[cell].push(ForceSample {
                         t_s: s.t_s,
@@ -401,20 +415,52 @@ impl RawGrasp {
                 }
                 SchemaKind::FrameTransform => {
                     let tf = FrameTransform::decode(m.data.as_slice())
-                        .map_err(|e| fmt(format!("/hand: {e}")))?;
+                        .map_err(|e| what(e.to_string()))?;
+                    let t_s = sim_time(m.log_time_ns);
+                    if m.topic == Topic::Object {
+                        object_poses.push(ObjectPoseSample {
+                            t_s,
+                            world_from_object: pose_of(&tf),
+                        });
+                        continue;
+                    }
                     let p = tf.translation.unwrap_or_default();
                     let q = tf.rotation.unwrap_or_default();
                     hand_poses.push(HandPoseSample {
-                        t_s: sim_time(m.log_time_ns),
+                        t_s,
                         world_from_hand: HandPose {
                             position_m: [p.x, p.y, p.z],
                             yaw_rad: 2.0 * q.z.atan2(q.w),
                         },
                     });
                 }
+                SchemaKind::FrameTransforms => {
+                    let frames = FrameTransforms::decode(m.data.as_slice())
+                        .map_err(|e| what(e.to_string()))?;
+                    camera_position_m = camera_position(&frames);
+                }
+                SchemaKind::CameraCalibration => {
+                    let c = CameraCalibration::decode(m.data.as_slice())
+                        .map_err(|e| what(e.to_string()))?;
+                    focal_px = Some(focal_of(&c).map_err(what)?);
+                }
                 SchemaKind::Grasp => {}
             }
         }
+        let depth = match (depth_image, focal_px, camera_position_m) {
+            (Some((image, captured_t_s)), Some(focal_px), Some(position_m)) => Some(DepthCapture {
+                image,
+                focal_px,
+                position_m,
+                captured_t_s,
+            }),
+            (None, None, _) => None,
+            _ => {
+                return Err(fmt(
+                    "a depth image needs /camera/calibration and the camera in /frames".into(),
+                ))
+            }
+        };
         let mut pair = |l: Topic, r: Topic| -> Result<Option<ImprintPair>, SimError> {
             match (images.remove(&l), images.remove(&r)) {
                 (Some((left, t)), Some((right, _))) => Ok(Some(ImprintPair {
@@ -443,6 +489,8 @@ impl RawGrasp {
             regrasp_imprints,
             loadcells,
             hand_poses,
+            object_poses,
+            depth,
         };
         record.validate().map_err(fmt)?;
         Ok(record)

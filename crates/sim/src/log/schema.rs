@@ -40,6 +40,14 @@ pub enum Topic {
     Hand,
     /// `/grasp`.
     Grasp,
+    /// `/object`: `world` → `object`, at the hand poses' times.
+    Object,
+    /// `/frames`: the grasp's fixed frames (`hand` → the pads, `world` → `camera`).
+    Frames,
+    /// `/camera/depth`: the depth image the grasp was proposed from (`32FC1`, metres).
+    Depth,
+    /// `/camera/calibration`: the depth camera's intrinsics.
+    CameraCalibration,
 }
 
 /// The kinds of schema used in the log.
@@ -49,11 +57,15 @@ pub(crate) enum SchemaKind {
     FrameTransform,
     LoadCell,
     Grasp,
+    FrameTransforms,
+    CameraCalibration,
 }
 
 impl Topic {
     /// All topics, in registration order.
-    pub const ALL: [Topic; 10] = [
+    ///
+    /// The topics added after the first logs come last, so the older channels keep their ids.
+    pub const ALL: [Topic; 14] = [
         Topic::BackgroundLeft,
         Topic::BackgroundRight,
         Topic::TactileLeft,
@@ -64,6 +76,10 @@ impl Topic {
         Topic::LoadCell1,
         Topic::Hand,
         Topic::Grasp,
+        Topic::Object,
+        Topic::Frames,
+        Topic::Depth,
+        Topic::CameraCalibration,
     ];
 
     /// The MCAP topic name.
@@ -79,6 +95,10 @@ impl Topic {
             Topic::LoadCell1 => "/loadcell/1",
             Topic::Hand => "/hand",
             Topic::Grasp => "/grasp",
+            Topic::Object => "/object",
+            Topic::Frames => "/frames",
+            Topic::Depth => "/camera/depth",
+            Topic::CameraCalibration => "/camera/calibration",
         }
     }
 
@@ -94,10 +114,13 @@ impl Topic {
             | Topic::TactileLeft
             | Topic::TactileRight
             | Topic::RegraspLeft
-            | Topic::RegraspRight => SchemaKind::RawImage,
+            | Topic::RegraspRight
+            | Topic::Depth => SchemaKind::RawImage,
             Topic::LoadCell0 | Topic::LoadCell1 => SchemaKind::LoadCell,
-            Topic::Hand => SchemaKind::FrameTransform,
+            Topic::Hand | Topic::Object => SchemaKind::FrameTransform,
             Topic::Grasp => SchemaKind::Grasp,
+            Topic::Frames => SchemaKind::FrameTransforms,
+            Topic::CameraCalibration => SchemaKind::CameraCalibration,
         }
     }
 }
@@ -143,11 +166,13 @@ fn json_schema<T: JsonSchema>(name: &str) -> SchemaDef {
 
 impl SchemaKind {
     /// Registration order of the schemas.
-    pub(crate) const ALL: [SchemaKind; 4] = [
+    pub(crate) const ALL: [SchemaKind; 6] = [
         SchemaKind::RawImage,
         SchemaKind::LoadCell,
         SchemaKind::FrameTransform,
         SchemaKind::Grasp,
+        SchemaKind::FrameTransforms,
+        SchemaKind::CameraCalibration,
     ];
 
     pub(crate) fn def(self) -> SchemaDef {
@@ -156,6 +181,10 @@ impl SchemaKind {
             SchemaKind::FrameTransform => from_foxglove::<foxglove::messages::FrameTransform>(),
             SchemaKind::LoadCell => json_schema::<LoadCellMessage>("regrasp.LoadCell"),
             SchemaKind::Grasp => json_schema::<GraspMessage>("regrasp.Grasp"),
+            SchemaKind::FrameTransforms => from_foxglove::<foxglove::messages::FrameTransforms>(),
+            SchemaKind::CameraCalibration => {
+                from_foxglove::<foxglove::messages::CameraCalibration>()
+            }
         }
     }
 
@@ -166,22 +195,24 @@ impl SchemaKind {
             SchemaKind::FrameTransform => "foxglove.FrameTransform",
             SchemaKind::LoadCell => "regrasp.LoadCell",
             SchemaKind::Grasp => "regrasp.Grasp",
+            SchemaKind::FrameTransforms => "foxglove.FrameTransforms",
+            SchemaKind::CameraCalibration => "foxglove.CameraCalibration",
         }
     }
 
     /// The schema encoding a reader expects.
     pub(crate) fn encoding(self) -> &'static str {
         match self {
-            SchemaKind::RawImage | SchemaKind::FrameTransform => "protobuf",
             SchemaKind::LoadCell | SchemaKind::Grasp => "jsonschema",
+            _ => "protobuf",
         }
     }
 
     /// The message encoding a reader expects.
     pub(crate) fn message_encoding(self) -> &'static str {
         match self {
-            SchemaKind::RawImage | SchemaKind::FrameTransform => "protobuf",
             SchemaKind::LoadCell | SchemaKind::Grasp => "json",
+            _ => "protobuf",
         }
     }
 }

@@ -37,9 +37,9 @@ use crate::SimError;
 /// ```
 pub enum GraspSource {
     /// A native grasp log.
-    Native(GraspFile),
+    Native(Box<GraspFile>),
     /// A ROS 2 bag.
-    Bag(BagGrasps),
+    Bag(Box<BagGrasps>),
 }
 
 impl GraspSource {
@@ -52,7 +52,7 @@ impl GraspSource {
     pub fn open(path: impl AsRef<Path>, map: Option<&TopicMap>) -> Result<Self, SimError> {
         let path = path.as_ref();
         if is_ros2_bag(path)? {
-            return Ok(Self::Bag(BagGrasps::open(path, map)?));
+            return Ok(Self::Bag(Box::new(BagGrasps::open(path, map)?)));
         }
         if let Some(map) = map {
             return Err(SimError::Format {
@@ -62,7 +62,7 @@ impl GraspSource {
                 ),
             });
         }
-        Ok(Self::Native(GraspFile::open(path)?))
+        Ok(Self::Native(Box::new(GraspFile::open(path)?)))
     }
 
     /// The file's path.

@@ -4,9 +4,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use regrasp_tactile::Image;
 
+use crate::depth_image::DepthImage;
 use crate::record::{
-    ForceSample, GraspInfo, GraspProposal, GraspRecord, HandPose, HandPoseSample, ImprintPair,
-    ObjectSet, RegraspInfo,
+    DepthCapture, ForceSample, GraspInfo, GraspProposal, GraspRecord, HandPose, HandPoseSample,
+    ImprintPair, ObjectPoseSample, ObjectSet, Pose3, RegraspInfo,
 };
 
 const HEIGHT_PX: usize = 96;
@@ -116,7 +117,40 @@ pub fn synthetic_record(object: &str, index: u32, seed: u64) -> GraspRecord {
                 },
             }
         })
+        .collect::<Vec<HandPoseSample>>();
+    // The object rides in the hand, tilting slowly about the hand's x axis.
+    let object_poses = hand_poses
+        .iter()
+        .map(|h| {
+            let tilt = 0.5 * (0.02 * h.t_s).min(0.2);
+            let [x, y, z] = h.world_from_hand.position_m;
+            ObjectPoseSample {
+                t_s: h.t_s,
+                world_from_object: Pose3 {
+                    position_m: [x, y, z - 0.03],
+                    rotation_xyzw: [tilt.sin(), 0.0, 0.0, tilt.cos()],
+                },
+            }
+        })
         .collect();
+    // A small depth picture of a box on the floor, with one pixel that saw nothing.
+    let (w, h) = (8usize, 6usize);
+    let depth_m = (0..w * h)
+        .map(|i| match i {
+            0 => f32::NAN,
+            i if (2..6).contains(&(i % w)) && (2..4).contains(&(i / w)) => 0.65,
+            _ => 0.70,
+        })
+        .collect();
+    let depth = Some(DepthCapture {
+        image: DepthImage {
+            size_px: [w, h],
+            depth_m,
+        },
+        focal_px: 16.0,
+        position_m: [0.0, 0.0, 0.70],
+        captured_t_s: 0.0,
+    });
     let (regrasp_info, regrasp_imprints) = match regrasp {
         Some((i, p)) => (Some(i), Some(p)),
         None => (None, None),
@@ -151,6 +185,8 @@ pub fn synthetic_record(object: &str, index: u32, seed: u64) -> GraspRecord {
         regrasp_imprints,
         loadcells,
         hand_poses,
+        object_poses,
+        depth,
     }
 }
 

@@ -5,11 +5,14 @@ use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 
-use foxglove::messages::{FrameTransform, Quaternion, RawImage, Timestamp, Vector3};
+use foxglove::messages::{
+    CameraCalibration, FrameTransform, FrameTransforms, Quaternion, RawImage, Timestamp, Vector3,
+};
 use foxglove::Decode;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::scene::{depth_messages, frames_message, object_transform};
 use super::schema::{LoadCellMessage, SchemaKind, Topic};
 use crate::record::{GraspInfo, GraspRecord, HandPose};
 use crate::SimError;
@@ -96,7 +99,7 @@ fn secs_to_ns(t_s: f64, what: &str, grasp_id: &str) -> Result<u64, SimError> {
     Ok((t_s * 1.0e9).round() as u64)
 }
 
-fn timestamp(ns: u64) -> Timestamp {
+pub(crate) fn timestamp(ns: u64) -> Timestamp {
     let sec = (ns / 1_000_000_000).min(u64::from(u32::MAX)) as u32;
     Timestamp::new(sec, (ns % 1_000_000_000) as u32)
 }
@@ -271,6 +274,27 @@ impl<W: Write + Seek> LogWriter<W> {
                 prost_encode(&frame_transform(t, &p.world_from_hand)),
             ));
         }
+        for p in &record.object_poses {
+            let t = at(p.t_s, "object pose time")?;
+            out.push((
+                t,
+                Topic::Object,
+                prost_encode(&object_transform(t, p.world_from_object)),
+            ));
+        }
+        let t_frames = at(0.0, "grasp start")?;
+        let frames = frames_message(
+            t_frames,
+            record.info.proposal.width_m,
+            record.depth.as_ref(),
+        );
+        out.push((t_frames, Topic::Frames, prost_encode(&frames)));
+        if let Some(d) = &record.depth {
+            let t = at(d.captured_t_s, "depth.captured_t_s")?;
+            let (image, calibration) = depth_messages(t, d);
+            out.push((t, Topic::Depth, prost_encode(&image)));
+            out.push((t, Topic::CameraCalibration, prost_encode(&calibration)));
+        }
         out.sort_by_key(|(t, topic, _)| (*t, *topic));
         let end = out
             .iter()
@@ -355,7 +379,21 @@ impl<W: Write + Seek> LogWriter<W> {
                 }
                 SchemaKind::FrameTransform => {
                     let mut msg = FrameTransform::decode(m.data.as_slice())
-                        .map_err(|e| fmt(format!("grasp {id}: /hand: {e}")))?;
+                        .map_err(|e| fmt(format!("grasp {id}: {}: {e}", m.topic.name())))?;
+                    msg.timestamp = Some(timestamp(t));
+                    prost_encode(&msg)
+                }
+                SchemaKind::FrameTransforms => {
+                    let mut msg = FrameTransforms::decode(m.data.as_slice())
+                        .map_err(|e| fmt(format!("grasp {id}: {}: {e}", m.topic.name())))?;
+                    for tf in &mut msg.transforms {
+                        tf.timestamp = Some(timestamp(t));
+                    }
+                    prost_encode(&msg)
+                }
+                SchemaKind::CameraCalibration => {
+                    let mut msg = CameraCalibration::decode(m.data.as_slice())
+                        .map_err(|e| fmt(format!("grasp {id}: {}: {e}", m.topic.name())))?;
                     msg.timestamp = Some(timestamp(t));
                     prost_encode(&msg)
                 }

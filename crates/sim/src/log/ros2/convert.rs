@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use foxglove::messages::{FrameTransform, RawImage};
+use foxglove::messages::{CameraCalibration, FrameTransform, FrameTransforms, RawImage};
 use foxglove::Decode;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 
@@ -37,12 +37,18 @@ impl BagTopic {
     /// The grasp record.
     pub const GRASP: BagTopic = BagTopic::new("/grasp", &msgs::GRASP);
 
-    /// The bag topic of a native topic (`/hand` becomes `/tf`, the others keep their names).
+    /// The depth camera's intrinsics (`/camera/calibration` of the native log).
+    pub const CAMERA_INFO: BagTopic = BagTopic::new("/camera/camera_info", &msgs::CAMERA_INFO);
+
+    /// The bag topic of a native topic (`/hand` and `/object` become `/tf`, `/frames`
+    /// `/tf_static`, `/camera/calibration` `/camera/camera_info`, the others keep their names).
     pub fn of_native(topic: Topic) -> BagTopic {
         match topic.schema_kind() {
             SchemaKind::RawImage => BagTopic::new(topic.name(), &msgs::IMAGE),
             SchemaKind::LoadCell => BagTopic::new(topic.name(), &msgs::WRENCH_STAMPED),
             SchemaKind::FrameTransform => BagTopic::TF,
+            SchemaKind::FrameTransforms => BagTopic::TF_STATIC,
+            SchemaKind::CameraCalibration => BagTopic::CAMERA_INFO,
             SchemaKind::Grasp => BagTopic::GRASP,
         }
     }
@@ -53,6 +59,7 @@ impl BagTopic {
             &msgs::IMAGE,
             &msgs::WRENCH_STAMPED,
             &msgs::TF_MESSAGE,
+            &msgs::CAMERA_INFO,
             &msgs::GRASP,
         ]
         .into_iter()
@@ -142,6 +149,32 @@ pub fn grasp_message<'a>(info: &'a GraspInfo, info_json: &'a str, stamp: Time) -
     }
 }
 
+/// A foxglove transform as a ROS one, stamped `stamp`.
+fn transform_stamped<'a>(stamp: Time, tf: &'a FrameTransform) -> msgs::TransformStamped<'a> {
+    let p = tf.translation.unwrap_or_default();
+    let q = tf.rotation.unwrap_or_default();
+    msgs::TransformStamped {
+        header: Header {
+            stamp,
+            frame_id: &tf.parent_frame_id,
+        },
+        child_frame_id: &tf.child_frame_id,
+        transform: msgs::Transform {
+            translation: Vector3 {
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            },
+            rotation: msgs::Quaternion {
+                x: q.x,
+                y: q.y,
+                z: q.z,
+                w: q.w,
+            },
+        },
+    }
+}
+
 /// Converts native grasps into ROS 2 messages, one grasp at a time, reusing one buffer.
 ///
 /// ```
@@ -161,7 +194,8 @@ pub fn grasp_message<'a>(info: &'a GraspInfo, info_json: &'a str, stamp: Time) -
 ///     topics.push(topic.name);
 ///     Ok(())
 /// })?;
-/// assert_eq!(topics[0], "/tf_static");
+/// assert!(topics.contains(&"/tf_static"));
+/// assert!(topics.contains(&"/camera/camera_info"));
 /// assert_eq!(topics.last(), Some(&"/grasp"));
 /// assert!(topics.contains(&"/tactile/left"));
 /// # Ok(())
@@ -202,6 +236,8 @@ impl GraspConverter {
             .min()
             .unwrap_or(0);
         let pads = hand_from_pads(info.proposal.width_m);
+        // Logs written before `/frames` get the pads' frames made here.
+        let has_frames = raw.messages.iter().any(|m| m.topic == Topic::Frames);
         let tf_static = msgs::TfMessage {
             transforms: (0..2)
                 .map(|i| msgs::TransformStamped {
@@ -214,8 +250,10 @@ impl GraspConverter {
                 })
                 .collect(),
         };
-        encode(&tf_static, &mut self.buf).map_err(cdr)?;
-        sink(BagTopic::TF_STATIC, start_ns, &self.buf)?;
+        if !has_frames {
+            encode(&tf_static, &mut self.buf).map_err(cdr)?;
+            sink(BagTopic::TF_STATIC, start_ns, &self.buf)?;
+        }
         for m in &raw.messages {
             let stamp = Time::from_ns(m.log_time_ns);
             let topic = BagTopic::of_native(m.topic);
@@ -226,14 +264,10 @@ impl GraspConverter {
                         RawImage::decode(m.data.as_slice()).map_err(|e| what(e.to_string()))?;
                     let rows = img.step as usize * img.height as usize;
                     let data = img.data.get(..rows).unwrap_or(&img.data);
-                    let pad = usize::from(matches!(
-                        m.topic,
-                        Topic::TactileRight | Topic::BackgroundRight | Topic::RegraspRight
-                    ));
                     let msg = msgs::Image {
                         header: Header {
                             stamp,
-                            frame_id: PAD_FRAMES[pad],
+                            frame_id: &img.frame_id,
                         },
                         height: img.height,
                         width: img.width,
@@ -267,29 +301,49 @@ impl GraspConverter {
                 SchemaKind::FrameTransform => {
                     let tf = FrameTransform::decode(m.data.as_slice())
                         .map_err(|e| what(e.to_string()))?;
-                    let p = tf.translation.unwrap_or_default();
-                    let q = tf.rotation.unwrap_or_default();
                     let msg = msgs::TfMessage {
-                        transforms: vec![msgs::TransformStamped {
-                            header: Header {
-                                stamp,
-                                frame_id: WORLD_FRAME,
-                            },
-                            child_frame_id: HAND_FRAME,
-                            transform: msgs::Transform {
-                                translation: Vector3 {
-                                    x: p.x,
-                                    y: p.y,
-                                    z: p.z,
-                                },
-                                rotation: msgs::Quaternion {
-                                    x: q.x,
-                                    y: q.y,
-                                    z: q.z,
-                                    w: q.w,
-                                },
-                            },
-                        }],
+                        transforms: vec![transform_stamped(stamp, &tf)],
+                    };
+                    encode(&msg, &mut self.buf).map_err(cdr)?;
+                }
+                SchemaKind::FrameTransforms => {
+                    let frames = FrameTransforms::decode(m.data.as_slice())
+                        .map_err(|e| what(e.to_string()))?;
+                    let msg = msgs::TfMessage {
+                        transforms: frames
+                            .transforms
+                            .iter()
+                            .map(|tf| transform_stamped(stamp, tf))
+                            .collect(),
+                    };
+                    encode(&msg, &mut self.buf).map_err(cdr)?;
+                }
+                SchemaKind::CameraCalibration => {
+                    let c = CameraCalibration::decode(m.data.as_slice())
+                        .map_err(|e| what(e.to_string()))?;
+                    let fixed = |v: &[f64], n: usize| {
+                        (v.len() == n).then_some(()).ok_or_else(|| {
+                            what(format!("calibration has {} values, not {n}", v.len()))
+                        })
+                    };
+                    fixed(&c.k, 9)?;
+                    fixed(&c.r, 9)?;
+                    fixed(&c.p, 12)?;
+                    let msg = msgs::CameraInfo {
+                        header: Header {
+                            stamp,
+                            frame_id: &c.frame_id,
+                        },
+                        height: c.height,
+                        width: c.width,
+                        distortion_model: &c.distortion_model,
+                        d: c.d.clone(),
+                        k: std::array::from_fn(|i| c.k[i]),
+                        r: std::array::from_fn(|i| c.r[i]),
+                        p: std::array::from_fn(|i| c.p[i]),
+                        binning_x: 0,
+                        binning_y: 0,
+                        roi: msgs::RegionOfInterest::default(),
                     };
                     encode(&msg, &mut self.buf).map_err(cdr)?;
                 }

@@ -193,6 +193,66 @@ pub struct TfMessageMsg {
     pub transforms: Vec<TransformStampedMsg>,
 }
 
+/// `sensor_msgs/msg/CameraInfo`, owned.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[allow(missing_docs)] // the fields are those of `msgs::CameraInfo`
+pub struct CameraInfoMsg {
+    pub header: HeaderMsg,
+    pub height: u32,
+    pub width: u32,
+    pub distortion_model: String,
+    pub d: Vec<f64>,
+    pub k: [f64; 9],
+    pub r: [f64; 9],
+    pub p: [f64; 12],
+    pub binning_x: u32,
+    pub binning_y: u32,
+    pub roi: super::msgs::RegionOfInterest,
+}
+
+impl ImageMsg<'_> {
+    /// The image as depths in metres (`32FC1`, in the message's byte order).
+    ///
+    /// # Errors
+    /// Another encoding, or fewer bytes than `step × height`.
+    pub fn to_depth(&self) -> Result<crate::depth_image::DepthImage, String> {
+        if self.encoding != "32FC1" {
+            return Err(format!(
+                "depth encoding {:?}, expected 32FC1",
+                self.encoding
+            ));
+        }
+        let (w, h, step) = (
+            self.width as usize,
+            self.height as usize,
+            self.step as usize,
+        );
+        if w == 0 || h == 0 || step < 4 * w || self.data.0.len() < step * h {
+            return Err(format!(
+                "{w}x{h} 32FC1 image with step {step} needs {} bytes, has {}",
+                step * h,
+                self.data.0.len()
+            ));
+        }
+        let big = self.is_bigendian != 0;
+        let mut depth_m = Vec::with_capacity(w * h);
+        for row in self.data.0.chunks(step).take(h) {
+            depth_m.extend(row[..4 * w].chunks_exact(4).map(|b| {
+                let b = [b[0], b[1], b[2], b[3]];
+                if big {
+                    f32::from_be_bytes(b)
+                } else {
+                    f32::from_le_bytes(b)
+                }
+            }));
+        }
+        Ok(crate::depth_image::DepthImage {
+            size_px: [w, h],
+            depth_m,
+        })
+    }
+}
+
 /// `regrasp_msgs/msg/Grasp`, owned; the readers take the record from `info_json`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[allow(missing_docs)] // the fields are those of `msgs::Grasp`

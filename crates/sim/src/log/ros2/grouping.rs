@@ -8,14 +8,16 @@
 use std::collections::HashMap;
 
 use super::convert::HAND_FRAME;
-use super::decode::WrenchStampedMsg;
 use super::decode::{decode, decode_borrowed, decode_label, GraspMsg, ImageMsg, TfMessageMsg};
+use super::decode::{CameraInfoMsg, WrenchStampedMsg};
 use super::topic_map::TopicMap;
+use crate::depth_image::DepthImage;
+use crate::log::scene::{CAMERA_FRAME, OBJECT_FRAME};
 use crate::log::schema::{SchemaKind, Topic};
 use crate::log::writer::GraspMessage;
 use crate::record::{
-    ForceSample, GraspInfo, GraspProposal, GraspRecord, HandPose, HandPoseSample, ImprintPair,
-    ObjectSet,
+    DepthCapture, ForceSample, GraspInfo, GraspProposal, GraspRecord, HandPose, HandPoseSample,
+    ImprintPair, ObjectPoseSample, ObjectSet, Pose3,
 };
 use regrasp_tactile::Image;
 
@@ -82,6 +84,10 @@ pub struct ExportGrouper {
     images: HashMap<Topic, (Image, u64)>,
     loadcells: [Vec<(u64, f64)>; 2],
     hand: Vec<(u64, HandPose)>,
+    object: Vec<(u64, Pose3)>,
+    depth: Option<(DepthImage, u64)>,
+    focal_px: Option<f64>,
+    camera_position_m: Option<[f64; 3]>,
     /// Messages of the grasp under way.
     pending: usize,
     /// Messages on `/grasp` seen (complete grasps).
@@ -101,23 +107,54 @@ impl ExportGrouper {
             self.pending = 0;
             return self.record(&grasp).map(Some);
         }
-        if m.topic == "/tf" {
-            m.expect_type("tf2_msgs/msg/TFMessage")?;
-            let tf: TfMessageMsg = decode(m.data).map_err(|e| format!("/tf: {e}"))?;
-            for t in tf
-                .transforms
-                .iter()
-                .filter(|t| t.child_frame_id == HAND_FRAME)
-            {
-                let (p, q) = (t.transform.translation, t.transform.rotation);
-                let pose = HandPose {
-                    position_m: [p.x, p.y, p.z],
-                    yaw_rad: 2.0 * q.z.atan2(q.w),
-                };
-                self.hand.push((t.header.stamp.to_ns(), pose));
+        match m.topic {
+            "/tf" | "/tf_static" => {
+                m.expect_type("tf2_msgs/msg/TFMessage")?;
+                let tf: TfMessageMsg = decode(m.data).map_err(|e| format!("{}: {e}", m.topic))?;
+                for t in &tf.transforms {
+                    let (p, q) = (t.transform.translation, t.transform.rotation);
+                    let pose = Pose3 {
+                        position_m: [p.x, p.y, p.z],
+                        rotation_xyzw: [q.x, q.y, q.z, q.w],
+                    };
+                    let t_ns = t.header.stamp.to_ns();
+                    match t.child_frame_id.as_str() {
+                        HAND_FRAME => self.hand.push((
+                            t_ns,
+                            HandPose {
+                                position_m: pose.position_m,
+                                yaw_rad: 2.0 * q.z.atan2(q.w),
+                            },
+                        )),
+                        OBJECT_FRAME => self.object.push((t_ns, pose)),
+                        CAMERA_FRAME => self.camera_position_m = Some(pose.position_m),
+                        _ => {}
+                    }
+                }
+                self.pending += 1;
+                return Ok(None);
             }
-            self.pending += 1;
-            return Ok(None);
+            "/camera/depth" => {
+                m.expect_type("sensor_msgs/msg/Image")?;
+                let depth = decode_borrowed::<ImageMsg>(m.data)
+                    .and_then(|img| img.to_depth())
+                    .map_err(|e| format!("{}: {e}", m.topic))?;
+                self.depth = Some((depth, m.log_time_ns));
+                self.pending += 1;
+                return Ok(None);
+            }
+            "/camera/camera_info" => {
+                m.expect_type("sensor_msgs/msg/CameraInfo")?;
+                let info: CameraInfoMsg =
+                    decode(m.data).map_err(|e| format!("{}: {e}", m.topic))?;
+                if !(info.k[0].is_finite() && info.k[0] > 0.0) {
+                    return Err(format!("{}: fx = {} is not positive", m.topic, info.k[0]));
+                }
+                self.focal_px = Some(info.k[0]);
+                self.pending += 1;
+                return Ok(None);
+            }
+            _ => {}
         }
         let Some(topic) = Topic::from_name(m.topic) else {
             return Ok(None);
@@ -134,7 +171,7 @@ impl ExportGrouper {
                 let cell = usize::from(topic == Topic::LoadCell1);
                 self.loadcells[cell].push((w.header.stamp.to_ns(), w.wrench.force.z));
             }
-            SchemaKind::FrameTransform | SchemaKind::Grasp => return Ok(None),
+            _ => return Ok(None),
         }
         self.pending += 1;
         Ok(None)
@@ -184,6 +221,31 @@ impl ExportGrouper {
                 world_from_hand: pose,
             })
             .collect();
+        let object_poses = std::mem::take(&mut self.object)
+            .into_iter()
+            .map(|(t, pose)| ObjectPoseSample {
+                t_s: seconds(t, log_start_ns),
+                world_from_object: pose,
+            })
+            .collect();
+        let depth = match (
+            self.depth.take(),
+            self.focal_px.take(),
+            self.camera_position_m.take(),
+        ) {
+            (Some((image, t)), Some(focal_px), Some(position_m)) => Some(DepthCapture {
+                image,
+                focal_px,
+                position_m,
+                captured_t_s: seconds(t, log_start_ns),
+            }),
+            (None, None, _) => None,
+            _ => {
+                return Err(format!(
+                "grasp {id}: /camera/depth needs /camera/camera_info and the camera in /tf_static"
+            ))
+            }
+        };
         Ok(GraspRecord {
             info,
             imprints,
@@ -191,6 +253,8 @@ impl ExportGrouper {
             regrasp_imprints,
             loadcells,
             hand_poses,
+            object_poses,
+            depth,
         })
     }
 }
@@ -381,6 +445,8 @@ impl MappedGrouper {
             regrasp_imprints: None,
             loadcells: [Vec::new(), Vec::new()],
             hand_poses: Vec::new(),
+            object_poses: Vec::new(),
+            depth: None,
         }
     }
 }

@@ -205,6 +205,48 @@ pub struct Grasp<'a> {
     pub info_json: &'a str,
 }
 
+/// `sensor_msgs/msg/RegionOfInterest`.
+#[derive(Clone, Copy, Debug, PartialEq, Default, DeriveSerialize, Deserialize)]
+pub struct RegionOfInterest {
+    /// Leftmost pixel.
+    pub x_offset: u32,
+    /// Topmost pixel.
+    pub y_offset: u32,
+    /// Rows (0: the full image).
+    pub height: u32,
+    /// Columns (0: the full image).
+    pub width: u32,
+    /// Whether to rectify the region.
+    pub do_rectify: bool,
+}
+
+/// `sensor_msgs/msg/CameraInfo`.
+#[derive(Clone, Debug, PartialEq, DeriveSerialize)]
+pub struct CameraInfo<'a> {
+    /// Stamp and the camera's optical frame.
+    pub header: Header<'a>,
+    /// Image rows.
+    pub height: u32,
+    /// Image columns.
+    pub width: u32,
+    /// `plumb_bob`.
+    pub distortion_model: &'a str,
+    /// Distortion coefficients.
+    pub d: Vec<f64>,
+    /// Intrinsic matrix, row-major.
+    pub k: [f64; 9],
+    /// Rectification rotation, row-major.
+    pub r: [f64; 9],
+    /// Projection matrix, row-major.
+    pub p: [f64; 12],
+    /// Horizontal binning.
+    pub binning_x: u32,
+    /// Vertical binning.
+    pub binning_y: u32,
+    /// Region of interest (all zero: the full image).
+    pub roi: RegionOfInterest,
+}
+
 /// One `.msg` definition: its full name and text, and the definitions it uses directly.
 #[derive(Debug)]
 pub struct MsgDef {
@@ -276,6 +318,20 @@ pub static TF_MESSAGE: MsgDef = MsgDef {
     name: "tf2_msgs/msg/TFMessage",
     text: "geometry_msgs/TransformStamped[] transforms\n",
     uses: &[&TRANSFORM_STAMPED],
+};
+/// `sensor_msgs/msg/RegionOfInterest`.
+pub static REGION_OF_INTEREST: MsgDef = MsgDef {
+    name: "sensor_msgs/msg/RegionOfInterest",
+    text: "uint32 x_offset\nuint32 y_offset\nuint32 height\nuint32 width\nbool do_rectify\n",
+    uses: &[],
+};
+/// `sensor_msgs/msg/CameraInfo`.
+pub static CAMERA_INFO: MsgDef = MsgDef {
+    name: "sensor_msgs/msg/CameraInfo",
+    text: "std_msgs/Header header\nuint32 height\nuint32 width\nstring distortion_model\n\
+           float64[] d\nfloat64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\n\
+           uint32 binning_y\nsensor_msgs/RegionOfInterest roi\n",
+    uses: &[&HEADER, &REGION_OF_INTEREST],
 };
 /// `regrasp_msgs/msg/RegraspOutcome`.
 pub static REGRASP_OUTCOME: MsgDef = MsgDef {

@@ -119,7 +119,7 @@ fn bag_name(path: &Path) -> String {
 }
 
 enum Grouper {
-    Export(ExportGrouper),
+    Export(Box<ExportGrouper>),
     Mapped(Box<MappedGrouper>),
 }
 
@@ -156,7 +156,7 @@ impl BagGrasps {
             Some(map) => {
                 Grouper::Mapped(Box::new(MappedGrouper::new(map.clone(), bag_name(&path))))
             }
-            None => Grouper::Export(ExportGrouper::default()),
+            None => Grouper::Export(Box::default()),
         };
         Ok(Self {
             current: files[0].clone(),
