@@ -406,3 +406,67 @@ fn labels_outside_the_unit_interval_and_double_labels_are_refused() {
     let (e, _) = error(&path, Some(&map(&["left=/l", "right=/r", "label=/y"])));
     assert!(e.contains("two labels for grasp 0"), "{e}");
 }
+
+/// `src` (one MCAP file) copied to `dst` without the messages on `drop`.
+fn copy_without(src: &Path, dst: &Path, drop: &str) {
+    let bytes = std::fs::read(src).unwrap();
+    let file = std::io::BufWriter::new(std::fs::File::create(dst).unwrap());
+    let mut out = mcap::WriteOptions::new()
+        .profile("ros2")
+        .create(file)
+        .unwrap();
+    let mut channels = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == drop {
+            continue;
+        }
+        let id = *channels.entry(m.channel.id).or_insert_with(|| {
+            let s = m.channel.schema.as_ref().unwrap();
+            let schema = out.add_schema(&s.name, &s.encoding, &s.data).unwrap();
+            out.add_channel(schema, &m.channel.topic, "cdr", &BTreeMap::new())
+                .unwrap()
+        });
+        let header = mcap::records::MessageHeader {
+            channel_id: id,
+            sequence: m.sequence,
+            log_time: m.log_time,
+            publish_time: m.publish_time,
+        };
+        out.write_to_known_channel(&header, &m.data).unwrap();
+    }
+    out.finish().unwrap();
+}
+
+#[test]
+fn a_camera_info_without_its_depth_image_and_the_reverse_are_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let native = native_log(dir.path(), 2);
+    let bag = dir.path().join("bag");
+    export_ros2(&native, &bag, |_| {}).unwrap();
+    let file = bag.join("bag_0.mcap");
+    assert!(file.is_file());
+    for (drop, expected) in [
+        (
+            "/camera/depth",
+            "/camera/camera_info without a matching /camera/depth image",
+        ),
+        (
+            "/camera/camera_info",
+            "/camera/depth without its /camera/camera_info",
+        ),
+        (
+            "/tf_static",
+            "/camera/depth without the camera's frame in /tf_static",
+        ),
+    ] {
+        let cut = dir
+            .path()
+            .join(format!("cut{}.mcap", drop.replace('/', "_")));
+        copy_without(&file, &cut, drop);
+        let (e, fatal) = error(&cut, None);
+        assert!(fatal, "{e}");
+        assert!(e.contains(expected) && e.contains("grasp box/0"), "{e}");
+        assert!(!e.contains('\n'));
+    }
+}

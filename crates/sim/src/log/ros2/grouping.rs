@@ -86,7 +86,8 @@ pub struct ExportGrouper {
     hand: Vec<(u64, HandPose)>,
     object: Vec<(u64, Pose3)>,
     depth: Option<(DepthImage, u64)>,
-    focal_px: Option<f64>,
+    /// Width, height and focal length of the last CameraInfo.
+    camera_info: Option<(u32, u32, f64)>,
     camera_position_m: Option<[f64; 3]>,
     /// Messages of the grasp under way.
     pending: usize,
@@ -150,7 +151,7 @@ impl ExportGrouper {
                 if !(info.k[0].is_finite() && info.k[0] > 0.0) {
                     return Err(format!("{}: fx = {} is not positive", m.topic, info.k[0]));
                 }
-                self.focal_px = Some(info.k[0]);
+                self.camera_info = Some((info.width, info.height, info.k[0]));
                 self.pending += 1;
                 return Ok(None);
             }
@@ -230,20 +231,38 @@ impl ExportGrouper {
             .collect();
         let depth = match (
             self.depth.take(),
-            self.focal_px.take(),
+            self.camera_info.take(),
             self.camera_position_m.take(),
         ) {
-            (Some((image, t)), Some(focal_px), Some(position_m)) => Some(DepthCapture {
-                image,
-                focal_px,
-                position_m,
-                captured_t_s: seconds(t, log_start_ns),
-            }),
             (None, None, _) => None,
-            _ => {
+            (Some((image, t)), Some((w, h, focal_px)), Some(position_m)) => {
+                if [w as usize, h as usize] != image.size_px {
+                    let [iw, ih] = image.size_px;
+                    return Err(format!(
+                        "grasp {id}: /camera/camera_info is {w}x{h}, its /camera/depth image {iw}x{ih}"
+                    ));
+                }
+                Some(DepthCapture {
+                    image,
+                    focal_px,
+                    position_m,
+                    captured_t_s: seconds(t, log_start_ns),
+                })
+            }
+            (Some(_), None, _) => {
                 return Err(format!(
-                "grasp {id}: /camera/depth needs /camera/camera_info and the camera in /tf_static"
-            ))
+                    "grasp {id}: /camera/depth without its /camera/camera_info"
+                ))
+            }
+            (None, Some(_), _) => {
+                return Err(format!(
+                    "grasp {id}: /camera/camera_info without a matching /camera/depth image"
+                ))
+            }
+            (Some(_), Some(_), None) => {
+                return Err(format!(
+                    "grasp {id}: /camera/depth without the camera's frame in /tf_static"
+                ))
             }
         };
         Ok(GraspRecord {

@@ -12,12 +12,13 @@
 //! |---|---|---|
 //! | `/tactile/{left,right}`, `…/background`, `…/regrasp` | `sensor_msgs/msg/Image` (`rgb8`, frames `pad_left` / `pad_right`) | the same topics' `foxglove.RawImage`, bytes unchanged |
 //! | `/loadcell/0`, `/loadcell/1` | `geometry_msgs/msg/WrenchStamped` (`force.z`, newtons; frames `loadcell_0/1`) | `regrasp.LoadCell` |
-//! | `/tf` | `tf2_msgs/msg/TFMessage` (`world` → `hand`) | `/hand` |
-//! | `/tf_static` | `tf2_msgs/msg/TFMessage` (`hand` → `pad_left`, `pad_right`) | once per grasp, at its first message: the pads at `x_hand = ∓ width_m / 2` of the proposal (the closed opening is not in the native file) |
+//! | `/tf` | `tf2_msgs/msg/TFMessage` (`world` → `hand`, `world` → `object`) | `/hand`, `/object` |
+//! | `/tf_static` | `tf2_msgs/msg/TFMessage` (`hand` → `pad_left`, `pad_right`; `world` → `camera`) | `/frames`, once per grasp: the pads at `x_hand = ∓ width_m / 2` of the proposal (the closed opening is not in the native file); made here for files written before `/frames` |
+//! | `/camera/depth` | `sensor_msgs/msg/Image` (`32FC1`, metres, NaN where nothing was hit; frame `camera`) | `/camera/depth` |
+//! | `/camera/camera_info` | `sensor_msgs/msg/CameraInfo` (`plumb_bob`, no distortion) | `/camera/calibration` |
 //! | `/grasp` | `regrasp_msgs/msg/Grasp` (its `.msg` ships in the schema) | `/grasp`; the native JSON in `info_json` |
 //!
-//! Every message keeps its native `log_time` (the header stamp too). The native files carry no
-//! depth camera, so the bag has no `CameraInfo` or depth image.
+//! Every message keeps its native `log_time` (the header stamp too).
 //!
 //! The parts: [`msgs`] (the message types and `.msg` definitions), [`cdr`] (the encoder),
 //! [`GraspConverter`] (sans-IO: one native grasp → CDR messages), [`BagWriter`] (the
