@@ -205,8 +205,9 @@ class Cell:
     ``friction_model`` (``"twist"``/``"coulomb"``), ``pad_contact`` (``"soft"``/``"rigid"``),
     ``gel_skin`` (``"fabric"``/``"none"``: the gel's printed weave in the imprints),
     ``noise`` (``"border"``/``"uniform"``), ``border_noise_mm``, ``noise_scale``,
-    ``object_noise_scale`` (``{name: scale}``) and ``fixed_offset_m`` (every grasp at this
-    lateral offset from its proposal instead of the noise). ``gripper_urdf`` replaces the
+    ``object_noise_scale`` (``{name: scale}``), ``fixed_offset_m`` (every grasp at this
+    lateral offset from its proposal instead of the noise) and ``lift_mm`` (the lift before
+    the shake, default 30). ``gripper_urdf`` replaces the
     built-in gripper (its ``<stem>.sensor.json`` beside it). A cell is immutable and may be
     shared between threads."""
 

@@ -113,6 +113,8 @@ def test_bad_input_raises_one_line_errors(cell):
         {"solver_iterations": 0},
         {"pad_contact": "soft!"},
         {"gel_skin": "silk"},
+        {"lift_mm": 0},
+        {"lift_mm": 5000},
     ]:
         with pytest.raises(SimInputError) as err:
             Cell(config)

@@ -382,6 +382,8 @@ fn physics_options_default_to_the_cell_and_change_the_outcomes() {
         "border",
         "--border-noise-mm",
         "20",
+        "--lift-mm",
+        "30",
     ];
     assert!(run(&explicit, "explicit.mcap").status.success());
     let default = std::fs::read(d.join("default.mcap")).unwrap();
@@ -418,10 +420,23 @@ fn physics_options_default_to_the_cell_and_change_the_outcomes() {
         ("--gel-friction", "nan"),
         ("--gel-friction", "inf"),
         ("--solver-iterations", "0"),
+        ("--lift-mm", "0"),
+        ("--lift-mm", "-5"),
+        ("--lift-mm", "nan"),
+        ("--lift-mm", "1000"),
     ] {
         assert_one_line_error(&run(&[option, value], "bad.mcap"), option);
     }
     assert!(!d.join("bad.mcap").exists());
+    // A higher lift is another cell, recorded with each grasp.
+    assert!(run(&["--lift-mm", "150"], "high.mcap").status.success());
+    let shown = regrasp(&["show", "high.mcap", "--grasp", "0", "--out", "h.png"], d);
+    assert!(
+        String::from_utf8_lossy(&shown.stdout).contains(", lift 150 mm"),
+        "{shown:?}"
+    );
+    let out = collect_metal_bar(d, &["--resume"], "high.mcap");
+    assert_one_line_error(&out, "lift 150 mm");
 }
 
 #[test]

@@ -4,7 +4,8 @@
 //! ```text
 //! cargo run --release -p regrasp-sim --example label_stats -- [--per-object N] [--seed S]
 //!     [--set train|test|all] [--objects a,b,..] [--threads T] [--noise F] [--dt S]
-//!     [--reversal S] [--gel-friction F] [--coulomb 0|1] [--iters N] [--threshold N] [--verbose]
+//!     [--reversal S] [--gel-friction F] [--coulomb 0|1] [--iters N] [--threshold N]
+//!     [--lift-mm MM] [--verbose]
 //! ```
 
 use std::time::Instant;
@@ -31,6 +32,7 @@ struct Args {
     coulomb: Option<bool>,
     iters: Option<usize>,
     threshold: Option<f64>,
+    lift_mm: Option<f64>,
     verbose: bool,
 }
 
@@ -48,6 +50,7 @@ fn parse() -> Args {
         coulomb: None,
         iters: None,
         threshold: None,
+        lift_mm: None,
         verbose: false,
     };
     let argv: Vec<String> = std::env::args().skip(1).collect();
@@ -67,6 +70,7 @@ fn parse() -> Args {
             "--iters" => a.iters = Some(v.parse().expect("--iters N")),
             "--threshold" => a.threshold = Some(v.parse().expect("--threshold N")),
             "--gel-friction" => a.gel_friction = Some(v.parse().expect("--gel-friction F")),
+            "--lift-mm" => a.lift_mm = Some(v.parse().expect("--lift-mm MM")),
             "--verbose" => {
                 a.verbose = true;
                 i += 1;
@@ -104,6 +108,9 @@ fn main() {
     }
     if let Some(r) = args.reversal {
         cfg.shake.reversal_s = r;
+    }
+    if let Some(mm) = args.lift_mm {
+        cfg.lift_height_m = mm / 1000.0;
     }
     let lib = ObjectLibrary::builtin().expect("built-in library");
     let objects: Vec<_> = lib
@@ -143,6 +150,8 @@ fn main() {
     let mut n_ok = 0usize;
     let mut n_success = 0usize;
     let mut agree = 0usize;
+    // Disagreements: labelled held but the physics says it dropped, and the reverse.
+    let (mut false_held, mut false_drop) = (0usize, 0usize);
     let mut ti_err_ms = Vec::new();
     let mut offsets: Vec<(f64, bool)> = Vec::new();
     println!("object                 n   success  fail  label0  mean_label  errors");
@@ -157,8 +166,10 @@ fn main() {
                     sum += out.label;
                     let success = out.label >= 1.0;
                     let gt_success = out.ground_truth_label >= 1.0;
-                    if success == gt_success {
-                        agree += 1;
+                    match (success, gt_success) {
+                        (a, b) if a == b => agree += 1,
+                        (true, false) => false_held += 1,
+                        _ => false_drop += 1,
                     }
                     if let (Some(ti), Some(gt)) = (out.ti_s, out.drop_time_s) {
                         ti_err_ms.push(((ti - gt) * 1000.0).abs());
@@ -229,6 +240,9 @@ fn main() {
         .get(ti_err_ms.len() / 2)
         .copied()
         .unwrap_or(f64::NAN);
+    println!(
+        "detector vs ground truth: {false_held} labelled held that dropped, {false_drop} labelled dropped that held"
+    );
     println!(
         "detector vs ground truth: agreement {:.2}% on fail/success; median |ti - drop| {:.1} ms over {} drops",
         100.0 * agree as f64 / n_ok.max(1) as f64,

@@ -145,5 +145,10 @@ pub fn describe_calibration(c: &CellCalibration) -> String {
             c.noise_fraction_of_half_extent, c.object_noise_scale
         ),
     };
-    format!("{physics}, dt {} ms, {noise}", c.dt_s * 1e3)
+    let lift = if c.lift_height_m == crate::config::DEFAULT_LIFT_HEIGHT_M {
+        String::new()
+    } else {
+        format!(", lift {} mm", c.lift_height_m * 1e3)
+    };
+    format!("{physics}, dt {} ms, {noise}{lift}", c.dt_s * 1e3)
 }

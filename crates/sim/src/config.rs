@@ -135,7 +135,7 @@ impl CellConfig {
             grip_force_n: 30.0,
             closing_speed_m_s: 0.1,
             hand_speed_m_s: 0.25,
-            lift_height_m: 0.03,
+            lift_height_m: DEFAULT_LIFT_HEIGHT_M,
             shake: ShakeProfile::default(),
             record_rate_hz: 250.0,
             camera: DepthCameraConfig::default(),
@@ -211,6 +211,9 @@ impl CellConfig {
         self.shake.validate()
     }
 }
+
+/// The lift before the shake, metres (the cell's value since its first version).
+pub const DEFAULT_LIFT_HEIGHT_M: f64 = 0.03;
 
 /// Pinhole depth camera looking straight down.
 #[derive(Clone, Debug, PartialEq)]

@@ -257,6 +257,7 @@ impl Episode {
             noise_border_spread_m: cfg.noise.border_spread_m,
             pad_contact: cfg.pad_contact,
             skin_relief_m: (cfg.gel.skin_relief_m > 0.0).then_some(cfg.gel.skin_relief_m),
+            lift_height_m: cfg.lift_height_m,
         }
     }
 

@@ -70,7 +70,12 @@ pub struct CellOptions {
     pub border_noise_mm: Option<f64>,
     /// A fixed lateral offset replacing the random one, metres (tests, evaluation).
     pub fixed_offset_m: Option<f64>,
+    /// The lift above the grasp pose before the shake, millimetres (default 30).
+    pub lift_mm: Option<f64>,
 }
+
+/// The highest lift accepted, millimetres (the cell's hand stays within 0.5 m of the bin).
+pub const MAX_LIFT_MM: f64 = 400.0;
 
 /// `value` when it is a finite number ≥ 0, else the error naming `key`.
 fn non_negative(name: &dyn Fn(&str) -> String, key: &str, value: f64) -> Result<f64, SimError> {
@@ -186,6 +191,15 @@ impl CellOptions {
         }
         if let Some(skin) = self.gel_skin {
             cfg.gel.set_skin(skin);
+        }
+        if let Some(mm) = self.lift_mm {
+            if !(mm.is_finite() && mm > 0.0 && mm <= MAX_LIFT_MM) {
+                return Err(SimError::InvalidParameter {
+                    name: name("lift_mm"),
+                    reason: format!("must be a number in (0, {MAX_LIFT_MM}] mm, got {mm}"),
+                });
+            }
+            cfg.lift_height_m = mm * 1e-3;
         }
         Ok(())
     }

@@ -177,6 +177,22 @@ pub struct CellCalibration {
     /// (2026-12-18, session 21) read as bare and `--gel-skin none` writes the same records.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub skin_relief_m: Option<f64>,
+    /// Lift above the grasp pose before the shake, metres (`regrasp collect --lift-mm`).
+    /// Absent from the JSON at the default 30 mm, so that older files read as 30 mm and the
+    /// default cell writes the same records as before.
+    #[serde(
+        default = "default_lift_height_m",
+        skip_serializing_if = "is_default_lift_height"
+    )]
+    pub lift_height_m: f64,
+}
+
+fn default_lift_height_m() -> f64 {
+    crate::config::DEFAULT_LIFT_HEIGHT_M
+}
+
+fn is_default_lift_height(lift_m: &f64) -> bool {
+    *lift_m == crate::config::DEFAULT_LIFT_HEIGHT_M
 }
 
 /// The scalar part of a grasp: exactly the JSON body of the `/grasp` message.

@@ -139,6 +139,7 @@ fn options_from_dict(config: Option<&Bound<'_, PyDict>>) -> PyResult<CellOptions
             "border_noise_mm" => options.border_noise_mm = Some(number()?),
             "noise_scale" => options.noise_scale = Some(number()?),
             "fixed_offset_m" => options.fixed_offset_m = Some(number()?),
+            "lift_mm" => options.lift_mm = Some(number()?),
             "object_noise_scale" => {
                 options.object_noise_scale = value
                     .extract::<BTreeMap<String, f64>>()

@@ -20,7 +20,7 @@ use regrasp_sim::record::ObjectSet;
 use regrasp_sim::SimError;
 
 /// The keys a `config` dict may hold (anything else is refused, so that a typo is not ignored).
-pub const CONFIG_KEYS: [&str; 10] = [
+pub const CONFIG_KEYS: [&str; 11] = [
     "gel_friction",
     "solver_iterations",
     "friction_model",
@@ -31,6 +31,7 @@ pub const CONFIG_KEYS: [&str; 10] = [
     "noise_scale",
     "object_noise_scale",
     "fixed_offset_m",
+    "lift_mm",
 ];
 
 /// The options of a `config` dict, each `None` when left out.
@@ -57,6 +58,8 @@ pub struct CellOptions {
     /// A fixed lateral offset of every grasp from its proposal, metres, instead of the noise
     /// (`NoiseConfig::fixed_offset_m`: no CLI option; for studies at a known offset).
     pub fixed_offset_m: Option<f64>,
+    /// The lift before the shake, mm (`--lift-mm`).
+    pub lift_mm: Option<f64>,
 }
 
 /// A `config` key as an error line names it: `config "gel_friction"`.
@@ -146,6 +149,7 @@ impl CellOptions {
                 .collect(),
             border_noise_mm: self.border_noise_mm,
             fixed_offset_m: self.fixed_offset_m,
+            lift_mm: self.lift_mm,
         })
     }
 }

@@ -42,6 +42,10 @@ pub struct PhysicsArgs {
     /// such a contact images as the background).
     #[arg(long, value_enum)]
     pub gel_skin: Option<GelSkinArg>,
+    /// Lift above the grasp pose before the shake, mm (default 30). An object that pivots in a
+    /// low grasp touches the bin before it falls out: the load cells then call it a drop.
+    #[arg(long, value_name = "MM", allow_negative_numbers = true)]
+    pub lift_mm: Option<f64>,
 }
 
 /// `--gel-skin` values.
@@ -89,6 +93,7 @@ impl PhysicsArgs {
             coulomb_friction: self.friction_model.map(|m| m == FrictionModelArg::Coulomb),
             pad_contact: self.pad_contact.map(Into::into),
             gel_skin: self.gel_skin.map(|s| s == GelSkinArg::Fabric),
+            lift_mm: self.lift_mm,
             ..Default::default()
         }
     }
