@@ -21,6 +21,7 @@ use regrasp_tactile::render::GelModel;
 
 use crate::gripper::GripperSpec;
 use crate::pad_contact::{PadContactModel, SoftPadConfig};
+pub use crate::record::DEFAULT_LIFT_HEIGHT_M;
 use crate::shake::ShakeProfile;
 use crate::SimError;
 
@@ -211,9 +212,6 @@ impl CellConfig {
         self.shake.validate()
     }
 }
-
-/// The lift before the shake, metres (the cell's value since its first version).
-pub const DEFAULT_LIFT_HEIGHT_M: f64 = 0.03;
 
 /// Pinhole depth camera looking straight down.
 #[derive(Clone, Debug, PartialEq)]

@@ -187,12 +187,16 @@ pub struct CellCalibration {
     pub lift_height_m: f64,
 }
 
+/// The lift before the shake, metres: the cell's unless set (`CellConfig::lift_height_m`, the
+/// value since the first cell), and that of records that name none.
+pub const DEFAULT_LIFT_HEIGHT_M: f64 = 0.03;
+
 fn default_lift_height_m() -> f64 {
-    crate::config::DEFAULT_LIFT_HEIGHT_M
+    DEFAULT_LIFT_HEIGHT_M
 }
 
 fn is_default_lift_height(lift_m: &f64) -> bool {
-    *lift_m == crate::config::DEFAULT_LIFT_HEIGHT_M
+    *lift_m == DEFAULT_LIFT_HEIGHT_M
 }
 
 /// The scalar part of a grasp: exactly the JSON body of the `/grasp` message.
