@@ -473,11 +473,7 @@ def read_records(paths: Sequence[str | Path], topics: Sequence[str] = ()) -> Gra
         if not path.exists():
             raise RegraspInputError(f"{path}: file not found")
         try:
-            data = (
-                _native.read_grasps(str(path), list(topics))
-                if topics
-                else _native.read_grasps(str(path))
-            )
+            data = _native.read_grasps(str(path), list(topics))
         except Exception as err:  # the binding raises ValueError/OSError with its own message
             message = " ".join(str(err).split())
             # The binding's message usually names the file already; name it once.

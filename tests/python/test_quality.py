@@ -19,7 +19,9 @@ def fake_file(tmp_path, monkeypatch):
     real_reader = _native.read_grasps
     store = {}
     monkeypatch.setattr(
-        _native, "read_grasps", lambda p: store[p] if p in store else real_reader(p)
+        _native,
+        "read_grasps",
+        lambda p, topics=(): store[p] if p in store else real_reader(p, list(topics)),
     )
 
     def make(name, cells=None, **kwargs):

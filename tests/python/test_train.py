@@ -33,10 +33,10 @@ def fake_files(tmp_path, monkeypatch):
     real_reader = _native.read_grasps
     store = {}
 
-    def reader(path):
+    def reader(path, topics=()):
         if path in store:
             return store[path]
-        return real_reader(path)
+        return real_reader(path, list(topics))
 
     monkeypatch.setattr(_native, "read_grasps", reader)
 

@@ -158,8 +158,7 @@ fn read_columns(
     map: Option<&TopicMap>,
 ) -> Result<(Columns, Option<String>), SimError> {
     let mut cols = Columns::default();
-    let map = if is_ros2_bag(path)? { map } else { None };
-    let mut file = GraspSource::open(path, map)?;
+    let mut file = GraspSource::open_for_bags(path, map)?;
     let mut note = None;
     while let Some(item) = file.next() {
         match item {

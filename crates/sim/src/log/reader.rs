@@ -11,12 +11,13 @@ use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
 use regrasp_tactile::Image;
 
 use super::framing::{record_length_limit, FramingGuard};
-use super::scene::{camera_position, decode_depth, focal_of, pose_of};
+use super::scene::{
+    camera_position, decode_depth, depth_capture, focal_of, pose_of, NATIVE_DEPTH_TOPICS,
+};
 use super::schema::{LoadCellMessage, SchemaKind, Topic};
 use super::writer::{GraspMessage, RawGrasp, RawMessage};
 use crate::record::{
-    DepthCapture, ForceSample, GraspInfo, GraspRecord, HandPose, HandPoseSample, ImprintPair,
-    ObjectPoseSample,
+    ForceSample, GraspInfo, GraspRecord, HandPose, HandPoseSample, ImprintPair, ObjectPoseSample,
 };
 use crate::SimError;
 
@@ -389,7 +390,7 @@ impl RawGrasp {
         let mut hand_poses = Vec::new();
         let mut object_poses = Vec::new();
         let mut depth_image = None;
-        let mut focal_px = None;
+        let mut calibration = None;
         let mut camera_position_m = None;
         for m in &self.messages {
             let what = |e: String| fmt(format!("{}: {e}", m.topic.name()));
@@ -442,46 +443,19 @@ impl RawGrasp {
                 SchemaKind::CameraCalibration => {
                     let c = CameraCalibration::decode(m.data.as_slice())
                         .map_err(|e| what(e.to_string()))?;
-                    focal_px = Some(focal_of(&c).map_err(what)?);
+                    calibration = Some(([c.width, c.height], focal_of(&c).map_err(what)?));
                 }
                 SchemaKind::Grasp => {}
             }
         }
-        let depth = match (depth_image, focal_px, camera_position_m) {
-            (Some((image, captured_t_s)), Some(focal_px), Some(position_m)) => Some(DepthCapture {
-                image,
-                focal_px,
-                position_m,
-                captured_t_s,
-            }),
-            (None, None, _) => None,
-            _ => {
-                return Err(fmt(
-                    "a depth image needs /camera/calibration and the camera in /frames".into(),
-                ))
-            }
-        };
-        let mut pair = |l: Topic, r: Topic| -> Result<Option<ImprintPair>, SimError> {
-            match (images.remove(&l), images.remove(&r)) {
-                (Some((left, t)), Some((right, _))) => Ok(Some(ImprintPair {
-                    left,
-                    right,
-                    captured_t_s: t,
-                })),
-                (None, None) => Ok(None),
-                _ => Err(fmt(format!(
-                    "only one of {} and {} is present",
-                    l.name(),
-                    r.name()
-                ))),
-            }
-        };
-        let missing = |what: &str| fmt(format!("{what} images missing"));
-        let imprints = pair(Topic::TactileLeft, Topic::TactileRight)?
-            .ok_or_else(|| missing("/tactile/{left,right}"))?;
-        let background = pair(Topic::BackgroundLeft, Topic::BackgroundRight)?
-            .ok_or_else(|| missing("/tactile/{left,right}/background"))?;
-        let regrasp_imprints = pair(Topic::RegraspLeft, Topic::RegraspRight)?;
+        let depth = depth_capture(
+            depth_image,
+            calibration,
+            camera_position_m,
+            &NATIVE_DEPTH_TOPICS,
+        )
+        .map_err(fmt)?;
+        let (imprints, background, regrasp_imprints) = imprint_pairs(&mut images).map_err(fmt)?;
         let record = GraspRecord {
             info,
             imprints,
@@ -495,6 +469,36 @@ impl RawGrasp {
         record.validate().map_err(fmt)?;
         Ok(record)
     }
+}
+
+/// The imprint pairs of a grasp's images (by topic, with their capture times): the imprints
+/// and backgrounds (required) and the regrasp's (optional), each pair both or neither.
+///
+/// # Errors
+/// One image of a pair without the other, or a required pair missing.
+pub(crate) fn imprint_pairs(
+    images: &mut HashMap<Topic, (Image, f64)>,
+) -> Result<(ImprintPair, ImprintPair, Option<ImprintPair>), String> {
+    let mut pair = |l: Topic, r: Topic| match (images.remove(&l), images.remove(&r)) {
+        (Some((left, t)), Some((right, _))) => Ok(Some(ImprintPair {
+            left,
+            right,
+            captured_t_s: t,
+        })),
+        (None, None) => Ok(None),
+        _ => Err(format!(
+            "only one of {} and {} is present",
+            l.name(),
+            r.name()
+        )),
+    };
+    let missing = |what: &str| format!("{what} images missing");
+    let imprints = pair(Topic::TactileLeft, Topic::TactileRight)?
+        .ok_or_else(|| missing("/tactile/{left,right}"))?;
+    let background = pair(Topic::BackgroundLeft, Topic::BackgroundRight)?
+        .ok_or_else(|| missing("/tactile/{left,right}/background"))?;
+    let regrasp = pair(Topic::RegraspLeft, Topic::RegraspRight)?;
+    Ok((imprints, background, regrasp))
 }
 
 /// `text` with control characters escaped (a message from a damaged file may quote its bytes).

@@ -144,26 +144,13 @@ pub(crate) fn decode_depth(msg: &RawImage) -> Result<DepthImage, String> {
             msg.encoding
         ));
     }
-    let (w, h, step) = (msg.width as usize, msg.height as usize, msg.step as usize);
-    if w == 0 || h == 0 || step < 4 * w || msg.data.len() < step * h {
-        return Err(format!(
-            "{w}x{h} depth image with step {step} needs {} bytes, has {}",
-            step * h,
-            msg.data.len()
-        ));
-    }
-    let mut depth_m = Vec::with_capacity(w * h);
-    for row in msg.data.chunks(step).take(h) {
-        depth_m.extend(
-            row[..4 * w]
-                .chunks_exact(4)
-                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-        );
-    }
-    Ok(DepthImage {
-        size_px: [w, h],
-        depth_m,
-    })
+    DepthImage::from_32fc1_rows(
+        msg.width as usize,
+        msg.height as usize,
+        msg.step as usize,
+        &msg.data,
+        false,
+    )
 }
 
 /// The focal length of a calibration written by [`depth_messages`].
@@ -177,6 +164,61 @@ pub(crate) fn focal_of(c: &CameraCalibration) -> Result<f64, String> {
             "calibration k = {:?} is not a 3x3 matrix with fx > 0",
             c.k
         )),
+    }
+}
+
+/// The topic names a reader's depth-capture errors use: the native log's or a bag's.
+pub(crate) struct DepthTopics {
+    /// The depth image.
+    pub image: &'static str,
+    /// Its calibration.
+    pub calibration: &'static str,
+    /// The fixed frames that hold the camera's.
+    pub frames: &'static str,
+}
+
+/// The native log's depth topics.
+pub(crate) const NATIVE_DEPTH_TOPICS: DepthTopics = DepthTopics {
+    image: "/camera/depth",
+    calibration: "/camera/calibration",
+    frames: "/frames",
+};
+
+/// A grasp's depth capture from what its messages held: the image and its time (s), the
+/// calibration's `[width, height]` and focal length, the camera's position; `None` without an
+/// image or calibration.
+///
+/// # Errors
+/// One of them without the other, an image without the camera's frame, or a calibration of
+/// another size than the image.
+pub(crate) fn depth_capture(
+    image: Option<(DepthImage, f64)>,
+    calibration: Option<([u32; 2], f64)>,
+    position_m: Option<[f64; 3]>,
+    topics: &DepthTopics,
+) -> Result<Option<DepthCapture>, String> {
+    let DepthTopics {
+        image: img,
+        calibration: cal,
+        frames,
+    } = topics;
+    match (image, calibration, position_m) {
+        (None, None, _) => Ok(None),
+        (Some((image, captured_t_s)), Some(([w, h], focal_px)), Some(position_m)) => {
+            if [w as usize, h as usize] != image.size_px {
+                let [iw, ih] = image.size_px;
+                return Err(format!("{cal} is {w}x{h}, its {img} image {iw}x{ih}"));
+            }
+            Ok(Some(DepthCapture {
+                image,
+                focal_px,
+                position_m,
+                captured_t_s,
+            }))
+        }
+        (Some(_), None, _) => Err(format!("{img} without its {cal}")),
+        (None, Some(_), _) => Err(format!("{cal} without a matching {img} image")),
+        (Some(_), Some(_), None) => Err(format!("{img} without the camera's frame in {frames}")),
     }
 }
 

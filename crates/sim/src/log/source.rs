@@ -50,11 +50,23 @@ impl GraspSource {
     /// [`SimError::Io`] / [`SimError::Format`] naming the file if it cannot be opened, or if
     /// a topic map is given for a native log.
     pub fn open(path: impl AsRef<Path>, map: Option<&TopicMap>) -> Result<Self, SimError> {
-        let path = path.as_ref();
+        Self::open_with(path.as_ref(), map, true)
+    }
+
+    /// As [`GraspSource::open`], but `map` applies to a bag only: a native log opens without
+    /// it (a reader of several files, some of them bags, one map for the bags).
+    ///
+    /// # Errors
+    /// As [`GraspSource::open`], except for a native log given a map.
+    pub fn open_for_bags(path: impl AsRef<Path>, map: Option<&TopicMap>) -> Result<Self, SimError> {
+        Self::open_with(path.as_ref(), map, false)
+    }
+
+    fn open_with(path: &Path, map: Option<&TopicMap>, strict: bool) -> Result<Self, SimError> {
         if is_ros2_bag(path)? {
             return Ok(Self::Bag(Box::new(BagGrasps::open(path, map)?)));
         }
-        if let Some(map) = map {
+        if let Some(map) = map.filter(|_| strict) {
             return Err(SimError::Format {
                 path: path.to_path_buf(),
                 reason: format!(

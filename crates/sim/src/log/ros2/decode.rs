@@ -222,34 +222,13 @@ impl ImageMsg<'_> {
                 self.encoding
             ));
         }
-        let (w, h, step) = (
+        crate::depth_image::DepthImage::from_32fc1_rows(
             self.width as usize,
             self.height as usize,
             self.step as usize,
-        );
-        if w == 0 || h == 0 || step < 4 * w || self.data.0.len() < step * h {
-            return Err(format!(
-                "{w}x{h} 32FC1 image with step {step} needs {} bytes, has {}",
-                step * h,
-                self.data.0.len()
-            ));
-        }
-        let big = self.is_bigendian != 0;
-        let mut depth_m = Vec::with_capacity(w * h);
-        for row in self.data.0.chunks(step).take(h) {
-            depth_m.extend(row[..4 * w].chunks_exact(4).map(|b| {
-                let b = [b[0], b[1], b[2], b[3]];
-                if big {
-                    f32::from_be_bytes(b)
-                } else {
-                    f32::from_le_bytes(b)
-                }
-            }));
-        }
-        Ok(crate::depth_image::DepthImage {
-            size_px: [w, h],
-            depth_m,
-        })
+            self.data.0,
+            self.is_bigendian != 0,
+        )
     }
 }
 

@@ -12,14 +12,22 @@ use super::decode::{decode, decode_borrowed, decode_label, GraspMsg, ImageMsg, T
 use super::decode::{CameraInfoMsg, WrenchStampedMsg};
 use super::topic_map::TopicMap;
 use crate::depth_image::DepthImage;
-use crate::log::scene::{CAMERA_FRAME, OBJECT_FRAME};
+use crate::log::reader::imprint_pairs;
+use crate::log::scene::{depth_capture, DepthTopics, CAMERA_FRAME, OBJECT_FRAME};
 use crate::log::schema::{SchemaKind, Topic};
 use crate::log::writer::GraspMessage;
 use crate::record::{
-    DepthCapture, ForceSample, GraspInfo, GraspProposal, GraspRecord, HandPose, HandPoseSample,
-    ImprintPair, ObjectPoseSample, ObjectSet, Pose3,
+    ForceSample, GraspInfo, GraspProposal, GraspRecord, HandPose, HandPoseSample, ImprintPair,
+    ObjectPoseSample, ObjectSet, Pose3,
 };
 use regrasp_tactile::Image;
+
+/// The bag's depth topics, as the errors name them.
+const BAG_DEPTH_TOPICS: DepthTopics = DepthTopics {
+    image: "/camera/depth",
+    calibration: "/camera/camera_info",
+    frames: "/tf_static",
+};
 
 /// One message as the groupers see it.
 #[derive(Clone, Copy, Debug)]
@@ -44,7 +52,9 @@ impl BagMessage<'_> {
                 self.topic, self.encoding
             ));
         }
-        if self.type_name.replace("/msg/", "/") != wanted.replace("/msg/", "/") {
+        let same = self.type_name == wanted
+            || self.type_name.replacen("/msg/", "/", 1) == wanted.replacen("/msg/", "/", 1);
+        if !same {
             return Err(format!(
                 "{} is {}, expected {wanted}",
                 self.topic,
@@ -86,8 +96,8 @@ pub struct ExportGrouper {
     hand: Vec<(u64, HandPose)>,
     object: Vec<(u64, Pose3)>,
     depth: Option<(DepthImage, u64)>,
-    /// Width, height and focal length of the last CameraInfo.
-    camera_info: Option<(u32, u32, f64)>,
+    /// `[width, height]` and focal length of the last CameraInfo.
+    camera_info: Option<([u32; 2], f64)>,
     camera_position_m: Option<[f64; 3]>,
     /// Messages of the grasp under way.
     pending: usize,
@@ -151,7 +161,7 @@ impl ExportGrouper {
                 if !(info.k[0].is_finite() && info.k[0] > 0.0) {
                     return Err(format!("{}: fx = {} is not positive", m.topic, info.k[0]));
                 }
-                self.camera_info = Some((info.width, info.height, info.k[0]));
+                self.camera_info = Some(([info.width, info.height], info.k[0]));
                 self.pending += 1;
                 return Ok(None);
             }
@@ -187,26 +197,12 @@ impl ExportGrouper {
         let GraspMessage { info, log_start_ns } = serde_json::from_str(&grasp.info_json)
             .map_err(|e| format!("/grasp {}: info_json: {e}", grasp.grasp_id))?;
         let id = info.grasp_id.clone();
-        let mut images = std::mem::take(&mut self.images);
-        let mut pair = |l: Topic, r: Topic| match (images.remove(&l), images.remove(&r)) {
-            (Some((left, t)), Some((right, _))) => Ok(Some(ImprintPair {
-                left,
-                right,
-                captured_t_s: seconds(t, log_start_ns),
-            })),
-            (None, None) => Ok(None),
-            _ => Err(format!(
-                "grasp {id}: only one of {} and {} is present",
-                l.name(),
-                r.name()
-            )),
-        };
-        let missing = |what: &str| format!("grasp {id}: {what} images missing");
-        let imprints = pair(Topic::TactileLeft, Topic::TactileRight)?
-            .ok_or_else(|| missing("/tactile/{left,right}"))?;
-        let background = pair(Topic::BackgroundLeft, Topic::BackgroundRight)?
-            .ok_or_else(|| missing("/tactile/{left,right}/background"))?;
-        let regrasp_imprints = pair(Topic::RegraspLeft, Topic::RegraspRight)?;
+        let mut images: HashMap<Topic, (Image, f64)> = std::mem::take(&mut self.images)
+            .into_iter()
+            .map(|(topic, (image, t))| (topic, (image, seconds(t, log_start_ns))))
+            .collect();
+        let (imprints, background, regrasp_imprints) =
+            imprint_pairs(&mut images).map_err(|e| format!("grasp {id}: {e}"))?;
         let loadcells = std::mem::take(&mut self.loadcells).map(|cell| {
             cell.into_iter()
                 .map(|(t, f)| ForceSample {
@@ -229,42 +225,15 @@ impl ExportGrouper {
                 world_from_object: pose,
             })
             .collect();
-        let depth = match (
-            self.depth.take(),
+        let depth = depth_capture(
+            self.depth
+                .take()
+                .map(|(image, t)| (image, seconds(t, log_start_ns))),
             self.camera_info.take(),
             self.camera_position_m.take(),
-        ) {
-            (None, None, _) => None,
-            (Some((image, t)), Some((w, h, focal_px)), Some(position_m)) => {
-                if [w as usize, h as usize] != image.size_px {
-                    let [iw, ih] = image.size_px;
-                    return Err(format!(
-                        "grasp {id}: /camera/camera_info is {w}x{h}, its /camera/depth image {iw}x{ih}"
-                    ));
-                }
-                Some(DepthCapture {
-                    image,
-                    focal_px,
-                    position_m,
-                    captured_t_s: seconds(t, log_start_ns),
-                })
-            }
-            (Some(_), None, _) => {
-                return Err(format!(
-                    "grasp {id}: /camera/depth without its /camera/camera_info"
-                ))
-            }
-            (None, Some(_), _) => {
-                return Err(format!(
-                    "grasp {id}: /camera/camera_info without a matching /camera/depth image"
-                ))
-            }
-            (Some(_), Some(_), None) => {
-                return Err(format!(
-                    "grasp {id}: /camera/depth without the camera's frame in /tf_static"
-                ))
-            }
-        };
+            &BAG_DEPTH_TOPICS,
+        )
+        .map_err(|e| format!("grasp {id}: {e}"))?;
         Ok(GraspRecord {
             info,
             imprints,
