@@ -8,7 +8,11 @@ reserving ``C`` CPUs. The run's input files (model, URDFs) go out through Ray's 
 node that holds the same file at the same path reads it there); each part's output comes back
 through it, to a staging folder on this machine, where the parts are joined by the command's own
 ``--merge``: ``collect`` gives the single-machine run's file byte for byte, ``eval regrasp`` the
-tables ``--merge`` of the parts gives. A part whose worker or node dies, or whose process crashes,
+tables ``--merge`` of the parts gives. An object URDF travels with the mesh files it names
+(``--meshes-json``, listed by the Rust command): on a node they are laid out so that its relative
+and ``package://`` URIs resolve (the latter through the part's ``ROS_PACKAGE_PATH``). Each part
+reports every finished grasp (``REGRASP_PROGRESS=lines``) to a small progress actor, which the
+run's one progress bar reads. A part whose worker or node dies, or whose process crashes,
 is run again (``--retries`` times); a part that reports a user error (exit status 2) is not.
 
 ::
@@ -25,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import json
 import logging
 import os
 import shutil
@@ -34,6 +39,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,6 +54,13 @@ SUBCOMMANDS: dict[str, list[str]] = {"collect": ["collect"], "eval-regrasp": ["e
 #: Files beside an input that its reader opens too (a gripper URDF's sensor config).
 COMPANIONS: dict[str, tuple[str, ...]] = {"--gripper-urdf": (".sensor.json",)}
 FAULT_ENV = "REGRASP_CLUSTER_FAULT"
+#: Set to ``lines`` in a part's environment: the command reports ``regrasp-progress DONE TOTAL``.
+PROGRESS_ENV = "REGRASP_PROGRESS"
+PROGRESS_PREFIX = "regrasp-progress "
+#: The package search path variable (ROS's), which the Rust loaders read.
+PACKAGE_PATH_ENV = "ROS_PACKAGE_PATH"
+#: A part forwards its progress at most this often, seconds (and always its last grasp).
+PROGRESS_EVERY_S = 0.5
 
 
 class PartFailed(Exception):
@@ -59,15 +72,27 @@ class PartCrashed(Exception):
 
 
 @dataclass
+class MeshFile:
+    """A mesh file an object URDF names: the URI as written in the URDF, the file it resolves to
+    on the driver's machine, and its bytes' sha256."""
+
+    uri: str
+    path: str
+    sha256: str
+
+
+@dataclass
 class InputFile:
-    """A file the parts read: the option naming it, its path here, its bytes' sha256, and the
-    suffixes of its companions (files beside it with the same stem, shipped with it). Its bytes
-    travel as one blob, then one per companion."""
+    """A file the parts read: the option naming it, its path here, its bytes' sha256, the
+    suffixes of its companions (files beside it with the same stem, shipped with it) and the
+    mesh files it names. Its bytes travel as one blob, then one per companion, then one per
+    mesh."""
 
     option: str
     path: str
     sha256: str
     companions: list[str] = field(default_factory=list)
+    meshes: list[MeshFile] = field(default_factory=list)
 
 
 @dataclass
@@ -118,43 +143,151 @@ def _die_with_parent() -> None:
         pass
 
 
-def run_part(spec: PartSpec, *blobs: bytes) -> dict[str, Any]:
+def _leading_ups(uri: str) -> int:
+    """How many ``..`` a relative URI starts with (after normalisation)."""
+    parts = Path(os.path.normpath(uri)).parts
+    return next((k for k, part in enumerate(parts) if part != ".."), len(parts))
+
+
+def _is_absolute_uri(uri: str) -> bool:
+    return uri.startswith("file://") or Path(uri).is_absolute()
+
+
+def lay_out_urdf(
+    folder: Path, inp: InputFile, data: bytes, meshes: Sequence[bytes]
+) -> tuple[Path, Path | None]:
+    """Writes a shipped object URDF and its mesh files under ``folder`` so that the URDF's URIs
+    resolve to them: a relative URI beside the URDF (which sits deep enough for its ``..``), a
+    ``package://pkg/rest`` one under ``folder/packages/pkg/rest``. Returns the URDF's path and
+    the packages folder (``None`` without ``package://`` URIs), for the part's package search
+    path. An absolute URI must name a file this node holds (checked by its sha256)."""
+    ups = max((_leading_ups(m.uri) for m in inp.meshes if _is_relative_uri(m.uri)), default=0)
+    urdf_dir = folder.joinpath(*(["up"] * ups))
+    urdf_dir.mkdir(parents=True, exist_ok=True)
+    urdf = urdf_dir / Path(inp.path).name
+    urdf.write_bytes(data)
+    packages = None
+    for mesh, blob in zip(inp.meshes, meshes, strict=True):
+        if mesh.uri.startswith("package://"):
+            packages = folder / "packages"
+            target = packages / mesh.uri.removeprefix("package://")
+        elif _is_absolute_uri(mesh.uri):
+            held = Path(mesh.uri.removeprefix("file://"))
+            if held.is_file() and _sha256(held) == mesh.sha256:
+                continue
+            raise PartFailed(
+                f"{inp.path}: mesh {mesh.uri} is an absolute path that {socket.gethostname()} "
+                "does not hold; name it relative to the URDF or as package://"
+            )
+        else:
+            target = urdf_dir / mesh.uri
+        target = Path(os.path.normpath(target))
+        if not target.is_relative_to(folder):
+            raise PartFailed(f"{inp.path}: mesh {mesh.uri} points outside its package")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(blob)
+    return urdf, packages
+
+
+def _is_relative_uri(uri: str) -> bool:
+    return not uri.startswith("package://") and not _is_absolute_uri(uri)
+
+
+def _place_input(
+    tmp: Path, k: int, inp: InputFile, data: bytes, companions: list[bytes], meshes: list[bytes]
+) -> tuple[Path, Path | None]:
+    """Where part's input ``k`` is read on this node, and the packages folder its meshes need."""
+    path = Path(inp.path)
+    if inp.meshes:
+        # Always the shipped layout: its package:// URIs then resolve whatever this node's
+        # package search path says.
+        return lay_out_urdf(tmp / f"input{k}", inp, data, meshes)
+    if path.is_file() and _sha256(path) == inp.sha256:
+        return path, None
+    # Not on this node: the shipped copy, its companions beside it.
+    path = tmp / f"input{k}" / path.name
+    path.parent.mkdir()
+    path.write_bytes(data)
+    for suffix, extra in zip(inp.companions, companions, strict=True):
+        path.with_name(f"{_stem(path)}{suffix}").write_bytes(extra)
+    return path, None
+
+
+def _run_command(
+    command: list[str], cwd: Path, env: dict[str, str], report: Any
+) -> tuple[int, list[str]]:
+    """Runs a part's command, passing its ``regrasp-progress DONE TOTAL`` lines to ``report(done)``
+    (at most every :data:`PROGRESS_EVERY_S`, and the last one); returns the exit status and the
+    last lines of its other stderr output."""
+    tail: deque[str] = deque(maxlen=20)
+    proc = subprocess.Popen(
+        command,
+        cwd=cwd,
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_die_with_parent if sys.platform == "linux" else None,
+    )
+    assert proc.stderr is not None
+    last_s, pending = 0.0, None
+    for line in proc.stderr:
+        if not line.startswith(PROGRESS_PREFIX):
+            if line.strip():
+                tail.append(line.rstrip("\n"))
+            continue
+        words = line.split()
+        if len(words) != 3 or not words[1].isdigit():
+            continue
+        pending = int(words[1])
+        if time.monotonic() - last_s >= PROGRESS_EVERY_S or words[1] == words[2]:
+            report(pending)
+            last_s, pending = time.monotonic(), None
+    if pending is not None:
+        report(pending)
+    return proc.wait(), list(tail)
+
+
+def run_part(spec: PartSpec, progress: Any, *blobs: bytes) -> dict[str, Any]:
     """Runs one part on this node (the body of the Ray task): the inputs written where needed,
-    the command run, its output returned as ``{"files": {name: bytes}, "seconds": s}``."""
+    the command run (its finished grasps reported to the ``progress`` actor, when given), its
+    output returned as ``{"files": {name: bytes}, "seconds": s}``."""
     _inject_fault(spec)
     started = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="regrasp-part-") as tmp_name:
         tmp = Path(tmp_name)
         input_args: list[str] = []
+        package_dirs: list[str] = []
         remaining = iter(blobs)
         for k, inp in enumerate(spec.inputs):
             data = next(remaining)
             companions = [next(remaining) for _ in inp.companions]
-            path = Path(inp.path)
-            if not (path.is_file() and _sha256(path) == inp.sha256):
-                # Not on this node: the shipped copy, its companions beside it.
-                path = tmp / f"input{k}" / path.name
-                path.parent.mkdir()
-                path.write_bytes(data)
-                for suffix, extra in zip(inp.companions, companions, strict=True):
-                    path.with_name(f"{_stem(path)}{suffix}").write_bytes(extra)
+            meshes = [next(remaining) for _ in inp.meshes]
+            path, packages = _place_input(tmp, k, inp, data, companions, meshes)
+            if packages is not None:
+                package_dirs.append(str(packages))
             input_args += [inp.option, str(path)]
         out = tmp / ("part.mcap" if spec.kind == "collect" else "part")
         command = _regrasp_command(spec.regrasp_command) + SUBCOMMANDS[spec.kind]
         command += spec.args + input_args
         command += ["--shard", f"{spec.index}/{spec.count}", "--threads", str(spec.cpus)]
         command += ["--out", str(out)]
-        proc = subprocess.run(
-            command,
-            cwd=tmp,
-            capture_output=True,
-            text=True,
-            preexec_fn=_die_with_parent if sys.platform == "linux" else None,
-        )
-        if proc.returncode != 0:
-            lines = proc.stderr.strip().splitlines() or [f"exit status {proc.returncode}"]
+        env = {**os.environ, PROGRESS_ENV: "lines"}
+        if package_dirs:
+            env[PACKAGE_PATH_ENV] = os.pathsep.join(
+                [*package_dirs, *filter(None, [os.environ.get(PACKAGE_PATH_ENV)])]
+            )
+
+        def report(done: int) -> None:
+            if progress is not None:
+                progress.report.remote(spec.index, done)
+
+        status, lines = _run_command(command, tmp, env, report)
+        if status != 0:
+            lines = lines or [f"exit status {status}"]
             message = f"part {spec.index}/{spec.count} on {socket.gethostname()}: {lines[-1]}"
-            raise (PartFailed if proc.returncode == 2 else PartCrashed)(message)
+            raise (PartFailed if status == 2 else PartCrashed)(message)
         if spec.kind == "collect":
             files = {"part.mcap": out.read_bytes()}
         else:
@@ -167,8 +300,11 @@ def _stem(path: Path) -> str:
     return path.name.rsplit(".", 1)[0]
 
 
-def _load_input(option: str, path_text: str) -> tuple[InputFile, list[bytes]]:
-    """An input file and its companions, read: its description and its blobs."""
+def _load_input(
+    option: str, path_text: str, meshes: Sequence[tuple[str, str]] = ()
+) -> tuple[InputFile, list[bytes]]:
+    """An input file, its companions and the mesh files it names (``(uri, path)`` each), read:
+    its description and its blobs."""
     path = Path(path_text)
     try:
         blobs = [path.read_bytes()]
@@ -180,7 +316,30 @@ def _load_input(option: str, path_text: str) -> tuple[InputFile, list[bytes]]:
         if companion.is_file():
             blobs.append(companion.read_bytes())
             inp.companions.append(suffix)
+    for uri, mesh_path in meshes:
+        try:
+            data = Path(mesh_path).read_bytes()
+        except OSError as err:
+            raise RegraspInputError(
+                f"{option} {path}: mesh {uri} ({mesh_path}): cannot read: {err.strerror}"
+            ) from err
+        blobs.append(data)
+        inp.meshes.append(MeshFile(uri, mesh_path, hashlib.sha256(data).hexdigest()))
     return inp, blobs
+
+
+def _meshes_by_input(text: str | None, inputs: int) -> list[list[tuple[str, str]]]:
+    """``--meshes-json``'s ``[{"input": k, "uri": ..., "path": ...}]`` grouped by input."""
+    out: list[list[tuple[str, str]]] = [[] for _ in range(inputs)]
+    if not text:
+        return out
+    try:
+        entries = json.loads(text)
+        for entry in entries:
+            out[int(entry["input"])].append((str(entry["uri"]), str(entry["path"])))
+    except (ValueError, KeyError, IndexError, TypeError) as err:
+        raise RegraspInputError(f"--meshes-json: malformed ({err})") from err
+    return out
 
 
 def _reachable(address: str) -> None:
@@ -262,7 +421,8 @@ def drive(argv: Sequence[str] | None = None) -> None:
             f"--parts {args.parts} is more than the {args.grasps_per_object} grasps per object "
             "(a part would hold no grasp)"
         )
-    loaded = [_load_input(*spec.split("=", 1)) for spec in args.input]
+    meshes = _meshes_by_input(args.meshes_json, len(args.input))
+    loaded = [_load_input(*spec.split("=", 1), meshes[k]) for k, spec in enumerate(args.input)]
     started = time.monotonic()
     ray, owned = connect(args.address)
     try:
@@ -286,6 +446,7 @@ def _run_on_cluster(
         retry_exceptions=[PartCrashed],
     )
     fault = os.environ.get(FAULT_ENV)
+    progress = ray.remote(num_cpus=0)(PartProgress).remote()
     pending = {}
     for k in range(parts):
         spec = PartSpec(
@@ -298,7 +459,7 @@ def _run_on_cluster(
             regrasp_command=list(args.regrasp_command or []),
             fault=fault,
         )
-        pending[task.remote(spec, *blobs)] = k
+        pending[task.remote(spec, progress, *blobs)] = k
     staging_owned = args.staging is None
     staging = Path(tempfile.mkdtemp(prefix="regrasp-ray-")) if staging_owned else args.staging
     staging.mkdir(parents=True, exist_ok=True)
@@ -308,6 +469,14 @@ def _run_on_cluster(
     try:
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
+            done = ray.get(progress.done.remote())
+            finished = sum(
+                _part_grasps(k, parts, args.grasps_per_object, args.grasps) for k in outputs
+            )
+            running = sum(n for k, n in done.items() if k not in outputs)
+            if finished + running != bar.n:
+                bar.n = finished + running
+                bar.refresh()
             for ref in ready:
                 k = pending.pop(ref)
                 try:
@@ -321,7 +490,9 @@ def _run_on_cluster(
                     ) from err
                 outputs[k] = _stage(args.kind, staging, k, parts, result["files"])
                 part_s += result["seconds"]
-                bar.update(_part_grasps(k, parts, args.grasps_per_object, args.grasps))
+                bar.n = sum(
+                    _part_grasps(j, parts, args.grasps_per_object, args.grasps) for j in outputs
+                ) + sum(n for j, n in done.items() if j not in outputs)
                 bar.set_postfix_str(f"{len(outputs)}/{parts} parts done")
         bar.close()
         merge_started = time.monotonic()
@@ -337,6 +508,22 @@ def _run_on_cluster(
         bar.close()
         if staging_owned:
             shutil.rmtree(staging, ignore_errors=True)
+
+
+class PartProgress:
+    """The Ray actor that holds each running part's finished grasps (``report`` sets a part's
+    count, so a part run again starts from 0); the driver's progress bar reads ``done``."""
+
+    def __init__(self) -> None:
+        self._done: dict[int, int] = {}
+
+    def report(self, part: int, done: int) -> None:
+        """Part ``part`` has finished ``done`` grasps."""
+        self._done[part] = done
+
+    def done(self) -> dict[int, int]:
+        """Finished grasps per part that reported."""
+        return dict(self._done)
 
 
 def _stage(kind: str, staging: Path, k: int, parts: int, files: dict[str, bytes]) -> Path:
@@ -380,6 +567,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--regrasp-command", action="append", help="one word per use")
     p.add_argument(
         "--input", action="append", default=[], metavar="OPTION=PATH", help="a file the parts read"
+    )
+    p.add_argument(
+        "--meshes-json",
+        metavar="JSON",
+        help='the mesh files of the inputs: [{"input": K, "uri": URI, "path": PATH}, ...]',
     )
     return p
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
@@ -136,3 +138,91 @@ def test_ray_options_are_checked_before_anything_runs(regrasp_binary, tmp_path):
         out = _run(regrasp_binary, [*COLLECT, "--out", "x.mcap", *extra], tmp_path)
         assert out.returncode == 2, (extra, out)
         assert out.stderr.count("\n") == 1 and needle in out.stderr, (extra, out.stderr)
+
+
+#: A 40 × 30 × 20 mm box as an OBJ file.
+BOX_OBJ = (
+    "".join(
+        f"v {x} {y} {z}\n"
+        for z in (-0.01, 0.01)
+        for x, y in ((-0.02, -0.015), (0.02, -0.015), (0.02, 0.015), (-0.02, 0.015))
+    )
+    + "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\n"
+    + ("f 4 1 5\nf 4 5 8\n")
+)
+
+
+def _mesh_object(root: Path) -> Path:
+    """A two-part object whose meshes are named relative to its URDF (``../meshes/``) and in a
+    ROS package (``package://bricks/``, found through ``--package-path root/ws``)."""
+    (root / "meshes").mkdir(parents=True)
+    (root / "meshes" / "body.obj").write_text(BOX_OBJ)
+    (root / "ws" / "bricks" / "obj").mkdir(parents=True)
+    (root / "ws" / "bricks" / "obj" / "end.obj").write_text(BOX_OBJ)
+    (root / "urdf").mkdir()
+    urdf = root / "urdf" / "brick.urdf"
+    urdf.write_text(
+        """<?xml version="1.0"?>
+<robot name="brick">
+  <link name="brick">
+    <inertial><origin xyz="0.02 0 0"/><mass value="0.15"/>
+      <inertia ixx="2e-5" ixy="0" ixz="0" iyy="8e-5" iyz="0" izz="8e-5"/></inertial>
+    <collision><geometry><mesh filename="../meshes/body.obj"/></geometry></collision>
+    <collision><origin xyz="0.04 0 0"/>
+      <geometry><mesh filename="package://bricks/obj/end.obj"/></geometry></collision>
+  </link>
+</robot>"""
+    )
+    return urdf
+
+
+def test_a_mesh_urdf_runs_on_nodes_without_its_files_and_progress_is_per_grasp(
+    regrasp_binary, cluster, tmp_path
+):
+    urdf = _mesh_object(tmp_path / "objects")
+    args = ["--package-path", str(tmp_path / "objects" / "ws"), "collect"]
+    args += ["--object-urdf", str(urdf), "--objects", "dog_bone", "--grasps-per-object", "8"]
+    args += ["--seed", "5"]
+    plain = _run(regrasp_binary, [*args, "--out", "plain.mcap"], tmp_path)
+    assert plain.returncode == 0, plain.stderr
+    # The cluster's workers have no package search path: the parts load the object from the
+    # shipped layout only (the driver's --package-path is not handed to them).
+    on_ray = _run(regrasp_binary, [*args, "--out", "ray.mcap", "--ray", cluster], tmp_path)
+    assert on_ray.returncode == 0, on_ray.stderr
+    assert (tmp_path / "plain.mcap").read_bytes() == (tmp_path / "ray.mcap").read_bytes()
+    assert "ray.mcap: 16 grasps (merged from 2 parts" in on_ray.stdout
+    # The bar moved grasp by grasp, not only when a part (8 grasps) was done.
+    counts = {int(n) for n in re.findall(r"(\d+)/16 ", on_ray.stderr)}
+    assert counts - {0, 8, 16}, on_ray.stderr[-2000:]
+
+
+def test_a_laid_out_mesh_urdf_loads_without_the_original_files(regrasp_binary, tmp_path):
+    from regrasp.cluster import _load_input, lay_out_urdf
+
+    urdf = _mesh_object(tmp_path / "objects")
+    meshes = [
+        ("../meshes/body.obj", str(tmp_path / "objects/meshes/body.obj")),
+        ("package://bricks/obj/end.obj", str(tmp_path / "objects/ws/bricks/obj/end.obj")),
+    ]
+    inp, blobs = _load_input("--object-urdf", str(urdf), meshes)
+    before = _run(
+        regrasp_binary,
+        ["--package-path", str(tmp_path / "objects/ws"), "objects", "--object-urdf", str(urdf)],
+        tmp_path,
+    )
+    assert before.returncode == 0, before.stderr
+    shutil.rmtree(tmp_path / "objects")
+    copy, packages = lay_out_urdf(tmp_path / "node", inp, blobs[0], blobs[1:])
+    assert packages == tmp_path / "node" / "packages"
+    after = _run(
+        regrasp_binary,
+        ["objects", "--object-urdf", str(copy)],
+        tmp_path,
+        ROS_PACKAGE_PATH=str(packages),
+    )
+    assert after.returncode == 0, after.stderr
+    assert after.stdout.splitlines()[-1] == before.stdout.splitlines()[-1]
+    # A mesh named by an absolute path that the node does not hold is one clear error.
+    inp.meshes[0].uri = str(tmp_path / "gone" / "body.obj")
+    with pytest.raises(Exception, match="absolute path that .* does not hold"):
+        lay_out_urdf(tmp_path / "node2", inp, blobs[0], blobs[1:])

@@ -11,7 +11,7 @@ mod noise;
 mod physics;
 
 pub use cell::{cell_config, resolve_objects};
-pub use cluster::{ClusterArgs, ClusterRun, Input};
+pub use cluster::{report_progress, ClusterArgs, ClusterRun, Input};
 pub use model::{choice_rule, load_model, model_path, rule_options, RuleSource};
 pub use noise::NoiseArgs;
 pub use physics::PhysicsArgs;

@@ -249,6 +249,7 @@ pub fn run(args: Args) -> Result<()> {
                 bar.reset_eta();
             }
             bar.set_position(p.done as u64);
+            crate::args::report_progress(p.done as u64, total);
             bar.set_message(format!(
                 "success {:.0}%, last {} (label {:.2})",
                 100.0 * p.success_rate(),
@@ -293,25 +294,26 @@ pub fn run(args: Args) -> Result<()> {
 fn on_cluster(args: &Args, objects: &[ObjectSpec], address: &str) -> Result<()> {
     args.cluster
         .check(&[("--shard", args.shard.is_some()), ("--resume", args.resume)])?;
-    let mut inputs: Vec<Input> = args
-        .object_urdf
-        .iter()
-        .map(|path| Input {
+    let mut inputs: Vec<Input> = Vec::new();
+    for path in &args.object_urdf {
+        inputs.push(Input {
             option: "--object-urdf",
             path,
-        })
-        .collect();
+            meshes: regrasp_sim::package::urdf_mesh_files(path)?,
+        });
+    }
     if let Some(path) = &args.gripper_urdf {
         inputs.push(Input {
             option: "--gripper-urdf",
             path,
+            meshes: Vec::new(),
         });
     }
     args.cluster.run(
         address,
         ClusterRun {
             kind: "collect",
-            subcommand_words: 1,
+            subcommand: &["collect"],
             grasps_per_object: args.grasps_per_object,
             grasps: objects.len() * args.grasps_per_object as usize,
             out: &args.out,

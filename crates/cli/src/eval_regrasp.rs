@@ -302,6 +302,7 @@ pub fn run(args: Args) -> Result<()> {
             }
         }
         bar.inc(1);
+        crate::args::report_progress(bar.position(), tasks.len() as u64);
     };
     let out_name = args.out.display().to_string();
     let interrupt = stop::install_interrupt(&bar, &args.out)?;
@@ -359,18 +360,20 @@ fn on_cluster(args: &Args, objects: &[ObjectSpec], address: &str) -> Result<()> 
     let mut inputs = vec![crate::args::Input {
         option: "--model",
         path: &model,
+        meshes: Vec::new(),
     }];
     if let Some(path) = &args.gripper_urdf {
         inputs.push(crate::args::Input {
             option: "--gripper-urdf",
             path,
+            meshes: Vec::new(),
         });
     }
     args.cluster.run(
         address,
         crate::args::ClusterRun {
             kind: "eval-regrasp",
-            subcommand_words: 2,
+            subcommand: &["eval", "regrasp"],
             grasps_per_object: args.grasps_per_object,
             grasps: objects.len() * args.grasps_per_object as usize,
             out: &args.out,

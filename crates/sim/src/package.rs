@@ -28,6 +28,8 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::SimError;
+
 /// The environment variable that holds the package search path (ROS's).
 pub const PACKAGE_PATH_ENV: &str = "ROS_PACKAGE_PATH";
 
@@ -110,4 +112,61 @@ pub fn resolve_uri_in(uri: &str, base_dir: &Path, search: &[PathBuf]) -> PathBuf
 /// [`resolve_uri_in`] with the search path from [`PACKAGE_PATH_ENV`].
 pub fn resolve_uri(uri: &str, base_dir: &Path) -> PathBuf {
     resolve_uri_in(uri, base_dir, &search_path_from_env())
+}
+
+/// A mesh file that a URDF's collision geometry names: the URI as written in the file and the
+/// file it resolves to on this machine ([`resolve_uri`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MeshFile {
+    /// `<mesh filename>` as written, e.g. `meshes/a.obj` or `package://pkg/meshes/a.obj`.
+    pub uri: String,
+    /// Where it resolves to here.
+    pub path: PathBuf,
+}
+
+/// The mesh files of the collision geometry of the URDF at `urdf_path`, each URI once, in the
+/// file's order: what a copy of the object needs beside the URDF (`collect --ray` ships them to
+/// the nodes). Primitive geometry names no file.
+///
+/// ```
+/// use regrasp_sim::package::urdf_mesh_files;
+/// let dir = std::env::temp_dir().join(format!("mesh-files-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let urdf = dir.join("o.urdf");
+/// std::fs::write(&urdf, r#"<robot name="o"><link name="l">
+///   <collision><geometry><mesh filename="meshes/a.obj"/></geometry></collision>
+///   <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+/// </link></robot>"#).unwrap();
+/// let files = urdf_mesh_files(&urdf).unwrap();
+/// assert_eq!(files.len(), 1);
+/// assert_eq!(files[0].uri, "meshes/a.obj");
+/// assert_eq!(files[0].path, dir.join("meshes/a.obj"));
+/// ```
+///
+/// # Errors
+/// [`SimError::Io`] for an unreadable file, [`SimError::Urdf`] naming it for malformed XML.
+pub fn urdf_mesh_files(urdf_path: &Path) -> Result<Vec<MeshFile>, SimError> {
+    let text = std::fs::read_to_string(urdf_path).map_err(|source| SimError::Io {
+        path: urdf_path.to_path_buf(),
+        source,
+    })?;
+    let robot = urdf_rs::read_from_string(&text).map_err(|e| SimError::Urdf {
+        path: urdf_path.to_path_buf(),
+        reason: format!("malformed URDF: {}", crate::error::one_line(&e.to_string())),
+    })?;
+    let base_dir = urdf_path.parent().unwrap_or(Path::new("."));
+    let mut out: Vec<MeshFile> = Vec::new();
+    for link in &robot.links {
+        for collision in &link.collision {
+            if let urdf_rs::Geometry::Mesh { filename, .. } = &collision.geometry {
+                if !out.iter().any(|m| &m.uri == filename) {
+                    out.push(MeshFile {
+                        uri: filename.clone(),
+                        path: resolve_uri(filename, base_dir),
+                    });
+                }
+            }
+        }
+    }
+    Ok(out)
 }

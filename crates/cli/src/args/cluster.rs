@@ -42,7 +42,7 @@ pub struct ClusterArgs {
 
 /// Options of the subcommand that the driver sets per part or ships as files; they are taken
 /// out of the command line handed to the parts.
-const DRIVER_OPTIONS: [&str; 9] = [
+const DRIVER_OPTIONS: [&str; 10] = [
     "--ray",
     "--parts",
     "--cpus-per-part",
@@ -52,6 +52,7 @@ const DRIVER_OPTIONS: [&str; 9] = [
     "--threads",
     "--model",
     "--gripper-urdf",
+    "--package-path",
 ];
 
 /// An input file of the run: the option that names it and its path on this machine.
@@ -60,15 +61,18 @@ pub struct Input<'a> {
     pub option: &'static str,
     /// The file.
     pub path: &'a Path,
+    /// The mesh files an object URDF names ([`regrasp_sim::package::urdf_mesh_files`]),
+    /// shipped with it and laid out on a node so that its URIs resolve there.
+    pub meshes: Vec<regrasp_sim::package::MeshFile>,
 }
 
 /// What the driver needs besides the command line.
 pub struct ClusterRun<'a> {
     /// `collect` or `eval-regrasp` (the driver's subcommand).
     pub kind: &'static str,
-    /// Tokens of this process's command line before the subcommand's options (`collect`, or
-    /// `eval regrasp`), to skip.
-    pub subcommand_words: usize,
+    /// The subcommand's words in this process's command line (`["collect"]` or `["eval",
+    /// "regrasp"]`), taken out of what the parts get (global options before them are kept).
+    pub subcommand: &'static [&'static str],
     /// Grasps per object of the run.
     pub grasps_per_object: u32,
     /// Grasps of the whole run (objects × grasps per object), for the progress bar and the
@@ -132,9 +136,20 @@ impl ClusterArgs {
                 word.to_string_lossy().into_owned(),
             ]);
         }
-        for input in &run.inputs {
+        let mut meshes = Vec::new();
+        for (k, input) in run.inputs.iter().enumerate() {
             let path = lossy(&std::path::absolute(input.path)?);
             args.push(format!("--input={}={path}", input.option));
+            for mesh in &input.meshes {
+                meshes.push(serde_json::json!({
+                    "input": k,
+                    "uri": mesh.uri,
+                    "path": lossy(&std::path::absolute(&mesh.path)?),
+                }));
+            }
+        }
+        if !meshes.is_empty() {
+            args.push(format!("--meshes-json={}", serde_json::Value::from(meshes)));
         }
         args.push("--".into());
         let skip: Vec<&str> = DRIVER_OPTIONS
@@ -142,18 +157,54 @@ impl ClusterArgs {
             .chain(run.extra_driver_options)
             .copied()
             .collect();
-        let words: Vec<String> = crate::host::args()
+        let tokens: Vec<String> = crate::host::args()
             .into_iter()
-            .skip(1 + run.subcommand_words)
+            .skip(1)
             .map(|a| a.to_string_lossy().into_owned())
             .collect();
-        args.extend(without_options(&words, &skip));
+        args.extend(without_options(
+            &without_subcommand(&tokens, run.subcommand),
+            &skip,
+        ));
         crate::python::run_module("regrasp.cluster", &args)
+    }
+}
+
+/// The environment variable under which `collect` and `eval regrasp` report every finished
+/// grasp on stderr as one line `regrasp-progress DONE TOTAL` (value `lines`): the Ray driver sets
+/// it for its parts and forwards the counts to the cluster run's one progress bar.
+pub const PROGRESS_ENV: &str = "REGRASP_PROGRESS";
+
+/// Reports `done` of `total` grasps on stderr when [`PROGRESS_ENV`] is `lines` (a part of a Ray
+/// run); nothing otherwise.
+pub fn report_progress(done: u64, total: u64) {
+    static LINES: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    if *LINES.get_or_init(|| std::env::var_os(PROGRESS_ENV).is_some_and(|v| v == "lines")) {
+        eprintln!("regrasp-progress {done} {total}");
     }
 }
 
 fn lossy(path: &Path) -> String {
     path.to_string_lossy().into_owned()
+}
+
+/// `tokens` (a command line after the program's name) without the first occurrence of the
+/// subcommand's words: the global options before them and the subcommand's options after them.
+fn without_subcommand(tokens: &[String], subcommand: &[&str]) -> Vec<String> {
+    let n = subcommand.len();
+    let at = (0..tokens.len().saturating_sub(n) + 1).find(|&i| {
+        tokens
+            .get(i..i + n)
+            .is_some_and(|w| w.iter().eq(subcommand.iter()))
+    });
+    match at {
+        Some(i) => tokens[..i]
+            .iter()
+            .chain(&tokens[i + n..])
+            .cloned()
+            .collect(),
+        None => tokens.to_vec(),
+    }
 }
 
 /// `words` without the options of `skip` and their values (`--opt VALUE` or `--opt=VALUE`);
@@ -208,5 +259,24 @@ mod tests {
             &["--ray", "--out", "--threads", "--object-urdf", "--parts"],
         );
         assert_eq!(kept, ["--objects", "train", "--seed", "3"]);
+    }
+
+    #[test]
+    fn the_subcommand_is_found_after_global_options() {
+        let tokens: Vec<String> = ["--package-path", "p", "eval", "regrasp", "--seed", "3"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(
+            without_subcommand(&tokens, &["eval", "regrasp"]),
+            ["--package-path", "p", "--seed", "3"]
+        );
+        assert_eq!(
+            without_options(
+                &without_subcommand(&tokens, &["eval", "regrasp"]),
+                &["--package-path"]
+            ),
+            ["--seed", "3"]
+        );
     }
 }
