@@ -36,14 +36,14 @@ fn the_detector_follows_the_press_where_the_global_threshold_follows_the_lightin
         let err = median(new.iter().map(|s| s.centroid_error_over_radius).collect());
         let area = median(new.iter().map(|s| s.area_ratio).collect());
         // The detector: the typical press meets both targets under every effect, and a clear
-        // majority of the cases do (the rest: flat faces whose gel halo is counted, cylinders
-        // whose flat top is not; see BENCHMARKS.md).
+        // majority of the cases do (the rest: the flat faces, whose gel halo is counted, and with
+        // every effect the sphere cut by the border; see BENCHMARKS.md).
         assert!(err < 0.06, "{effect}: median centroid error {err}");
         assert!(
             (area - 1.0).abs() < 0.2,
             "{effect}: median area ratio {area}"
         );
-        let floor = if effect == "all" { 8 } else { 16 };
+        let floor = if effect == "all" { 19 } else { 22 };
         assert!(
             met(&new) >= floor,
             "{effect}: {} of 32 meet the targets",
