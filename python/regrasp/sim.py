@@ -204,12 +204,11 @@ class Cell:
     out keeps the documented value): ``gel_friction``, ``solver_iterations``,
     ``friction_model`` (``"twist"``/``"coulomb"``), ``pad_contact`` (``"soft"``/``"rigid"``),
     ``gel_skin`` (``"fabric"``/``"none"``: the gel's printed weave in the imprints),
-    ``noise`` (``"border"``/``"uniform"``), ``border_noise_mm``, ``noise_scale``,
-    ``object_noise_scale`` (``{name: scale}``), ``fixed_offset_m`` (every grasp at this
-    lateral offset from its proposal instead of the noise) and ``lift_mm`` (the lift before
-    the shake, default 30). ``gripper_urdf`` replaces the
-    built-in gripper (its ``<stem>.sensor.json`` beside it). A cell is immutable and may be
-    shared between threads."""
+    ``noise`` (``"border"``/``"uniform"``), ``border_noise_mm``, ``border_inside_mm``,
+    ``noise_scale``, ``object_noise_scale`` (``{name: scale}``), ``fixed_offset_m`` (every
+    grasp at this lateral offset from its proposal instead of the noise) and ``lift_mm`` (the
+    lift before the shake, default 30). ``gripper_urdf`` replaces the built-in gripper (its
+    ``<stem>.sensor.json`` beside it). A cell is immutable and may be shared between threads."""
 
     def __init__(
         self,

@@ -189,6 +189,9 @@ fn run_config(
         object_noise_scales: objects.iter().map(|o| o.lateral_noise_scale).collect(),
         noise_scale: noise.uniform_scale(),
         border_noise_mm: noise.border_mm(&crate::args::flag)?,
+        border_inside_mm: noise
+            .border_mm(&crate::args::flag)?
+            .and(noise.border_inside_mm),
         gripper_urdf: args.gripper_urdf.as_ref().map(|p| p.display().to_string()),
         floor_clearance_mm: args.floor_clearance_mm,
         min_gain: rule.min_gain,

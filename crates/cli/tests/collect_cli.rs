@@ -348,6 +348,12 @@ fn border_noise_is_recorded_and_resumes_only_into_its_own_file() {
             "--border-noise-mm",
         ),
         (
+            &["--noise", "uniform", "--border-inside-mm", "5"][..],
+            "--border-inside-mm",
+        ),
+        (&["--border-inside-mm", "-2"][..], "--border-inside-mm"),
+        (&["--border-inside-mm", "nan"][..], "--border-inside-mm"),
+        (
             &[
                 "--object-noise-scale",
                 "metal_bar=1",
@@ -362,6 +368,14 @@ fn border_noise_is_recorded_and_resumes_only_into_its_own_file() {
     assert!(!d.join("bad.mcap").exists());
     assert!(collect_metal_bar(d, &[], "default.mcap").status.success());
     assert!(show("default.mcap", "0").contains("border noise ± 20 mm"));
+    // An asymmetric border noise is recorded, and only resumes into its own file.
+    let inside = ["--border-inside-mm", "5"];
+    assert!(collect_metal_bar(d, &inside, "inside.mcap")
+        .status
+        .success());
+    assert!(show("inside.mcap", "0").contains("border noise 5 mm inside to 20 mm past the end"));
+    let out = collect_metal_bar(d, &["--resume"], "inside.mcap");
+    assert_one_line_error(&out, "5 mm inside to 20 mm past the end), this run's is");
 }
 
 #[test]

@@ -62,6 +62,7 @@ pub fn table2(report: &Report) -> Value {
         "candidates": run.candidates.name(),
         "noise_scale": run.noise_scale,
         "border_noise_mm": run.border_noise_mm,
+        "border_inside_mm": run.border_inside_mm,
         "success_rule": "label > 0.5",
         "policies": run.policies.iter().map(|p| p.name()).collect::<Vec<_>>(),
         "objects": objects,

@@ -16,9 +16,11 @@ pub fn table2(report: &Report) -> String {
         run.seed,
         run.grasps_per_object,
         run.candidates,
-        match run.border_noise_mm {
-            Some(mm) => format!("border noise ± {mm} mm"),
-            None => format!("noise scale {}", run.noise_scale),
+        match (run.border_noise_mm, run.border_inside_mm) {
+            (Some(mm), None) => format!("border noise ± {mm} mm"),
+            (Some(mm), Some(inside)) =>
+                format!("border noise {inside} mm inside to {mm} mm past the end"),
+            (None, _) => format!("noise scale {}", run.noise_scale),
         }
     ));
     if let Some((held, expected)) = report.incomplete() {
@@ -27,6 +29,12 @@ pub fn table2(report: &Report) -> String {
         ));
     }
     match run.border_noise_mm {
+        Some(mm) if run.border_inside_mm.is_some() => {
+            let inside = run.border_inside_mm.unwrap_or(mm);
+            s.push_str(&format!(
+                "Border noise (`--border-noise-mm {mm} --border-inside-mm {inside}`): every grasp at one of the object's ends, the pad's outer edge from {inside} mm inside the end to {mm} mm past it; the noise scales are unused.\n\n"
+            ))
+        }
         Some(mm) => s.push_str(&format!(
             "Border noise (`--border-noise-mm {mm}`): every grasp at one of the object's ends, the pad's outer edge on the end ± {mm} mm; the noise scales are unused.\n\n"
         )),

@@ -33,6 +33,9 @@ pub struct RunConfig {
     /// `--border-noise-mm` (absent: the uniform noise, as in every folder written before it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub border_noise_mm: Option<f64>,
+    /// `--border-inside-mm` (absent: as far inside the end as `border_noise_mm` past it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub border_inside_mm: Option<f64>,
     /// The gripper URDF, if not the built-in one.
     pub gripper_urdf: Option<String>,
     /// Minimum fingertip clearance above the bin floor for a candidate motion, mm.

@@ -21,6 +21,7 @@ fn run(policies: &[EvalPolicy]) -> RunConfig {
         object_noise_scales: vec![1.0],
         noise_scale: 1.5,
         border_noise_mm: Some(20.0),
+        border_inside_mm: None,
         gripper_urdf: None,
         floor_clearance_mm: 2.0,
         min_gain: 0.0,

@@ -139,7 +139,14 @@ impl CellPhysics {
 pub fn describe_calibration(c: &CellCalibration) -> String {
     let physics = CellPhysics::of_record(c).describe().unwrap_or_default();
     let noise = match c.noise_border_spread_m {
-        Some(spread_m) => format!("border noise ± {} mm", spread_m * 1e3),
+        Some(spread_m) => match c.noise_border_inside_m {
+            None => format!("border noise ± {} mm", spread_m * 1e3),
+            Some(inside_m) => format!(
+                "border noise {} mm inside to {} mm past the end",
+                inside_m * 1e3,
+                spread_m * 1e3
+            ),
+        },
         None => format!(
             "noise scale {} × {}",
             c.noise_fraction_of_half_extent, c.object_noise_scale

@@ -202,6 +202,14 @@ impl CellConfig {
                 });
             }
         }
+        if let Some(inside_m) = self.noise.border_inside_m {
+            if !(inside_m.is_finite() && inside_m >= 0.0) {
+                return Err(SimError::InvalidParameter {
+                    name: "noise.border_inside_m".into(),
+                    reason: format!("{inside_m}: must be finite and >= 0"),
+                });
+            }
+        }
         if self.solver_iterations == 0 {
             return Err(SimError::InvalidParameter {
                 name: "solver_iterations".into(),
@@ -286,6 +294,13 @@ pub struct NoiseConfig {
     /// scales are then unused. See [`border_offset_m`](crate::grasp::border_offset_m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub border_spread_m: Option<f64>,
+    /// How far inside the end the border noise may put the pad's outer edge, metres, when it
+    /// differs from the spread past the end: the offset is then uniform from this far inside the
+    /// end to `border_spread_m` past it (see
+    /// [`border_offset_between_m`](crate::grasp::border_offset_between_m)). `None`: as far as
+    /// `border_spread_m` (the symmetric border noise). Unused by the uniform noise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub border_inside_m: Option<f64>,
 }
 
 impl Default for NoiseConfig {
@@ -294,6 +309,7 @@ impl Default for NoiseConfig {
             fraction_of_half_extent: 1.5,
             fixed_offset_m: None,
             border_spread_m: Some(DEFAULT_BORDER_SPREAD_M),
+            border_inside_m: None,
         }
     }
 }

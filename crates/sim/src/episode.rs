@@ -44,7 +44,9 @@ use regrasp_tactile::render::{GapField, ImprintRenderer};
 use crate::camera::{point_cloud, render_depth, DepthImage, PointCloud};
 use crate::cell::{Cell, CellConfig, FingerCommand};
 pub use crate::gap::{gap_field_for, gap_field_in_pad};
-use crate::grasp::{border_offset_m, clear_opening_m, offset_pose, propose, Proposal};
+use crate::grasp::{
+    border_offset_between_m, border_offset_m, clear_opening_m, offset_pose, propose, Proposal,
+};
 use crate::label::{detect, eq1_label, Detection};
 use crate::objects::ObjectSpec;
 use crate::record::{
@@ -112,6 +114,8 @@ pub struct Episode {
     renderers: [ImprintRenderer; 2],
     background: ImprintPair,
     first_imprints: Option<ImprintPair>,
+    /// Pad surface to pad surface along `x_hand` when the first imprints were captured.
+    first_pad_opening_m: Option<f64>,
     imprints: Option<ImprintPair>,
     pad_forces_n: [f64; 2],
     rest_end_s: f64,
@@ -185,13 +189,23 @@ impl Episode {
             match propose(&cloud, &cfg.bin, &cfg.gripper, &cfg.proposal) {
                 Ok(proposal) => {
                     let u: f64 = rng.random_range(-1.0..=1.0);
+                    let pad_half_width_m = geometry.active_area_m[1] / 2.0;
                     let random_offset_m = match cfg.noise.border_spread_m {
-                        Some(spread_m) => border_offset_m(
-                            u,
-                            proposal.lateral_ends_m,
-                            geometry.active_area_m[1] / 2.0,
-                            spread_m,
-                        ),
+                        Some(spread_m) => match cfg.noise.border_inside_m {
+                            None => border_offset_m(
+                                u,
+                                proposal.lateral_ends_m,
+                                pad_half_width_m,
+                                spread_m,
+                            ),
+                            Some(inside_m) => border_offset_between_m(
+                                u,
+                                proposal.lateral_ends_m,
+                                pad_half_width_m,
+                                inside_m,
+                                spread_m,
+                            ),
+                        },
                         None => {
                             u * cfg.noise.fraction_of_half_extent
                                 * object.lateral_noise_scale
@@ -215,6 +229,7 @@ impl Episode {
                         renderers,
                         background,
                         first_imprints: None,
+                        first_pad_opening_m: None,
                         imprints: None,
                         pad_forces_n: [0.0; 2],
                         rest_end_s,
@@ -255,6 +270,7 @@ impl Episode {
             noise_fraction_of_half_extent: cfg.noise.fraction_of_half_extent,
             object_noise_scale: self.object.lateral_noise_scale,
             noise_border_spread_m: cfg.noise.border_spread_m,
+            noise_border_inside_m: cfg.noise.border_spread_m.and(cfg.noise.border_inside_m),
             pad_contact: cfg.pad_contact,
             skin_relief_m: (cfg.gel.skin_relief_m > 0.0).then_some(cfg.gel.skin_relief_m),
             lift_height_m: cfg.lift_height_m,
@@ -324,6 +340,7 @@ impl Episode {
         self.grasp_pose = self.cell.hand_pose();
         self.close_and_capture()?;
         self.first_imprints = self.imprints.clone();
+        self.first_pad_opening_m = Some(self.pad_opening_m());
         self.phase = Phase::Grasped;
         Ok(())
     }
@@ -539,6 +556,7 @@ impl Episode {
             regrasp,
             explored: Vec::new(),
             cell: Some(self.cell_calibration()),
+            pad_opening_m: self.first_pad_opening_m,
         };
         GraspRecord {
             info,
@@ -649,6 +667,14 @@ impl Episode {
             }
         }
         self.capture()
+    }
+
+    /// The pads' opening now: pad frame to pad frame (the gel surfaces) along `x_hand`, metres.
+    fn pad_opening_m(&self) -> f64 {
+        let world_from_hand = crate::cell::hand_pose_to_pose(&self.cell.hand_pose());
+        let x_hand = world_from_hand.rotation * rapier3d::math::Vector::X;
+        let [left, right] = [0, 1].map(|k| self.cell.world_from_pad(k).translation);
+        f64::from((right - left).dot(x_hand))
     }
 
     /// Renders both imprints from the current physics state.

@@ -369,6 +369,36 @@ pub fn border_offset_m(u: f64, ends_m: [f64; 2], pad_half_width_m: f64, spread_m
     }
 }
 
+/// [`border_offset_m`] with different reaches on the two sides of the border: `|u|` runs the
+/// grasp from `inside_m` inside the border (the pad's outer edge on the object, `inside_m` from
+/// its end) to `past_m` past it, uniformly.
+///
+/// ```
+/// use regrasp_sim::grasp::{border_offset_between_m, border_offset_m};
+/// let ends_m = [-0.1, 0.1];
+/// // From 5 mm inside the end to 25 mm past it (a 32 mm pad).
+/// assert!((border_offset_between_m(0.0001, ends_m, 0.016, 0.005, 0.025) - 0.079).abs() < 1e-5);
+/// assert!((border_offset_between_m(1.0, ends_m, 0.016, 0.005, 0.025) - 0.109).abs() < 1e-12);
+/// assert!((border_offset_between_m(-1.0, ends_m, 0.016, 0.005, 0.025) + 0.109).abs() < 1e-12);
+/// // Equal reaches give the symmetric noise.
+/// let same = border_offset_between_m(0.3, ends_m, 0.016, 0.02, 0.02);
+/// assert!((same - border_offset_m(0.3, ends_m, 0.016, 0.02)).abs() < 1e-15);
+/// ```
+pub fn border_offset_between_m(
+    u: f64,
+    ends_m: [f64; 2],
+    pad_half_width_m: f64,
+    inside_m: f64,
+    past_m: f64,
+) -> f64 {
+    let along = -inside_m + u.abs() * (inside_m + past_m);
+    if u >= 0.0 {
+        ends_m[1] - pad_half_width_m + along
+    } else {
+        ends_m[0] + pad_half_width_m - along
+    }
+}
+
 /// The widest finger opening (up to the gripper's maximum) at `pose` that keeps both fingers
 /// `margin_m` inside the bin's inner walls; at least `min_opening_m`.
 pub fn clear_opening_m(

@@ -17,7 +17,7 @@
 //! | `/loadcell/0`, `/loadcell/1` | `regrasp.LoadCell` (jsonschema, json) | `{"t_s", "force_n"}`, one message per sample |
 //! | `/hand` | `foxglove.FrameTransform` (protobuf) | `world` → `hand`, one message per pose sample |
 //! | `/object` | `foxglove.FrameTransform` | `world` → `object`, at the hand samples' times (absent before 2026-12-22) |
-//! | `/frames` | `foxglove.FrameTransforms` | once per grasp, at its start: `hand` → `pad_left` / `pad_right` (the proposal's opening), `world` → `camera` |
+//! | `/frames` | `foxglove.FrameTransforms` | once per grasp, at its start: `hand` → `pad_left` / `pad_right` (at their opening when the initial imprints were captured, `GraspInfo::pad_opening`), `world` → `camera` |
 //! | `/camera/depth` | `foxglove.RawImage` (`32FC1`, metres, NaN: no hit) | the depth image the grasp was proposed from, at its start |
 //! | `/camera/calibration` | `foxglove.CameraCalibration` | its intrinsics (`plumb_bob`, no distortion) |
 //! | `/grasp` | `regrasp.Grasp` (jsonschema, json) | [`GraspInfo`], written last |

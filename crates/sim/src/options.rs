@@ -68,6 +68,8 @@ pub struct CellOptions {
     pub object_noise_scale: Vec<(String, f64)>,
     /// The border noise's spread, millimetres.
     pub border_noise_mm: Option<f64>,
+    /// How far inside the end the border noise reaches, millimetres (default: the spread).
+    pub border_inside_mm: Option<f64>,
     /// A fixed lateral offset replacing the random one, metres (tests, evaluation).
     pub fixed_offset_m: Option<f64>,
     /// The lift above the grasp pose before the shake, millimetres (default 30).
@@ -112,9 +114,15 @@ impl CellOptions {
                     name("noise")
                 ),
             }),
-            NoiseKind::Uniform if self.border_noise_mm.is_some() => {
+            NoiseKind::Uniform
+                if self.border_noise_mm.is_some() || self.border_inside_mm.is_some() =>
+            {
                 Err(SimError::InvalidParameter {
-                    name: name("border_noise_mm"),
+                    name: name(if self.border_noise_mm.is_some() {
+                        "border_noise_mm"
+                    } else {
+                        "border_inside_mm"
+                    }),
                     reason: format!(
                         "it sets the border noise; drop it or use {} border",
                         name("noise")
@@ -220,6 +228,10 @@ impl CellOptions {
         cfg.noise.fraction_of_half_extent = self.uniform_scale();
         cfg.noise.border_spread_m = match self.border_mm(name)? {
             Some(mm) => Some(non_negative(name, "border_noise_mm", mm)? * 1e-3),
+            None => None,
+        };
+        cfg.noise.border_inside_m = match self.border_inside_mm {
+            Some(mm) => Some(non_negative(name, "border_inside_mm", mm)? * 1e-3),
             None => None,
         };
         for (object, scale) in &self.object_noise_scale {

@@ -32,6 +32,7 @@
 //!     regrasp: None,
 //!     explored: Vec::new(),
 //!     cell: None,
+//!     pad_opening_m: None,
 //! };
 //! assert_eq!(info.grasp_id, "mug/3");
 //! let pair = || ImprintPair {
@@ -163,6 +164,11 @@ pub struct CellCalibration {
     /// noise. `None` (absent from the JSON) for the uniform noise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_border_spread_m: Option<f64>,
+    /// How far inside the end the border noise reached, metres, when it differs from the spread
+    /// (`regrasp collect --border-inside-mm`; `NoiseConfig::border_inside_m`). `None` (absent
+    /// from the JSON) for the symmetric border noise and the uniform noise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_border_inside_m: Option<f64>,
     /// The pads' friction model ([`crate::pad_contact`]). Absent from the JSON for the rigid
     /// model, so that files written before the soft model (2026-12-18) read as rigid and
     /// `--pad-contact rigid` writes the same records as they do.
@@ -242,9 +248,22 @@ pub struct GraspInfo {
     /// recorded (absent from the JSON) and for grasps that do not come from the simulator.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cell: Option<CellCalibration>,
+    /// The pads' opening when the initial imprints were captured (gel surface to gel surface
+    /// along `x_hand`, metres): where the pads held the object, for the `hand` → pad frames of
+    /// `/frames` and the ROS 2 export's `/tf_static`. `None` (absent from the JSON) in files
+    /// written before 2026-12-22 and for grasps that do not come from the simulator; their pad
+    /// frames use the proposal's opening.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pad_opening_m: Option<f64>,
 }
 
 impl GraspInfo {
+    /// The pads' opening for their frames, metres: [`GraspInfo::pad_opening_m`] when recorded,
+    /// else the proposal's opening (files before 2026-12-22).
+    pub fn pad_opening(&self) -> f64 {
+        self.pad_opening_m.unwrap_or(self.proposal.width_m)
+    }
+
     /// The grasp id for `(object, index)`: `"<object>/<index>"`.
     pub fn make_id(object: &str, index: u32) -> String {
         format!("{object}/{index}")

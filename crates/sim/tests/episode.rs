@@ -273,6 +273,53 @@ fn border_noise_grasps_at_the_ends_within_the_spread() {
     }
 }
 
+/// `NoiseConfig::border_inside_m`: the pad's outer edge from that far inside the end to the
+/// spread past it; both ends, and the whole range reached; recorded in the cell record.
+#[test]
+fn asymmetric_border_noise_stays_between_its_reaches() {
+    let lib = ObjectLibrary::builtin().unwrap();
+    let obj = lib.get("metal_bar").unwrap();
+    let mut cfg = CellConfig::builtin().unwrap();
+    let pad_half_m = cfg.gripper.sensor.geometry.active_area_m[1] / 2.0;
+    let (inside_m, past_m) = (0.005, 0.02);
+    cfg.noise.border_spread_m = Some(past_m);
+    cfg.noise.border_inside_m = Some(inside_m);
+    let mut along = Vec::new();
+    let mut signs = [0, 0];
+    for index in 0..16 {
+        let episode = Episode::new(&cfg, obj, 7, index).unwrap();
+        let [low_m, high_m] = episode.proposal().lateral_ends_m;
+        let offset_m = episode.noise_offset_m();
+        // Past the end is positive on both sides.
+        let (past, side) = if offset_m >= 0.0 {
+            (offset_m - (high_m - pad_half_m), 1)
+        } else {
+            ((low_m + pad_half_m) - offset_m, 0)
+        };
+        signs[side] += 1;
+        assert!(
+            (-inside_m - 1e-12..=past_m + 1e-12).contains(&past),
+            "{past} m past the end"
+        );
+        along.push(past);
+        let cell = episode.cell_calibration();
+        assert_eq!(cell.noise_border_inside_m, Some(inside_m));
+        assert!(regrasp_sim::calibration::describe_calibration(&cell)
+            .contains("border noise 5 mm inside to 20 mm past the end"));
+    }
+    assert!(signs[0] > 0 && signs[1] > 0, "both ends: {signs:?}");
+    let (lo, hi) = along
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!(lo < 0.0 && hi > 0.01, "reached {lo}..{hi} m");
+    // The symmetric noise records no inside reach.
+    cfg.noise.border_inside_m = None;
+    let episode = Episode::new(&cfg, obj, 7, 0).unwrap();
+    assert_eq!(episode.cell_calibration().noise_border_inside_m, None);
+    cfg.noise.border_inside_m = Some(-0.001);
+    assert!(Episode::new(&cfg, obj, 7, 0).is_err());
+}
+
 #[test]
 fn a_record_carries_the_depth_picture_and_the_object_pose_for_foxglove() {
     let lib = ObjectLibrary::builtin().unwrap();
@@ -322,6 +369,16 @@ fn a_record_carries_the_depth_picture_and_the_object_pose_for_foxglove() {
         let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
         assert!((norm - 1.0).abs() < 1e-5, "{q:?}");
     }
+    // The pads' frames are where they held the box at the imprints: closed from the proposal's
+    // opening onto the box's width across the fingers (the gel pressed in by under a millimetre).
+    let opening = record.info.pad_opening_m.expect("the pads' opening");
+    let size = obj.size_m();
+    assert!(opening < record.info.proposal.width_m - 0.005, "{opening}");
+    assert!(
+        size.iter().any(|s| (s - opening).abs() < 0.002),
+        "opening {opening} m against the box's sizes {size:?}"
+    );
+    assert_eq!(record.info.pad_opening(), opening);
     // They survive the log.
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("one.mcap");
@@ -330,6 +387,7 @@ fn a_record_carries_the_depth_picture_and_the_object_pose_for_foxglove() {
     writer.finish().unwrap();
     let back = regrasp_sim::log::read_log(&path).unwrap().grasps.remove(0);
     assert_eq!(back.depth, record.depth);
+    assert_eq!(back.info.pad_opening_m, Some(opening));
     assert_eq!(back.object_poses.len(), record.object_poses.len());
     for (a, b) in back.object_poses.iter().zip(&record.object_poses) {
         assert!((a.t_s - b.t_s).abs() < 1e-9);

@@ -137,6 +137,7 @@ fn options_from_dict(config: Option<&Bound<'_, PyDict>>) -> PyResult<CellOptions
             "gel_skin" => options.gel_skin = Some(text()?),
             "noise" => options.noise = Some(text()?),
             "border_noise_mm" => options.border_noise_mm = Some(number()?),
+            "border_inside_mm" => options.border_inside_mm = Some(number()?),
             "noise_scale" => options.noise_scale = Some(number()?),
             "fixed_offset_m" => options.fixed_offset_m = Some(number()?),
             "lift_mm" => options.lift_mm = Some(number()?),

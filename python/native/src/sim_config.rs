@@ -20,7 +20,7 @@ use regrasp_sim::record::ObjectSet;
 use regrasp_sim::SimError;
 
 /// The keys a `config` dict may hold (anything else is refused, so that a typo is not ignored).
-pub const CONFIG_KEYS: [&str; 11] = [
+pub const CONFIG_KEYS: [&str; 12] = [
     "gel_friction",
     "solver_iterations",
     "friction_model",
@@ -28,6 +28,7 @@ pub const CONFIG_KEYS: [&str; 11] = [
     "gel_skin",
     "noise",
     "border_noise_mm",
+    "border_inside_mm",
     "noise_scale",
     "object_noise_scale",
     "fixed_offset_m",
@@ -51,6 +52,8 @@ pub struct CellOptions {
     pub noise: Option<String>,
     /// The border noise's spread, mm (`--border-noise-mm`).
     pub border_noise_mm: Option<f64>,
+    /// How far inside the end the border noise reaches, mm (`--border-inside-mm`).
+    pub border_inside_mm: Option<f64>,
     /// The uniform noise's amplitude in half lengths (`--noise-scale`).
     pub noise_scale: Option<f64>,
     /// Per-object uniform-noise scales (`--object-noise-scale NAME=F`).
@@ -148,6 +151,7 @@ impl CellOptions {
                 .map(|(name, &scale)| (name.clone(), scale))
                 .collect(),
             border_noise_mm: self.border_noise_mm,
+            border_inside_mm: self.border_inside_mm,
             fixed_offset_m: self.fixed_offset_m,
             lift_mm: self.lift_mm,
         })

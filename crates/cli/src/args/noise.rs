@@ -46,6 +46,10 @@ pub struct NoiseArgs {
     /// The border noise's spread W in mm (default 20).
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     pub border_noise_mm: Option<f64>,
+    /// How far inside the end the border noise may put the pad's outer edge, mm (default: W):
+    /// the grasp is then uniform from this far inside the end to W past it.
+    #[arg(long, value_name = "I", allow_negative_numbers = true)]
+    pub border_inside_mm: Option<f64>,
 }
 
 impl From<NoiseKind> for regrasp_sim::options::NoiseKind {
@@ -83,6 +87,7 @@ impl NoiseArgs {
             noise_scale: self.noise_scale,
             object_noise_scale,
             border_noise_mm: self.border_noise_mm,
+            border_inside_mm: self.border_inside_mm,
             ..Default::default()
         })
     }

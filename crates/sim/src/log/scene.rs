@@ -62,8 +62,9 @@ pub(crate) fn pose_of(tf: &FrameTransform) -> Pose3 {
     }
 }
 
-/// The grasp's fixed frames at `t_ns`: the pads at the proposal's opening `opening_m` (as the
-/// ROS 2 export's `/tf_static`), and the camera if the grasp has a depth capture.
+/// The grasp's fixed frames at `t_ns`: the pads at the opening `opening_m`
+/// ([`GraspInfo::pad_opening`](crate::record::GraspInfo::pad_opening): where they held the
+/// object; the ROS 2 export's `/tf_static`), and the camera if the grasp has a depth capture.
 pub(crate) fn frames_message(
     t_ns: u64,
     opening_m: f64,

@@ -179,6 +179,7 @@ pub fn synthetic_record(object: &str, index: u32, seed: u64) -> GraspRecord {
             regrasp: regrasp_info,
             explored: Vec::new(),
             cell: None,
+            pad_opening_m: None,
         },
         imprints,
         background,

@@ -283,11 +283,7 @@ impl<W: Write + Seek> LogWriter<W> {
             ));
         }
         let t_frames = at(0.0, "grasp start")?;
-        let frames = frames_message(
-            t_frames,
-            record.info.proposal.width_m,
-            record.depth.as_ref(),
-        );
+        let frames = frames_message(t_frames, record.info.pad_opening(), record.depth.as_ref());
         out.push((t_frames, Topic::Frames, prost_encode(&frames)));
         if let Some(d) = &record.depth {
             let t = at(d.captured_t_s, "depth.captured_t_s")?;

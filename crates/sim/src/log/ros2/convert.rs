@@ -235,7 +235,7 @@ impl GraspConverter {
             .map(|m| m.log_time_ns)
             .min()
             .unwrap_or(0);
-        let pads = hand_from_pads(info.proposal.width_m);
+        let pads = hand_from_pads(info.pad_opening());
         // Logs written before `/frames` get the pads' frames made here.
         let has_frames = raw.messages.iter().any(|m| m.topic == Topic::Frames);
         let tf_static = msgs::TfMessage {

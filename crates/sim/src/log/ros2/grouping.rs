@@ -419,6 +419,7 @@ impl MappedGrouper {
                 regrasp: None,
                 explored: Vec::new(),
                 cell: None,
+                pad_opening_m: None,
             },
             imprints: ImprintPair {
                 left,
