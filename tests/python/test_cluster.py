@@ -11,6 +11,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -226,3 +227,13 @@ def test_a_laid_out_mesh_urdf_loads_without_the_original_files(regrasp_binary, t
     inp.meshes[0].uri = str(tmp_path / "gone" / "body.obj")
     with pytest.raises(Exception, match="absolute path that .* does not hold"):
         lay_out_urdf(tmp_path / "node2", inp, blobs[0], blobs[1:])
+
+
+def test_the_installed_python_command_runs_on_the_cluster(cluster, tmp_path):
+    """The wheel's ``regrasp`` is ``python -m regrasp`` (the Rust CLI inside the extension): the
+    driver gets that command's words, ``-m`` among them, and the parts run it."""
+    args = [sys.executable, "-m", "regrasp", *COLLECT[:3], "--grasps-per-object", "2"]
+    args += ["--seed", "3", "--ray", cluster, "--out", "ray.mcap"]
+    out = subprocess.run(args, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert "ray.mcap: 4 grasps (merged from 2 parts" in out.stdout

@@ -131,10 +131,8 @@ impl ClusterArgs {
             args.extend(["--staging".into(), lossy(dir)]);
         }
         for word in crate::host::self_command()? {
-            args.extend([
-                "--regrasp-command".into(),
-                word.to_string_lossy().into_owned(),
-            ]);
+            // `=`: a word such as `-m` (the wheel's `python -m regrasp`) is a value, not an option.
+            args.push(format!("--regrasp-command={}", word.to_string_lossy()));
         }
         let mut meshes = Vec::new();
         for (k, input) in run.inputs.iter().enumerate() {
