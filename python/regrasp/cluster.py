@@ -154,22 +154,24 @@ def _is_absolute_uri(uri: str) -> bool:
 
 
 def lay_out_urdf(
-    folder: Path, inp: InputFile, data: bytes, meshes: Sequence[bytes]
-) -> tuple[Path, Path | None]:
-    """Writes a shipped object URDF and its mesh files under ``folder`` so that the URDF's URIs
+    folder: Path, packages: Path, inp: InputFile, data: bytes, meshes: Sequence[bytes]
+) -> tuple[Path, bool]:
+    """Writes a shipped object URDF under ``folder`` and its mesh files so that the URDF's URIs
     resolve to them: a relative URI beside the URDF (which sits deep enough for its ``..``), a
-    ``package://pkg/rest`` one under ``folder/packages/pkg/rest``. Returns the URDF's path and
-    the packages folder (``None`` without ``package://`` URIs), for the part's package search
-    path. An absolute URI must name a file this node holds (checked by its sha256)."""
+    ``package://pkg/rest`` one under ``packages/pkg/rest`` (one folder for every URDF of the
+    part, as one package search path serves them all). Returns the URDF's path and whether it
+    named a package (then ``packages`` belongs in the part's package search path). An absolute
+    URI must name a file this node holds (checked by its sha256)."""
     ups = max((_leading_ups(m.uri) for m in inp.meshes if _is_relative_uri(m.uri)), default=0)
     urdf_dir = folder.joinpath(*(["up"] * ups))
     urdf_dir.mkdir(parents=True, exist_ok=True)
     urdf = urdf_dir / Path(inp.path).name
     urdf.write_bytes(data)
-    packages = None
+    used_packages = False
     for mesh, blob in zip(inp.meshes, meshes, strict=True):
         if mesh.uri.startswith("package://"):
-            packages = folder / "packages"
+            used_packages = True
+            root = packages
             target = packages / mesh.uri.removeprefix("package://")
         elif _is_absolute_uri(mesh.uri):
             held = Path(mesh.uri.removeprefix("file://"))
@@ -180,13 +182,14 @@ def lay_out_urdf(
                 "does not hold; name it relative to the URDF or as package://"
             )
         else:
+            root = folder
             target = urdf_dir / mesh.uri
         target = Path(os.path.normpath(target))
-        if not target.is_relative_to(folder):
+        if not target.is_relative_to(root):
             raise PartFailed(f"{inp.path}: mesh {mesh.uri} points outside its package")
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_bytes(blob)
-    return urdf, packages
+    return urdf, used_packages
 
 
 def _is_relative_uri(uri: str) -> bool:
@@ -195,22 +198,23 @@ def _is_relative_uri(uri: str) -> bool:
 
 def _place_input(
     tmp: Path, k: int, inp: InputFile, data: bytes, companions: list[bytes], meshes: list[bytes]
-) -> tuple[Path, Path | None]:
-    """Where part's input ``k`` is read on this node, and the packages folder its meshes need."""
+) -> tuple[Path, bool]:
+    """Where part's input ``k`` is read on this node, and whether its meshes need the part's
+    packages folder ``tmp/packages`` on the package search path."""
     path = Path(inp.path)
     if inp.meshes:
         # Always the shipped layout: its package:// URIs then resolve whatever this node's
         # package search path says.
-        return lay_out_urdf(tmp / f"input{k}", inp, data, meshes)
+        return lay_out_urdf(tmp / f"input{k}", tmp / "packages", inp, data, meshes)
     if path.is_file() and _sha256(path) == inp.sha256:
-        return path, None
+        return path, False
     # Not on this node: the shipped copy, its companions beside it.
     path = tmp / f"input{k}" / path.name
     path.parent.mkdir()
     path.write_bytes(data)
     for suffix, extra in zip(inp.companions, companions, strict=True):
         path.with_name(f"{_stem(path)}{suffix}").write_bytes(extra)
-    return path, None
+    return path, False
 
 
 def _run_command(
@@ -258,15 +262,14 @@ def run_part(spec: PartSpec, progress: Any, *blobs: bytes) -> dict[str, Any]:
     with tempfile.TemporaryDirectory(prefix="regrasp-part-") as tmp_name:
         tmp = Path(tmp_name)
         input_args: list[str] = []
-        package_dirs: list[str] = []
+        needs_packages = False
         remaining = iter(blobs)
         for k, inp in enumerate(spec.inputs):
             data = next(remaining)
             companions = [next(remaining) for _ in inp.companions]
             meshes = [next(remaining) for _ in inp.meshes]
-            path, packages = _place_input(tmp, k, inp, data, companions, meshes)
-            if packages is not None:
-                package_dirs.append(str(packages))
+            path, uses_packages = _place_input(tmp, k, inp, data, companions, meshes)
+            needs_packages |= uses_packages
             input_args += [inp.option, str(path)]
         out = tmp / ("part.mcap" if spec.kind == "collect" else "part")
         command = _regrasp_command(spec.regrasp_command) + SUBCOMMANDS[spec.kind]
@@ -274,9 +277,9 @@ def run_part(spec: PartSpec, progress: Any, *blobs: bytes) -> dict[str, Any]:
         command += ["--shard", f"{spec.index}/{spec.count}", "--threads", str(spec.cpus)]
         command += ["--out", str(out)]
         env = {**os.environ, PROGRESS_ENV: "lines"}
-        if package_dirs:
+        if needs_packages:
             env[PACKAGE_PATH_ENV] = os.pathsep.join(
-                [*package_dirs, *filter(None, [os.environ.get(PACKAGE_PATH_ENV)])]
+                [str(tmp / "packages"), *filter(None, [os.environ.get(PACKAGE_PATH_ENV)])]
             )
 
         def report(done: int) -> None:

@@ -197,36 +197,61 @@ def test_a_mesh_urdf_runs_on_nodes_without_its_files_and_progress_is_per_grasp(
     assert counts - {0, 8, 16}, on_ray.stderr[-2000:]
 
 
-def test_a_laid_out_mesh_urdf_loads_without_the_original_files(regrasp_binary, tmp_path):
+def test_laid_out_mesh_urdfs_load_without_the_original_files(regrasp_binary, tmp_path):
     from regrasp.cluster import _load_input, lay_out_urdf
 
-    urdf = _mesh_object(tmp_path / "objects")
-    meshes = [
-        ("../meshes/body.obj", str(tmp_path / "objects/meshes/body.obj")),
-        ("package://bricks/obj/end.obj", str(tmp_path / "objects/ws/bricks/obj/end.obj")),
-    ]
-    inp, blobs = _load_input("--object-urdf", str(urdf), meshes)
-    before = _run(
-        regrasp_binary,
-        ["--package-path", str(tmp_path / "objects/ws"), "objects", "--object-urdf", str(urdf)],
-        tmp_path,
+    root = tmp_path / "objects"
+    urdf = _mesh_object(root)
+    # A second object whose only mesh is another file of the same package.
+    (root / "ws" / "bricks" / "obj" / "cap.obj").write_text(BOX_OBJ)
+    second = root / "urdf" / "cap.urdf"
+    second.write_text(
+        urdf.read_text()
+        .replace('name="brick"', 'name="cap"')
+        .replace("../meshes/body.obj", "package://bricks/obj/cap.obj")
     )
+    package_args = ["--package-path", str(root / "ws")]
+    objects = ["objects", "--object-urdf", str(urdf), "--object-urdf", str(second)]
+    before = _run(regrasp_binary, [*package_args, *objects], tmp_path)
     assert before.returncode == 0, before.stderr
-    shutil.rmtree(tmp_path / "objects")
-    copy, packages = lay_out_urdf(tmp_path / "node", inp, blobs[0], blobs[1:])
-    assert packages == tmp_path / "node" / "packages"
+    loaded = [
+        _load_input(
+            "--object-urdf",
+            str(urdf),
+            [
+                ("../meshes/body.obj", str(root / "meshes/body.obj")),
+                ("package://bricks/obj/end.obj", str(root / "ws/bricks/obj/end.obj")),
+            ],
+        ),
+        _load_input(
+            "--object-urdf",
+            str(second),
+            [
+                ("package://bricks/obj/end.obj", str(root / "ws/bricks/obj/end.obj")),
+                ("package://bricks/obj/cap.obj", str(root / "ws/bricks/obj/cap.obj")),
+            ],
+        ),
+    ]
+    shutil.rmtree(root)
+    node, packages = tmp_path / "node", tmp_path / "node" / "packages"
+    copies = []
+    for k, (inp, blobs) in enumerate(loaded):
+        copy, uses_packages = lay_out_urdf(node / f"input{k}", packages, inp, blobs[0], blobs[1:])
+        assert uses_packages
+        copies.append(str(copy))
     after = _run(
         regrasp_binary,
-        ["objects", "--object-urdf", str(copy)],
+        ["objects", "--object-urdf", copies[0], "--object-urdf", copies[1]],
         tmp_path,
         ROS_PACKAGE_PATH=str(packages),
     )
     assert after.returncode == 0, after.stderr
-    assert after.stdout.splitlines()[-1] == before.stdout.splitlines()[-1]
+    assert after.stdout.splitlines()[-2:] == before.stdout.splitlines()[-2:]
     # A mesh named by an absolute path that the node does not hold is one clear error.
+    inp, blobs = loaded[0]
     inp.meshes[0].uri = str(tmp_path / "gone" / "body.obj")
     with pytest.raises(Exception, match="absolute path that .* does not hold"):
-        lay_out_urdf(tmp_path / "node2", inp, blobs[0], blobs[1:])
+        lay_out_urdf(tmp_path / "node2", packages, inp, blobs[0], blobs[1:])
 
 
 def test_the_installed_python_command_runs_on_the_cluster(cluster, tmp_path):
