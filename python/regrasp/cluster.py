@@ -473,12 +473,8 @@ def _run_on_cluster(
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
             done = ray.get(progress.done.remote())
-            finished = sum(
-                _part_grasps(k, parts, args.grasps_per_object, args.grasps) for k in outputs
-            )
-            running = sum(n for k, n in done.items() if k not in outputs)
-            if finished + running != bar.n:
-                bar.n = finished + running
+            if _grasps_done(args, parts, outputs, done) != bar.n:
+                bar.n = _grasps_done(args, parts, outputs, done)
                 bar.refresh()
             for ref in ready:
                 k = pending.pop(ref)
@@ -493,9 +489,7 @@ def _run_on_cluster(
                     ) from err
                 outputs[k] = _stage(args.kind, staging, k, parts, result["files"])
                 part_s += result["seconds"]
-                bar.n = sum(
-                    _part_grasps(j, parts, args.grasps_per_object, args.grasps) for j in outputs
-                ) + sum(n for j, n in done.items() if j not in outputs)
+                bar.n = _grasps_done(args, parts, outputs, done)
                 bar.set_postfix_str(f"{len(outputs)}/{parts} parts done")
         bar.close()
         merge_started = time.monotonic()
@@ -511,6 +505,15 @@ def _run_on_cluster(
         bar.close()
         if staging_owned:
             shutil.rmtree(staging, ignore_errors=True)
+
+
+def _grasps_done(
+    args: argparse.Namespace, parts: int, outputs: dict[int, Path], reported: dict[int, int]
+) -> int:
+    """The run's finished grasps: every grasp of the finished parts (``outputs``) and what the
+    running ones last reported."""
+    finished = sum(_part_grasps(k, parts, args.grasps_per_object, args.grasps) for k in outputs)
+    return finished + sum(n for k, n in reported.items() if k not in outputs)
 
 
 class PartProgress:
