@@ -178,6 +178,7 @@ fn run_config(
     (rule, rule_source): (&ChoiceRule, crate::args::RuleSource),
 ) -> Result<RunConfig> {
     let noise = args.noise.options()?;
+    let border_noise_mm = noise.border_mm(&crate::args::flag)?;
     Ok(RunConfig {
         model: model.display().to_string(),
         model_sha256: model_sha256(model)?,
@@ -188,10 +189,8 @@ fn run_config(
         objects: objects.iter().map(|o| o.name.clone()).collect(),
         object_noise_scales: objects.iter().map(|o| o.lateral_noise_scale).collect(),
         noise_scale: noise.uniform_scale(),
-        border_noise_mm: noise.border_mm(&crate::args::flag)?,
-        border_inside_mm: noise
-            .border_mm(&crate::args::flag)?
-            .and(noise.border_inside_mm),
+        border_noise_mm,
+        border_inside_mm: border_noise_mm.and(noise.border_inside_mm),
         gripper_urdf: args.gripper_urdf.as_ref().map(|p| p.display().to_string()),
         floor_clearance_mm: args.floor_clearance_mm,
         min_gain: rule.min_gain,

@@ -28,17 +28,14 @@ pub fn table2(report: &Report) -> String {
             "**Incomplete: {held} of the {expected} grasps asked for are evaluated** (a run stopped early, grasps that failed, or a merge of some of the parts; `eval regrasp --resume` with the same arguments continues a stopped run). Every figure below is over the evaluated grasps only.\n\n"
         ));
     }
-    match run.border_noise_mm {
-        Some(mm) if run.border_inside_mm.is_some() => {
-            let inside = run.border_inside_mm.unwrap_or(mm);
-            s.push_str(&format!(
-                "Border noise (`--border-noise-mm {mm} --border-inside-mm {inside}`): every grasp at one of the object's ends, the pad's outer edge from {inside} mm inside the end to {mm} mm past it; the noise scales are unused.\n\n"
-            ))
-        }
-        Some(mm) => s.push_str(&format!(
+    match (run.border_noise_mm, run.border_inside_mm) {
+        (Some(mm), Some(inside)) => s.push_str(&format!(
+            "Border noise (`--border-noise-mm {mm} --border-inside-mm {inside}`): every grasp at one of the object's ends, the pad's outer edge from {inside} mm inside the end to {mm} mm past it; the noise scales are unused.\n\n"
+        )),
+        (Some(mm), None) => s.push_str(&format!(
             "Border noise (`--border-noise-mm {mm}`): every grasp at one of the object's ends, the pad's outer edge on the end ± {mm} mm; the noise scales are unused.\n\n"
         )),
-        None => {
+        (None, _) => {
             let scales: Vec<String> = run
                 .objects
                 .iter()

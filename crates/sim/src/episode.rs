@@ -44,9 +44,7 @@ use regrasp_tactile::render::ImprintRenderer;
 use crate::camera::{point_cloud, render_depth, DepthImage, PointCloud};
 use crate::cell::{Cell, CellConfig, FingerCommand};
 pub use crate::gap::{gap_field_for, gap_field_in_pad};
-use crate::grasp::{
-    border_offset_between_m, border_offset_m, clear_opening_m, offset_pose, propose, Proposal,
-};
+use crate::grasp::{border_offset_between_m, clear_opening_m, offset_pose, propose, Proposal};
 use crate::label::{detect, eq1_label, Detection};
 use crate::objects::ObjectSpec;
 use crate::record::{
@@ -190,23 +188,14 @@ impl Episode {
             match propose(&cloud, &cfg.bin, &cfg.gripper, &cfg.proposal) {
                 Ok(proposal) => {
                     let u: f64 = rng.random_range(-1.0..=1.0);
-                    let pad_half_width_m = geometry.active_area_m[1] / 2.0;
                     let random_offset_m = match cfg.noise.border_spread_m {
-                        Some(spread_m) => match cfg.noise.border_inside_m {
-                            None => border_offset_m(
-                                u,
-                                proposal.lateral_ends_m,
-                                pad_half_width_m,
-                                spread_m,
-                            ),
-                            Some(inside_m) => border_offset_between_m(
-                                u,
-                                proposal.lateral_ends_m,
-                                pad_half_width_m,
-                                inside_m,
-                                spread_m,
-                            ),
-                        },
+                        Some(spread_m) => border_offset_between_m(
+                            u,
+                            proposal.lateral_ends_m,
+                            geometry.active_area_m[1] / 2.0,
+                            cfg.noise.border_inside_m.unwrap_or(spread_m),
+                            spread_m,
+                        ),
                         None => {
                             u * cfg.noise.fraction_of_half_extent
                                 * object.lateral_noise_scale

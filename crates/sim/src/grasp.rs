@@ -361,17 +361,27 @@ impl Band<'_> {
 /// assert!((border_offset_m(-0.0001, ends_m, 0.016, 0.03) + 0.054).abs() < 1e-5);
 /// ```
 pub fn border_offset_m(u: f64, ends_m: [f64; 2], pad_half_width_m: f64, spread_m: f64) -> f64 {
-    let along = (2.0 * u.abs() - 1.0) * spread_m;
+    at_border(
+        u,
+        ends_m,
+        pad_half_width_m,
+        (2.0 * u.abs() - 1.0) * spread_m,
+    )
+}
+
+/// The offset that puts the pad's outer edge `along_m` past the border of the end that `u`'s
+/// sign picks (negative: inside it).
+fn at_border(u: f64, ends_m: [f64; 2], pad_half_width_m: f64, along_m: f64) -> f64 {
     if u >= 0.0 {
-        ends_m[1] - pad_half_width_m + along
+        ends_m[1] - pad_half_width_m + along_m
     } else {
-        ends_m[0] + pad_half_width_m - along
+        ends_m[0] + pad_half_width_m - along_m
     }
 }
 
 /// [`border_offset_m`] with different reaches on the two sides of the border: `|u|` runs the
 /// grasp from `inside_m` inside the border (the pad's outer edge on the object, `inside_m` from
-/// its end) to `past_m` past it, uniformly.
+/// its end) to `past_m` past it, uniformly. Equal reaches are exactly [`border_offset_m`].
 ///
 /// ```
 /// use regrasp_sim::grasp::{border_offset_between_m, border_offset_m};
@@ -382,7 +392,7 @@ pub fn border_offset_m(u: f64, ends_m: [f64; 2], pad_half_width_m: f64, spread_m
 /// assert!((border_offset_between_m(-1.0, ends_m, 0.016, 0.005, 0.025) + 0.109).abs() < 1e-12);
 /// // Equal reaches give the symmetric noise.
 /// let same = border_offset_between_m(0.3, ends_m, 0.016, 0.02, 0.02);
-/// assert!((same - border_offset_m(0.3, ends_m, 0.016, 0.02)).abs() < 1e-15);
+/// assert_eq!(same, border_offset_m(0.3, ends_m, 0.016, 0.02));
 /// ```
 pub fn border_offset_between_m(
     u: f64,
@@ -391,12 +401,11 @@ pub fn border_offset_between_m(
     inside_m: f64,
     past_m: f64,
 ) -> f64 {
-    let along = -inside_m + u.abs() * (inside_m + past_m);
-    if u >= 0.0 {
-        ends_m[1] - pad_half_width_m + along
-    } else {
-        ends_m[0] + pad_half_width_m - along
+    if inside_m == past_m {
+        return border_offset_m(u, ends_m, pad_half_width_m, past_m);
     }
+    let along_m = -inside_m + u.abs() * (inside_m + past_m);
+    at_border(u, ends_m, pad_half_width_m, along_m)
 }
 
 /// The widest finger opening (up to the gripper's maximum) at `pose` that keeps both fingers
