@@ -71,8 +71,21 @@ fn bench_pad_contact(c: &mut Criterion) {
         };
         let mut cell = Cell::new(&cfg, hand).expect("cell");
         cell.add_object(bar, Pose::from_translation(Vector::new(0.0, 0.0, 0.3)));
+        // Close with gravity off (the open fingers take longer to close than the bar takes to
+        // fall out of them: until session 26 this bench stepped a bar lying in the bin), then
+        // hold it against gravity.
+        let gravity = cell.world.gravity;
+        cell.world.gravity = Vector::ZERO;
         cell.command_fingers(FingerCommand::Squeeze(30.0));
         cell.run_for(0.5);
+        cell.world.gravity = gravity;
+        cell.run_for(0.5);
+        let z_m = cell.object_com_m().expect("object")[2];
+        assert!(
+            (z_m - 0.3).abs() < 0.005 && cell.object_touches_gripper(),
+            "{}: the bar is not held (z = {z_m} m)",
+            model.name()
+        );
         group.bench_function(format!("hold_step_{}", model.name()), |b| {
             b.iter(|| cell.step())
         });

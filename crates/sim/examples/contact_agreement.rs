@@ -1,10 +1,12 @@
 //! Agreement of the contact detector with the old global threshold on the simulator's own
 //! imprints (BENCHMARKS.md, "Contact detection on real-sensor effects"): per imprint, whether
-//! the column span or the centroid moves by more than 1 px.
+//! the column span or the centroid moves by more than 1 px. The reference is the global
+//! threshold, or with `unpeeled` the detector with the gel's halo kept (what the halo peel alone
+//! changes).
 //!
 //! ```text
 //! regrasp collect --objects test --grasps-per-object 10 --seed 5 --out /tmp/contact_check.mcap
-//! cargo run --release -p regrasp-sim --example contact_agreement -- /tmp/contact_check.mcap
+//! cargo run --release -p regrasp-sim --example contact_agreement -- /tmp/contact_check.mcap [global|unpeeled]
 //! ```
 
 use regrasp_sim::log::read_log;
@@ -17,7 +19,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .nth(1)
         .ok_or("usage: contact_agreement FILE.mcap")?;
     let log = read_log(&path)?;
-    let (old, new) = (ContactMask::global_threshold(), ContactMask::default());
+    // The reference: the plain global threshold (default), or the detector with the halo kept
+    // (`unpeeled`: what the halo peel alone changes).
+    let old = match std::env::args().nth(2).as_deref() {
+        None | Some("global") => ContactMask::global_threshold(),
+        Some("unpeeled") => ContactMask {
+            peel_halo: false,
+            ..ContactMask::default()
+        },
+        Some(other) => {
+            return Err(format!("unknown reference {other:?}: global or unpeeled").into())
+        }
+    };
+    let new = ContactMask::default();
     let (mut images, mut span_moved, mut centroid_moved, mut presence_changed) = (0, 0, 0, 0);
     let (mut max_span_px, mut max_centroid_px) = (0usize, 0.0f64);
     let start = std::time::Instant::now();

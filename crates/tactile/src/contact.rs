@@ -7,10 +7,12 @@
 //! white balance, illumination drift, vignetting: what changes between a real sensor's
 //! background and its press frames), thresholds the residual's magnitude
 //! `m = max_c |residual_c|` at `T = max(threshold, k·σ)` (`σ` the residual's robust noise level),
-//! drops specks and fills the holes the press's flat top leaves. Where the gain field is flat
-//! within the noise (the simulator's own imprints: exact backgrounds, 1 DN noise) and the
-//! image is small (no smoothing), the residual is exactly `img − bg` and the mask is the global
-//! threshold's, `m > threshold`. A contact pixel contributes to the centroid with weight `m − T`,
+//! drops specks, peels the gel's elastic halo off the press's outline ([`halo`]: the slope of
+//! the change outside its ridge, where the gel bends toward the object without touching it) and
+//! fills the holes the press's flat top leaves. Where the gain field is flat within the noise
+//! (the simulator's own imprints: exact backgrounds, 1 DN noise) and the image is small (no
+//! smoothing), the residual is exactly `img − bg` and the mask is the global threshold's,
+//! `m > threshold`, less the halo. A contact pixel contributes to the centroid with weight `m − T`,
 //! so that pixels barely above the noise floor count little and the centroid moves
 //! continuously as the threshold is crossed. An image with fewer than `min_pixels` contact
 //! pixels has no contact: [`contact_centroid`] returns `None` (never NaN).
@@ -34,6 +36,7 @@
 
 pub mod cases;
 pub mod detect;
+pub mod halo;
 
 pub use detect::ContactMap;
 
@@ -68,6 +71,10 @@ pub struct ContactMask {
     pub robust: bool,
     /// Count the regions the mask encloses (the press's flat top) as contact, with weight 0.
     pub fill_holes: bool,
+    /// Peel the gel's elastic halo off the mask: the outer slope of the change beyond its ridge,
+    /// where the gel bends toward the object without touching it ([`halo`]). Used only when
+    /// `robust`.
+    pub peel_halo: bool,
 }
 
 impl Default for ContactMask {
@@ -80,6 +87,7 @@ impl Default for ContactMask {
             noise_sigmas: 5.0,
             robust: true,
             fill_holes: true,
+            peel_halo: true,
         }
     }
 }
@@ -91,6 +99,7 @@ impl ContactMask {
         Self {
             robust: false,
             fill_holes: false,
+            peel_halo: false,
             ..Self::default()
         }
     }

@@ -35,15 +35,15 @@ fn the_detector_follows_the_press_where_the_global_threshold_follows_the_lightin
         let met = |s: &[Score]| s.iter().filter(|s| s.meets_targets()).count();
         let err = median(new.iter().map(|s| s.centroid_error_over_radius).collect());
         let area = median(new.iter().map(|s| s.area_ratio).collect());
-        // The detector: the typical press meets both targets under every effect, and a clear
-        // majority of the cases do (the rest: the flat faces, whose gel halo is counted, and with
-        // every effect the sphere cut by the border; see BENCHMARKS.md).
+        // The detector: the typical press meets both targets under every effect, and all but
+        // one case do (with every effect at once, all but four: the sphere cut by the border
+        // keeps a centroid error of 0.12-0.13 of its radius; see BENCHMARKS.md).
         assert!(err < 0.06, "{effect}: median centroid error {err}");
         assert!(
-            (area - 1.0).abs() < 0.2,
+            (area - 1.0).abs() < 0.1,
             "{effect}: median area ratio {area}"
         );
-        let floor = if effect == "all" { 19 } else { 22 };
+        let floor = if effect == "all" { 28 } else { 31 };
         assert!(
             met(&new) >= floor,
             "{effect}: {} of 32 meet the targets",
@@ -59,9 +59,38 @@ fn the_detector_follows_the_press_where_the_global_threshold_follows_the_lightin
 }
 
 #[test]
-fn simulated_imprints_keep_the_global_threshold_mask() {
-    // At the simulator's resolution with exact backgrounds the detector is the global threshold
-    // plus filled holes: the same span and the same centroid.
+fn flat_faces_lose_their_halo() {
+    // Regression (session 26): the gel's elastic halo around a box face's sharp edge was counted
+    // as contact, 1.5x the 12 x 8 mm face's area and 2.0x the 6 x 6 mm one's, at every
+    // resolution.
+    let scenes = cases::scenes().unwrap();
+    let faces: Vec<_> = scenes
+        .iter()
+        .filter(|s| s.label.starts_with("BoxFace"))
+        .collect();
+    assert_eq!(faces.len(), 8);
+    for scene in faces {
+        let peeled = cases::score(scene, &scene.frame, &ContactMask::default()).unwrap();
+        let kept = ContactMask {
+            peel_halo: false,
+            ..ContactMask::default()
+        };
+        let unpeeled = cases::score(scene, &scene.frame, &kept).unwrap();
+        assert!(unpeeled.area_ratio > 1.4, "{}: {unpeeled:?}", scene.label);
+        assert!(peeled.meets_targets(), "{}: {peeled:?}", scene.label);
+        assert!(
+            (peeled.area_ratio - 1.0).abs() < 0.15,
+            "{}: {peeled:?}",
+            scene.label
+        );
+    }
+}
+
+#[test]
+fn simulated_imprints_keep_the_global_threshold_mask_less_the_halo() {
+    // At the simulator's resolution with exact backgrounds the detector is the global threshold,
+    // less the peeled halo, plus filled holes: no gain field, no smoothing, and the span within
+    // the global threshold's.
     for scene in cases::scenes_at(&[[96, 128]]).unwrap() {
         let (img, bg) = (scene.frame.view(), scene.background.view());
         let (old, new) = (ContactMask::global_threshold(), ContactMask::default());
@@ -71,30 +100,45 @@ fn simulated_imprints_keep_the_global_threshold_mask() {
             "{}",
             scene.label
         );
-        let old_map = contact_map(img, bg, &old).unwrap();
+        let unpeeled = ContactMask {
+            peel_halo: false,
+            ..new
+        };
+        let (old_map, unpeeled_map) = (
+            contact_map(img, bg, &old).unwrap(),
+            contact_map(img, bg, &unpeeled).unwrap(),
+        );
+        // Without the peel: the global threshold's mask plus its holes, the same centroid.
         assert!(old_map
             .mask()
             .iter()
-            .zip(map.mask())
+            .zip(unpeeled_map.mask())
             .all(|(&o, &n)| !o || n));
-        assert_eq!(
-            contact_column_span(img, bg, &old).unwrap(),
-            contact_column_span(img, bg, &new).unwrap(),
-            "{}",
-            scene.label
-        );
         let c = |m: &ContactMask| {
             contact_centroid(&scene.geometry, PadSide::Left, img, bg, m)
                 .unwrap()
                 .unwrap()
                 .pixel_uv
         };
-        let (a, b) = (c(&old), c(&new));
+        let (a, b) = (c(&old), c(&unpeeled));
         assert!(
             (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
             "{}",
             scene.label
         );
+        // The peel only takes pixels away (the holes it fills are the unpeeled mask's).
+        assert!(map
+            .mask()
+            .iter()
+            .zip(unpeeled_map.mask())
+            .all(|(&n, &u)| !n || u));
+        let (Some(o), Some(n)) = (
+            contact_column_span(img, bg, &old).unwrap(),
+            contact_column_span(img, bg, &new).unwrap(),
+        ) else {
+            panic!("{}: no contact", scene.label);
+        };
+        assert!(n.0 >= o.0 && n.1 <= o.1, "{}: {o:?} -> {n:?}", scene.label);
     }
 }
 

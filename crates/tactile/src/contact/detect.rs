@@ -24,11 +24,13 @@
 //!    `T = max(threshold, k·σ)`;
 //! 5. when the compensation or the smoothing is on, drops connected pieces of the mask smaller
 //!    than `max(min_pixels, (min(H, W) / 48)²)` pixels (specks of noise, not a press);
-//! 6. fills holes: background regions the mask encloses (not touching the image border) are
+//! 6. peels the gel's elastic halo off each piece's outline: the rings outside the ridge of the
+//!    change ([`halo`](super::halo));
+//! 7. fills holes: background regions the mask encloses (not touching the image border) are
 //!    contact with weight 0 (the flat top of a press, where the gel's surface normal, hence the
 //!    image, does not change). Holes never change the column span or the weighted centroid.
 
-use super::ContactMask;
+use super::{halo, ContactMask};
 use crate::{ImageView, TactileError};
 
 /// Degree of the gain field's polynomial in the image coordinates.
@@ -112,6 +114,14 @@ impl ContactMap {
     /// The residual's box-smoothing radius, pixels (0: none).
     pub fn smoothing_radius_px(&self) -> usize {
         self.smoothing_radius_px
+    }
+
+    /// Takes the pixels `indices` out of the mask (weight 0).
+    pub(crate) fn remove(&mut self, indices: &[usize]) {
+        for &i in indices {
+            self.in_contact[i] = false;
+            self.weight[i] = 0.0;
+        }
     }
 }
 
@@ -201,11 +211,23 @@ pub(crate) fn detect(
             .max(mask.min_pixels);
         drop_specks(&mut map, speck);
     }
+    if mask.peel_halo {
+        let magnitude = magnitude(&residual, channels);
+        halo::peel(&mut map, &magnitude, halo::max_rings(height, width));
+    }
     if mask.fill_holes {
         fill_holes(&mut map);
     }
     map.area_px = map.in_contact.iter().filter(|&&c| c).count();
     Ok(map)
+}
+
+/// The residual's magnitude `max_c |r_c|` per pixel.
+fn magnitude(residual: &[f32], channels: usize) -> Vec<f32> {
+    residual
+        .chunks_exact(channels)
+        .map(|px| px.iter().fold(0.0f32, |acc, r| acc.max(r.abs())))
+        .collect()
 }
 
 /// Thresholds the residual's magnitude `max_c |r_c|` at `threshold_dn` into `map`.
@@ -585,12 +607,20 @@ fn drop_specks(map: &mut ContactMap, min_px: usize) {
 /// Marks the 4-connected non-contact regions that do not touch the image border as contact
 /// (weight 0).
 fn fill_holes(map: &mut ContactMap) {
-    let (h, w) = (map.height_px, map.width_px);
+    let outside = outside(&map.in_contact, map.height_px, map.width_px);
+    for (c, o) in map.in_contact.iter_mut().zip(&outside) {
+        *c |= !o;
+    }
+}
+
+/// The pixels outside `mask` that a 4-connected path outside it joins to the image border: the
+/// outside of the press, not the holes it encloses.
+pub(super) fn outside(mask: &[bool], h: usize, w: usize) -> Vec<bool> {
     let mut outside = vec![false; h * w];
     let mut stack: Vec<usize> = (0..h * w)
         .filter(|&i| {
             let (v, u) = (i / w, i % w);
-            (v == 0 || u == 0 || v + 1 == h || u + 1 == w) && !map.in_contact[i]
+            (v == 0 || u == 0 || v + 1 == h || u + 1 == w) && !mask[i]
         })
         .collect();
     for &i in &stack {
@@ -599,7 +629,7 @@ fn fill_holes(map: &mut ContactMap) {
     while let Some(i) = stack.pop() {
         let (v, u) = (i / w, i % w);
         let mut visit = |j: usize| {
-            if !map.in_contact[j] && !outside[j] {
+            if !mask[j] && !outside[j] {
                 outside[j] = true;
                 stack.push(j);
             }
@@ -617,7 +647,5 @@ fn fill_holes(map: &mut ContactMap) {
             visit(i + 1);
         }
     }
-    for (c, o) in map.in_contact.iter_mut().zip(&outside) {
-        *c |= !o;
-    }
+    outside
 }
