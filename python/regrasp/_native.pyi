@@ -67,11 +67,12 @@ def contact_centroid(
     threshold: int = 12,
     min_pixels: int = 8,
 ) -> dict[str, Any] | None:
-    """Contact-patch centroid against the no-contact ``background``: pixels whose largest
-    absolute channel difference exceeds ``threshold`` are in contact, weighted by
-    ``difference - threshold``. ``None`` with fewer than ``min_pixels`` contact pixels, else a
-    dict with ``pixel_uv`` (u, v), ``in_pad_m`` (x_pad, y_pad), ``in_hand_m`` (y_hand, z_hand)
-    and ``area_px``."""
+    """Contact-patch centroid against the no-contact ``background``: the area centroid of the
+    contact detector's mask (pixels whose largest absolute channel difference, after any
+    lighting compensation, exceeds ``threshold``, less the gel's halo, holes filled; the Rust
+    ``regrasp_tactile::contact_centroid``). ``None`` with fewer than ``min_pixels`` contact
+    pixels, else a dict with ``pixel_uv`` (u, v), ``in_pad_m`` (x_pad, y_pad), ``in_hand_m``
+    (y_hand, z_hand) and ``area_px``."""
 
 def contact_column_span(
     image: npt.NDArray[np.uint8],

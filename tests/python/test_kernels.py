@@ -275,10 +275,12 @@ def test_pixel_shift_sign_conventions():
 
 
 def centroid_np(img, bg, threshold):
+    """The area centroid of the pixels whose largest channel difference exceeds ``threshold``
+    (the detector's mask where nothing is peeled or filled, as for the blob below)."""
     diff = np.abs(img.astype(np.int16) - bg.astype(np.int16)).max(axis=2)
-    weight = np.where(diff > threshold, diff - threshold, 0).astype(np.float64)
+    inside = diff > threshold
     v, u = np.indices(diff.shape)
-    return (weight * u).sum() / weight.sum(), (weight * v).sum() / weight.sum()
+    return u[inside].mean(), v[inside].mean()
 
 
 def test_contact_centroid_matches_numpy_and_geometry():

@@ -17,6 +17,17 @@ use regrasp_sim::record::ObjectSet;
 use regrasp_tactile::render::ImprintRenderer;
 use regrasp_tactile::{contact_map, ContactMask};
 
+/// The weighted mean `(u, v)` of row-major `weights`, `None` when they sum to 0.
+fn centroid(weights: impl Iterator<Item = f64>, width: usize) -> Option<[f64; 2]> {
+    let (mut sw, mut su, mut sv) = (0.0, 0.0, 0.0);
+    for (i, w) in weights.enumerate() {
+        sw += w;
+        su += w * (i % width) as f64;
+        sv += w * (i / width) as f64;
+    }
+    (sw > 0.0).then(|| [su / sw, sv / sw])
+}
+
 /// First and last column of a row-major mask, `None` when empty.
 fn span(mask: &[bool], width: usize) -> Option<(usize, usize)> {
     let cols = |i: usize| i % width;
@@ -48,6 +59,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ];
     let mut ratios: Vec<Vec<f64>> = vec![Vec::new(); masks.len()];
     let mut end_errors: Vec<Vec<f64>> = vec![Vec::new(); masks.len()];
+    // Centroid error over the true contact radius: weighted by `m − T`, and of the mask's area.
+    let mut weighted_errors: Vec<Vec<f64>> = vec![Vec::new(); masks.len()];
+    let mut area_errors: Vec<Vec<f64>> = vec![Vec::new(); masks.len()];
     let geometry = cfg.gripper.sensor.geometry;
     let renderers = [
         ImprintRenderer::new(cfg.gel.clone(), geometry, cfg.pad_seeds[0])?,
@@ -75,9 +89,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     (&imprints.right, &background.right)
                 };
                 let true_span = span(&truth, width);
+                let radius_px = (true_area as f64 / std::f64::consts::PI).sqrt();
+                let Some(true_c) = centroid(truth.iter().map(|&t| f64::from(u8::from(t))), width)
+                else {
+                    continue;
+                };
+                let error = |c: Option<[f64; 2]>| {
+                    c.map_or(f64::INFINITY, |c| {
+                        (c[0] - true_c[0]).hypot(c[1] - true_c[1]) / radius_px
+                    })
+                };
                 for (m, (_, mask)) in masks.iter().enumerate() {
                     let map = contact_map(image.view(), bg.view(), mask)?;
                     ratios[m].push(map.area_px() as f64 / true_area as f64);
+                    weighted_errors[m].push(error(centroid(
+                        map.weights().iter().map(|&w| f64::from(w)),
+                        width,
+                    )));
+                    area_errors[m].push(error(centroid(
+                        map.mask().iter().map(|&c| f64::from(u8::from(c))),
+                        width,
+                    )));
                     if let (Some(t), Some(d)) = (true_span, span(map.mask(), width)) {
                         if t.0 > 0 {
                             end_errors[m].push(d.0 as f64 - t.0 as f64);
@@ -90,8 +122,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
-    println!("| mask | imprints | area ratio, median (10-90 %) | within +-30 % | ends in view | end error, px (outward +), median (10-90 %) |");
-    println!("|---|---|---|---|---|---|");
+    println!("| mask | imprints | area ratio, median (10-90 %) | within +-30 % | ends in view | end error, px (outward +), median (10-90 %) | centroid error / radius, weighted m - T: median (90 %) | the same, the mask's area |");
+    println!("|---|---|---|---|---|---|---|---|");
     for (m, (name, _)) in masks.iter().enumerate() {
         let q = |v: &mut Vec<f64>, p: f64| {
             v.sort_by(f64::total_cmp);
@@ -106,8 +138,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let n = ratios[m].len();
         let ends = end_errors[m].len();
         let (r, e) = (&mut ratios[m], &mut end_errors[m]);
+        let (cw, ca) = (&mut weighted_errors[m], &mut area_errors[m]);
+        let errors = format!(
+            "{:.3} ({:.3}) | {:.3} ({:.3})",
+            q(cw, 0.5),
+            q(cw, 0.9),
+            q(ca, 0.5),
+            q(ca, 0.9)
+        );
         println!(
-            "| {name} | {n} | {:.2} ({:.2}-{:.2}) | {within} ({:.0} %) | {ends} | {:+.1} ({:+.1} to {:+.1}) |",
+            "| {name} | {n} | {:.2} ({:.2}-{:.2}) | {within} ({:.0} %) | {ends} | {:+.1} ({:+.1} to {:+.1}) | {errors} |",
             q(r, 0.5),
             q(r, 0.1),
             q(r, 0.9),

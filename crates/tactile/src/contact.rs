@@ -12,10 +12,12 @@
 //! fills the holes the press's flat top leaves. Where the gain field is flat within the noise
 //! (the simulator's own imprints: exact backgrounds, 1 DN noise) and the image is small (no
 //! smoothing), the residual is exactly `img − bg` and the mask is the global threshold's,
-//! `m > threshold`, less the halo. A contact pixel contributes to the centroid with weight `m − T`,
-//! so that pixels barely above the noise floor count little and the centroid moves
-//! continuously as the threshold is crossed. An image with fewer than `min_pixels` contact
-//! pixels has no contact: [`contact_centroid`] returns `None` (never NaN).
+//! `m > threshold`, less the halo. The centroid is the mask's area centroid, filled holes
+//! included: the centre of the patch the object indents (until session 26 each pixel weighed
+//! `m − T`, which pulled the centroid toward the steep rim of a press: 0.09 of the contact
+//! radius off on the simulator's own imprints against 0.01 for the area). An image with fewer
+//! than `min_pixels` contact pixels has no contact: [`contact_centroid`] returns `None` (never
+//! NaN).
 //!
 //! ```
 //! use regrasp_tactile::{contact_centroid, ContactMask, Image, PadSide, SensorGeometry};
@@ -133,7 +135,8 @@ pub fn contact_map(
 /// The contact patch of one pad.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactCentroid {
-    /// Weighted centroid in pixel coordinates `(u, v)` (pixel indices, fractional).
+    /// Area centroid of the contact mask in pixel coordinates `(u, v)` (pixel indices,
+    /// fractional).
     pub pixel_uv: [f64; 2],
     /// The same point in the pad frame `(x_pad, y_pad)`, metres.
     pub in_pad_m: [f64; 2],
@@ -215,8 +218,9 @@ pub fn contact_column_span(
     Ok(Some((first, last)))
 }
 
-/// The contact-patch centroid of one pad's image against its no-contact reference, or `None`
-/// without contact. The image must have the geometry's resolution.
+/// The contact-patch centroid of one pad's image against its no-contact reference (the area
+/// centroid of [`contact_map`]'s mask), or `None` without contact. The image must have the
+/// geometry's resolution.
 pub fn contact_centroid(
     geometry: &SensorGeometry,
     pad: PadSide,
@@ -237,21 +241,14 @@ pub fn contact_centroid(
     if area == 0 || area < mask.min_pixels {
         return Ok(None);
     }
-    let (mut sum_w, mut sum_u, mut sum_v) = (0.0f64, 0.0f64, 0.0f64);
-    for (v, row) in map.weights().chunks_exact(width).enumerate() {
-        for (u, &w) in row.iter().enumerate() {
-            if w > 0.0 {
-                let w = f64::from(w);
-                sum_w += w;
-                sum_u += w * u as f64;
-                sum_v += w * v as f64;
-            }
+    let (mut sum_u, mut sum_v) = (0.0f64, 0.0f64);
+    for (v, row) in map.mask().chunks_exact(width).enumerate() {
+        for (u, _) in row.iter().enumerate().filter(|(_, &c)| c) {
+            sum_u += u as f64;
+            sum_v += v as f64;
         }
     }
-    if sum_w <= 0.0 {
-        return Ok(None);
-    }
-    let pixel_uv = [sum_u / sum_w, sum_v / sum_w];
+    let pixel_uv = [sum_u / area as f64, sum_v / area as f64];
     let in_pad_m = geometry.pixel_to_pad_m(pixel_uv);
     Ok(Some(ContactCentroid {
         pixel_uv,

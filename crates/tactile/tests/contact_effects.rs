@@ -35,17 +35,15 @@ fn the_detector_follows_the_press_where_the_global_threshold_follows_the_lightin
         let met = |s: &[Score]| s.iter().filter(|s| s.meets_targets()).count();
         let err = median(new.iter().map(|s| s.centroid_error_over_radius).collect());
         let area = median(new.iter().map(|s| s.area_ratio).collect());
-        // The detector: the typical press meets both targets under every effect, and all but
-        // one case do (with every effect at once, all but four: the sphere cut by the border
-        // keeps a centroid error of 0.12-0.13 of its radius; see BENCHMARKS.md).
-        assert!(err < 0.06, "{effect}: median centroid error {err}");
+        // The detector: the typical press meets both targets under every effect, and so do all
+        // of the 32 cases (one spared against a platform's rounding; see BENCHMARKS.md).
+        assert!(err < 0.02, "{effect}: median centroid error {err}");
         assert!(
             (area - 1.0).abs() < 0.1,
             "{effect}: median area ratio {area}"
         );
-        let floor = if effect == "all" { 28 } else { 31 };
         assert!(
-            met(&new) >= floor,
+            met(&new) >= 31,
             "{effect}: {} of 32 meet the targets",
             met(&new)
         );
@@ -108,24 +106,20 @@ fn simulated_imprints_keep_the_global_threshold_mask_less_the_halo() {
             contact_map(img, bg, &old).unwrap(),
             contact_map(img, bg, &unpeeled).unwrap(),
         );
-        // Without the peel: the global threshold's mask plus its holes, the same centroid.
+        // Without the peel: the global threshold's mask plus its holes.
         assert!(old_map
             .mask()
             .iter()
             .zip(unpeeled_map.mask())
             .all(|(&o, &n)| !o || n));
-        let c = |m: &ContactMask| {
-            contact_centroid(&scene.geometry, PadSide::Left, img, bg, m)
-                .unwrap()
-                .unwrap()
-                .pixel_uv
-        };
-        let (a, b) = (c(&old), c(&unpeeled));
-        assert!(
-            (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
-            "{}",
-            scene.label
-        );
+        // The centroid: the area centroid of the peeled, filled mask, near the truth's.
+        let c = contact_centroid(&scene.geometry, PadSide::Left, img, bg, &new)
+            .unwrap()
+            .unwrap()
+            .pixel_uv;
+        let t = scene.truth_centroid_uv;
+        let error = (c[0] - t[0]).hypot(c[1] - t[1]) / scene.radius_px();
+        assert!(error < 0.05, "{}: centroid {error} radii off", scene.label);
         // The peel only takes pixels away (the holes it fills are the unpeeled mask's).
         assert!(map
             .mask()

@@ -28,7 +28,7 @@
 //!    change ([`halo`](super::halo));
 //! 7. fills holes: background regions the mask encloses (not touching the image border) are
 //!    contact with weight 0 (the flat top of a press, where the gel's surface normal, hence the
-//!    image, does not change). Holes never change the column span or the weighted centroid.
+//!    image, does not change). Holes never change the column span.
 
 use super::{halo, ContactMask};
 use crate::{ImageView, TactileError};
@@ -85,7 +85,9 @@ impl ContactMap {
         &self.in_contact
     }
 
-    /// The centroid weights `m − T` (0 outside the mask and in filled holes), `H×W` row-major.
+    /// Per pixel, how far the magnitude rose above the threshold, `m − T` (0 outside the mask
+    /// and in filled holes), `H×W` row-major: the press's strength, not its area
+    /// ([`contact_centroid`](crate::contact_centroid) uses the mask's area).
     pub fn weights(&self) -> &[f32] {
         &self.weight
     }
