@@ -2,16 +2,23 @@
 //! effect, over the test set of `regrasp_tactile::contact::cases` (BENCHMARKS.md).
 //!
 //! ```text
-//! cargo run --release -p regrasp-tactile --example contact_effects
+//! cargo run --release -p regrasp-tactile --example contact_effects [-- --verbose] [-- --bare]
 //! ```
 
 use regrasp_tactile::contact::cases;
-use regrasp_tactile::render::SensorEffects;
+use regrasp_tactile::render::{GelModel, SensorEffects};
 use regrasp_tactile::{ContactMask, TactileError};
 
 fn main() -> Result<(), TactileError> {
     let start = std::time::Instant::now();
-    let scenes = cases::scenes()?;
+    // `--bare`: the same presses on a gel without its fabric skin.
+    let scenes = if std::env::args().any(|a| a == "--bare") {
+        let mut gel = GelModel::default();
+        gel.set_skin(false);
+        cases::scenes_with(&gel, &cases::RESOLUTIONS_PX)?
+    } else {
+        cases::scenes()?
+    };
     let detectors = [
         ("old", ContactMask::global_threshold()),
         ("new", ContactMask::default()),

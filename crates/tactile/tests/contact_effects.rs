@@ -5,7 +5,7 @@
 //! ±30 %.
 
 use regrasp_tactile::contact::cases::{self, Scene, Score};
-use regrasp_tactile::render::SensorEffects;
+use regrasp_tactile::render::{GelModel, SensorEffects};
 use regrasp_tactile::{
     contact_centroid, contact_column_span, contact_map, ContactMask, Image, PadSide, SensorGeometry,
 };
@@ -79,6 +79,32 @@ fn flat_faces_lose_their_halo() {
         assert!(
             (peeled.area_ratio - 1.0).abs() < 0.15,
             "{}: {peeled:?}",
+            scene.label
+        );
+    }
+}
+
+#[test]
+fn on_a_bare_gel_the_edges_of_a_broad_press_are_not_peeled() {
+    // Regression (session 26): without the fabric skin a cylinder lying across the pad images
+    // as its two edges only (the flat top shows nothing and, cut by the image border, is no
+    // hole to fill); the first halo peel took each edge line for a press with a halo and kept
+    // 1-16 % of the contact. Lines thinner than twice their halo are now left whole. The box
+    // faces' halo still goes (their flat top is enclosed).
+    let mut bare = GelModel::default();
+    bare.set_skin(false);
+    let scenes = cases::scenes_with(&bare, &cases::RESOLUTIONS_PX).unwrap();
+    for scene in &scenes {
+        let score = cases::score(scene, &scene.frame, &ContactMask::default()).unwrap();
+        if scene.label.starts_with("Cylinder") {
+            assert!(score.area_ratio > 0.6, "{}: {score:?}", scene.label);
+        }
+        if scene.label.starts_with("BoxFace") {
+            assert!(score.meets_targets(), "{}: {score:?}", scene.label);
+        }
+        assert!(
+            score.centroid_error_over_radius < 0.1,
+            "{}: {score:?}",
             scene.label
         );
     }

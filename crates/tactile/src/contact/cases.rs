@@ -160,11 +160,23 @@ pub fn scenes() -> Result<Vec<Scene>, TactileError> {
 }
 
 /// Every press of [`presses`] at the given resolutions (rows, columns; portrait when rows >
-/// columns, on a 32 × 24 mm area, else 24 × 32 mm).
+/// columns, on a 32 × 24 mm area, else 24 × 32 mm), on the default gel (with its fabric skin).
 ///
 /// # Errors
 /// As the renderer, e.g. for a resolution so coarse that the texture cell is finer than a pixel.
 pub fn scenes_at(resolutions_px: &[[usize; 2]]) -> Result<Vec<Scene>, TactileError> {
+    scenes_with(&GelModel::default(), resolutions_px)
+}
+
+/// [`scenes_at`] rendered with `gel`, e.g. a bare gel (`GelModel::set_skin(false)`: a sensor
+/// without a fabric skin, whose flat presses image as their edges only).
+///
+/// # Errors
+/// As [`scenes_at`].
+pub fn scenes_with(
+    gel: &GelModel,
+    resolutions_px: &[[usize; 2]],
+) -> Result<Vec<Scene>, TactileError> {
     let mut out = Vec::new();
     for &[rows, cols] in resolutions_px {
         let area_m = if rows > cols {
@@ -173,7 +185,7 @@ pub fn scenes_at(resolutions_px: &[[usize; 2]]) -> Result<Vec<Scene>, TactileErr
             [0.024, 0.032]
         };
         let geometry = SensorGeometry::new([rows, cols], area_m)?;
-        let renderer = ImprintRenderer::new(GelModel::default(), geometry, 11)?;
+        let renderer = ImprintRenderer::new(gel.clone(), geometry, 11)?;
         let half = [area_m[1] / 2.0, area_m[0] / 2.0]; // (x, y) half extents
         for (press, force_n) in presses() {
             let gap = GapField::from_ray_casts(&geometry, 1, |p| press_gap_m(press, half, p))?;

@@ -59,20 +59,27 @@ pub(crate) fn peel(map: &mut ContactMap, magnitude: &[f32], max_rings: usize) ->
     let depth = depth_px(&solid, h, w);
     let (labels, pieces) = pieces(&solid, h, w);
     // Per piece, the mean magnitude of each ring (depth 1 = the boundary), up to one past the
-    // deepest ring that may be peeled.
+    // deepest ring that may be peeled, and the piece's deepest ring.
     let rings = max_rings + 1;
     let mut sum = vec![0.0f64; pieces * rings];
     let mut count = vec![0usize; pieces * rings];
+    let mut deepest = vec![0usize; pieces];
     for i in 0..h * w {
         let (Some(piece), d) = (labels[i], depth[i]) else {
             continue;
         };
+        if d != usize::MAX {
+            deepest[piece] = deepest[piece].max(d);
+        }
         if (1..=rings).contains(&d) {
             sum[piece * rings + d - 1] += f64::from(magnitude[i]);
             count[piece * rings + d - 1] += 1;
         }
     }
-    // The ridge: the first ring, from the outside, not darker than the ring inside it.
+    // The ridge: the first ring, from the outside, not darker than the ring inside it; a piece
+    // that would keep fewer rings inside its ridge than it loses outside it (a thin line: the
+    // two edges of a broad flat press cut by the image border on a bare gel) is not a press
+    // with a halo, and keeps them all.
     let ridge: Vec<usize> = (0..pieces)
         .map(|piece| {
             let mean = |k: usize| {
@@ -86,6 +93,8 @@ pub(crate) fn peel(map: &mut ContactMap, magnitude: &[f32], max_rings: usize) ->
                 })
                 .unwrap_or(max_rings)
         })
+        .zip(&deepest)
+        .map(|(ridge, &deepest)| if 2 * ridge < deepest { ridge } else { 0 })
         .collect();
     let mask = map.mask();
     let leave: Vec<usize> = (0..h * w)
