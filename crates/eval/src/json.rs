@@ -1,5 +1,5 @@
 //! `table2.json`: the report as JSON, with the run's configuration (what `--merge` and
-//! `--resume` read back, [`crate::part`]).
+//! `--resume` read back, `part`).
 
 use serde_json::{json, Map, Value};
 

@@ -197,8 +197,9 @@ pub(crate) fn pick(
 
 /// Each candidate's quality replaced by the Gaussian-kernel-weighted mean (standard deviation
 /// `sigma_m`, over the distance between motions) of all candidates' qualities; the qualities
-/// themselves when `sigma_m` is 0 (see [`Planner::with_smoothing`]). `quality` holds one value
-/// per candidate, in candidate order.
+/// themselves when `sigma_m` is 0 (see
+/// [`Planner::with_smoothing`](crate::Planner::with_smoothing)). `quality` holds one value per
+/// candidate, in candidate order.
 ///
 /// ```
 /// use regrasp_planner::{smooth_over_motions, HandMotion};

@@ -81,7 +81,8 @@ pub struct CandidateBatch {
 impl CandidateBatch {
     /// Prepares both pads. The images must be `H×W×C` with `[H, W] = geometry.resolution_px` and
     /// `C = preprocess.channels()`; `backgrounds` must be given iff `preprocess.background` is
-    /// [`BackgroundMode::Subtract`], with the same shape.
+    /// [`BackgroundMode::Subtract`](crate::preprocess::BackgroundMode::Subtract), with the same
+    /// shape.
     pub fn new(
         geometry: &SensorGeometry,
         preprocess: &Preprocess,

@@ -1,11 +1,11 @@
 //! `regrasp._native`: the Rust side of the `regrasp` Python package.
 //!
-//! - [`kernels`]: the tactile kernels (`shift_mirror`, `preprocess`, `candidate_batch`,
+//! - `kernels`: the tactile kernels (`shift_mirror`, `preprocess`, `candidate_batch`,
 //!   `contact_centroid`, ...), numpy in, numpy out, the GIL released while they run;
-//! - [`choice`]: the planner's choice rule (`choose_candidate`, `smooth_over_motions`);
-//! - [`dataset`]: the MCAP dataset reader (`read_grasps`);
-//! - [`sim`]: the simulated cell step by step (`Cell`, `Episode`, `candidate_motions`), its
-//!   configuration in [`sim_config`].
+//! - `choice`: the planner's choice rule (`choose_candidate`, `smooth_over_motions`);
+//! - `dataset`: the MCAP dataset reader (`read_grasps`);
+//! - `sim`: the simulated cell step by step (`Cell`, `Episode`, `candidate_motions`), its
+//!   configuration in `sim_config`.
 
 mod choice;
 mod cli;

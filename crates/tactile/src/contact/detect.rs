@@ -25,7 +25,7 @@
 //! 5. when the compensation or the smoothing is on, drops connected pieces of the mask smaller
 //!    than `max(min_pixels, (min(H, W) / 48)²)` pixels (specks of noise, not a press);
 //! 6. peels the gel's elastic halo off each piece's outline: the rings outside the ridge of the
-//!    change ([`halo`](super::halo));
+//!    change ([`super::halo`]);
 //! 7. fills holes: background regions the mask encloses (not touching the image border) are
 //!    contact with weight 0 (the flat top of a press, where the gel's surface normal, hence the
 //!    image, does not change). Holes never change the column span.

@@ -12,7 +12,14 @@
 //! that of the ring inside it, leave the mask (at most [`max_rings`] of them). Inside the ridge
 //! the change falls again (a face's flat top, a sphere's cap), so the inside is never peeled;
 //! a ring's mean over the whole outline is what makes the ridge stand out of the fabric weave
-//! and the sensor noise, which vary from pixel to pixel.
+//! and the sensor noise, which vary from pixel to pixel. A piece that would keep fewer rings
+//! inside its ridge than it loses outside it is left whole: a thin line is no press with a halo
+//! (on a gel without a skin, a cylinder lying across the pad images as its two edges only).
+//!
+//! On a gel without a skin the image cannot tell a smooth press's edge from its halo: a
+//! sphere's change peaks a few pixels inside the overlap, and the peel reads it small
+//! (BENCHMARKS.md, "Contact detection on real-sensor effects"; `ContactMask::peel_halo` turns
+//! it off).
 //!
 //! ```
 //! use regrasp_tactile::{contact_map, ContactMask, Image};

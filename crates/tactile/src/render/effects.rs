@@ -27,7 +27,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::{Image, ImageView, TactileError};
 
-/// A real sensor's frame-to-background differences (see the [module docs](self)).
+/// A real sensor's frame-to-background differences.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SensorEffects {
     /// Gain of every channel.
@@ -116,7 +116,7 @@ impl SensorEffects {
         ]
     }
 
-    /// The frame as the real sensor would record it (see the [module docs](self)).
+    /// The frame as the real sensor would record it.
     ///
     /// # Errors
     /// [`TactileError::InvalidParameter`] for a non-finite or negative gain, amplitude or noise.
