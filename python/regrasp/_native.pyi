@@ -66,13 +66,16 @@ def contact_centroid(
     active_area_m: tuple[float, float] = (0.024, 0.032),
     threshold: int = 12,
     min_pixels: int = 8,
+    peel_halo: bool = True,
 ) -> dict[str, Any] | None:
     """Contact-patch centroid against the no-contact ``background``: the area centroid of the
     contact detector's mask (pixels whose largest absolute channel difference, after any
     lighting compensation, exceeds ``threshold``, less the gel's halo, holes filled; the Rust
     ``regrasp_tactile::contact_centroid``). ``None`` with fewer than ``min_pixels`` contact
     pixels, else a dict with ``pixel_uv`` (u, v), ``in_pad_m`` (x_pad, y_pad), ``in_hand_m``
-    (y_hand, z_hand) and ``area_px``."""
+    (y_hand, z_hand) and ``area_px``. ``peel_halo=False`` keeps the gel's elastic halo (the
+    slope outside a sharp edge) in the mask: for a sensor without a fabric skin, where a smooth
+    press's edge and its halo look alike."""
 
 def contact_column_span(
     image: npt.NDArray[np.uint8],
@@ -80,11 +83,12 @@ def contact_column_span(
     *,
     threshold: int = 12,
     min_pixels: int = 8,
+    peel_halo: bool = True,
 ) -> tuple[int, int] | None:
     """The first and last image column (``u``) holding contact (largest absolute channel
     difference from ``background`` above ``threshold``), or ``None`` with fewer than
     ``min_pixels`` contact pixels. A span that stops short of a border shows an end of the
-    object (the planner's ``lateral_end_visible``)."""
+    object (the planner's ``lateral_end_visible``). ``peel_halo`` as for ``contact_centroid``."""
 
 def choose_candidate(
     motions_m: npt.ArrayLike,

@@ -311,3 +311,22 @@ def test_contact_centroid_none_without_contact():
     img[3, 3] = 255  # one noisy pixel is not a contact
     assert regrasp.contact_centroid(img, bg) is None
     assert regrasp.contact_centroid(img, bg, min_pixels=1) is not None
+
+
+def test_peel_halo_keyword_keeps_the_gels_halo():
+    # A 10 x 10 px press of 20 DN inside rings of 60, 40 and 20 DN decaying outward (the gel's
+    # halo around a sharp edge): peeled by default, kept with peel_halo=False.
+    bg = np.zeros((48, 64, 3), dtype=np.uint8)
+    img = bg.copy()
+    v, u = np.indices((48, 64))
+    ring = np.maximum(np.abs(u - 32), np.abs(v - 24)) - 5
+    for d, dn in ((0, 60), (1, 40), (2, 20)):
+        img[ring == d] = dn
+    img[ring < 0] = 20
+    peeled = regrasp.contact_centroid(img, bg)
+    kept = regrasp.contact_centroid(img, bg, peel_halo=False)
+    assert peeled is not None and kept is not None
+    assert peeled["area_px"] == 11 * 11
+    assert kept["area_px"] == 15 * 15
+    assert regrasp._native.contact_column_span(img, bg) == (27, 37)
+    assert regrasp._native.contact_column_span(img, bg, peel_halo=False) == (25, 39)

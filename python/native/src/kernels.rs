@@ -316,9 +316,11 @@ fn out_arg<'py>(obj: &Bound<'py, PyAny>, shape: [usize; 5]) -> PyResult<Bound<'p
 
 /// The contact-patch centroid of one pad's image against its no-contact reference, or `None`
 /// without contact. Returns a dict: `pixel_uv` (u, v), `in_pad_m` (x_pad, y_pad),
-/// `in_hand_m` (y_hand, z_hand), `area_px`.
+/// `in_hand_m` (y_hand, z_hand), `area_px`. `peel_halo=False` keeps the gel's elastic halo in
+/// the mask (for a sensor without a fabric skin, `regrasp_tactile::contact::halo`).
 #[pyfunction]
-#[pyo3(signature = (image, background, *, pad = "left", active_area_m = (0.024, 0.032), threshold = ContactMask::default().threshold, min_pixels = ContactMask::default().min_pixels))]
+#[pyo3(signature = (image, background, *, pad = "left", active_area_m = (0.024, 0.032), threshold = ContactMask::default().threshold, min_pixels = ContactMask::default().min_pixels, peel_halo = ContactMask::default().peel_halo))]
+#[allow(clippy::too_many_arguments)] // the Python signature's keywords
 fn contact_centroid<'py>(
     py: Python<'py>,
     image: &Bound<'py, PyAny>,
@@ -327,6 +329,7 @@ fn contact_centroid<'py>(
     active_area_m: (f64, f64),
     threshold: u8,
     min_pixels: usize,
+    peel_halo: bool,
 ) -> PyResult<Option<Bound<'py, PyDict>>> {
     let pad = pad_arg(pad)?;
     let (img_a, bg_a) = (
@@ -342,6 +345,7 @@ fn contact_centroid<'py>(
     let mask = ContactMask {
         threshold,
         min_pixels,
+        peel_halo,
         ..ContactMask::default()
     };
     let found = py
@@ -363,13 +367,14 @@ fn contact_centroid<'py>(
 /// no-contact reference, or `None` without contact (the test behind the planner's
 /// `lateral_end_visible`: a span that stops short of a border shows an end of the object).
 #[pyfunction]
-#[pyo3(signature = (image, background, *, threshold = ContactMask::default().threshold, min_pixels = ContactMask::default().min_pixels))]
+#[pyo3(signature = (image, background, *, threshold = ContactMask::default().threshold, min_pixels = ContactMask::default().min_pixels, peel_halo = ContactMask::default().peel_halo))]
 fn contact_column_span(
     py: Python<'_>,
     image: &Bound<'_, PyAny>,
     background: &Bound<'_, PyAny>,
     threshold: u8,
     min_pixels: usize,
+    peel_halo: bool,
 ) -> PyResult<Option<(usize, usize)>> {
     let (img_a, bg_a) = (
         image_arg("image", image)?,
@@ -379,6 +384,7 @@ fn contact_column_span(
     let mask = ContactMask {
         threshold,
         min_pixels,
+        peel_halo,
         ..ContactMask::default()
     };
     py.detach(|| regrasp_tactile::contact_column_span(img, bg, &mask))
