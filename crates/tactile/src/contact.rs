@@ -81,7 +81,7 @@ pub struct ContactMask {
 
 impl Default for ContactMask {
     /// `threshold = 12` (≈ 5 % of full scale), `min_pixels = 8`, `noise_sigmas = 5`, robust,
-    /// holes filled.
+    /// the halo peeled, holes filled.
     fn default() -> Self {
         Self {
             threshold: 12,
@@ -96,7 +96,8 @@ impl Default for ContactMask {
 
 impl ContactMask {
     /// The plain global threshold at the default `threshold` and `min_pixels`: `max_c |img − bg|
-    /// > 12`, no compensation, no hole filling (the contact mask before 2026-12-18).
+    /// > 12`, no compensation, no halo peel, no hole filling (the contact mask before
+    /// 2026-12-18).
     pub fn global_threshold() -> Self {
         Self {
             robust: false,
