@@ -95,9 +95,9 @@ impl Default for ContactMask {
 }
 
 impl ContactMask {
-    /// The plain global threshold at the default `threshold` and `min_pixels`: `max_c |img − bg|
-    /// > 12`, no compensation, no halo peel, no hole filling (the contact mask before
-    /// 2026-12-18).
+    /// The plain global threshold at the default `threshold` and `min_pixels`:
+    /// `max_c |img − bg| > 12`, no compensation, no halo peel, no hole filling (the contact mask
+    /// before 2026-12-18).
     pub fn global_threshold() -> Self {
         Self {
             robust: false,
