@@ -169,7 +169,7 @@ pub(crate) fn detect(
         .collect();
     let fixed_dn = f32::from(mask.threshold);
     if !mask.robust {
-        let mut map = finish(empty, &raw, channels, fixed_dn);
+        let mut map = finish(empty, &magnitude(&raw, channels), fixed_dn);
         if mask.fill_holes {
             fill_holes(&mut map);
         }
@@ -203,7 +203,8 @@ pub(crate) fn detect(
     );
     let sigma = noise_sigma(&residual, channels, Some(&candidates));
     let threshold_dn = fixed_dn.max(mask.noise_sigmas * sigma);
-    let mut map = finish(empty, &residual, channels, threshold_dn);
+    let magnitude = magnitude(&residual, channels);
+    let mut map = finish(empty, &magnitude, threshold_dn);
     map.noise_sigma_dn = sigma;
     map.compensated = compensated;
     map.smoothing_radius_px = radius;
@@ -214,7 +215,6 @@ pub(crate) fn detect(
         drop_specks(&mut map, speck);
     }
     if mask.peel_halo {
-        let magnitude = magnitude(&residual, channels);
         halo::peel(&mut map, &magnitude, halo::max_rings(height, width));
     }
     if mask.fill_holes {
@@ -232,11 +232,11 @@ fn magnitude(residual: &[f32], channels: usize) -> Vec<f32> {
         .collect()
 }
 
-/// Thresholds the residual's magnitude `max_c |r_c|` at `threshold_dn` into `map`.
-fn finish(mut map: ContactMap, residual: &[f32], channels: usize, threshold_dn: f32) -> ContactMap {
+/// Thresholds the residual's magnitude `max_c |r_c|` ([`magnitude`]) at `threshold_dn` into
+/// `map`.
+fn finish(mut map: ContactMap, magnitude: &[f32], threshold_dn: f32) -> ContactMap {
     map.threshold_dn = threshold_dn;
-    for (i, px) in residual.chunks_exact(channels).enumerate() {
-        let m = px.iter().fold(0.0f32, |acc, r| acc.max(r.abs()));
+    for (i, &m) in magnitude.iter().enumerate() {
         if m > threshold_dn {
             map.in_contact[i] = true;
             map.weight[i] = m - threshold_dn;
@@ -567,43 +567,58 @@ fn box_smooth(values: &mut [f32], height: usize, width: usize, channels: usize, 
     pass(height, width, &|u, v| v * width + u);
 }
 
-/// Labels the 8-connected pieces of the mask and drops those smaller than `min_px`.
+/// Drops the 8-connected pieces of the mask smaller than `min_px`.
 fn drop_specks(map: &mut ContactMap, min_px: usize) {
-    let (h, w) = (map.height_px, map.width_px);
-    let mut seen = vec![false; h * w];
+    let (labels, pieces) = pieces(&map.in_contact, map.height_px, map.width_px, true);
+    let mut size = vec![0usize; pieces];
+    for piece in labels.iter().flatten() {
+        size[*piece] += 1;
+    }
+    let specks: Vec<usize> = (0..labels.len())
+        .filter(|&i| labels[i].is_some_and(|piece| size[piece] < min_px))
+        .collect();
+    map.remove(&specks);
+}
+
+/// The connected pieces of `mask` (8-connected with `diagonal`, else 4-connected): a label per
+/// pixel (`None` outside the mask) and their number.
+pub(super) fn pieces(
+    mask: &[bool],
+    h: usize,
+    w: usize,
+    diagonal: bool,
+) -> (Vec<Option<usize>>, usize) {
+    let mut labels = vec![None; h * w];
+    let mut count = 0;
     let mut stack = Vec::new();
-    let mut piece = Vec::new();
     for start in 0..h * w {
-        if !map.in_contact[start] || seen[start] {
+        if !mask[start] || labels[start].is_some() {
             continue;
         }
-        piece.clear();
-        seen[start] = true;
+        labels[start] = Some(count);
         stack.push(start);
         while let Some(i) = stack.pop() {
-            piece.push(i);
             let (v, u) = (i / w, i % w);
             for dv in -1i64..=1 {
                 for du in -1i64..=1 {
+                    if (dv == 0 && du == 0) || (!diagonal && dv != 0 && du != 0) {
+                        continue;
+                    }
                     let (nv, nu) = (v as i64 + dv, u as i64 + du);
                     if nv < 0 || nu < 0 || nv >= h as i64 || nu >= w as i64 {
                         continue;
                     }
                     let j = nv as usize * w + nu as usize;
-                    if map.in_contact[j] && !seen[j] {
-                        seen[j] = true;
+                    if mask[j] && labels[j].is_none() {
+                        labels[j] = Some(count);
                         stack.push(j);
                     }
                 }
             }
         }
-        if piece.len() < min_px {
-            for &i in &piece {
-                map.in_contact[i] = false;
-                map.weight[i] = 0.0;
-            }
-        }
+        count += 1;
     }
+    (labels, count)
 }
 
 /// Marks the 4-connected non-contact regions that do not touch the image border as contact

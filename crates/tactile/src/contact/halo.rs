@@ -46,7 +46,7 @@
 //! assert!(peeled.is_contact(19, 24) && !peeled.is_contact(18, 24));
 //! ```
 
-use super::detect::{outside, ContactMap};
+use super::detect::{outside, pieces, ContactMap};
 
 /// At most `min(H, W) / MAX_RINGS_DIVISOR` rings are peeled ([`max_rings`]).
 pub const MAX_RINGS_DIVISOR: usize = 12;
@@ -58,13 +58,13 @@ pub fn max_rings(height_px: usize, width_px: usize) -> usize {
 }
 
 /// Peels the halo off `map` (see the [module docs](self)); `magnitude` is the change magnitude
-/// per pixel (row-major). Returns the pixels peeled.
-pub(crate) fn peel(map: &mut ContactMap, magnitude: &[f32], max_rings: usize) -> usize {
+/// per pixel (row-major).
+pub(crate) fn peel(map: &mut ContactMap, magnitude: &[f32], max_rings: usize) {
     let (h, w) = (map.height_px(), map.width_px());
     // The press with the holes its flat top leaves (peeled from its outer edge only).
     let solid: Vec<bool> = outside(map.mask(), h, w).iter().map(|&o| !o).collect();
     let depth = depth_px(&solid, h, w);
-    let (labels, pieces) = pieces(&solid, h, w);
+    let (labels, pieces) = pieces(&solid, h, w, false);
     // Per piece, the mean magnitude of each ring (depth 1 = the boundary), up to one past the
     // deepest ring that may be peeled, and the piece's deepest ring.
     let rings = max_rings + 1;
@@ -108,7 +108,6 @@ pub(crate) fn peel(map: &mut ContactMap, magnitude: &[f32], max_rings: usize) ->
         .filter(|&i| mask[i] && labels[i].is_some_and(|piece| depth[i] <= ridge[piece]))
         .collect();
     map.remove(&leave);
-    leave.len()
 }
 
 /// Per mask pixel, its city-block distance to the nearest pixel outside the mask (1 on the
@@ -148,35 +147,4 @@ fn depth_px(mask: &[bool], h: usize, w: usize) -> Vec<usize> {
         }
     }
     d
-}
-
-/// The 4-connected pieces of the mask: a label per pixel (`None` outside) and their number.
-fn pieces(mask: &[bool], h: usize, w: usize) -> (Vec<Option<usize>>, usize) {
-    let mut labels = vec![None; h * w];
-    let mut count = 0;
-    let mut stack = Vec::new();
-    for start in 0..h * w {
-        if !mask[start] || labels[start].is_some() {
-            continue;
-        }
-        labels[start] = Some(count);
-        stack.push(start);
-        while let Some(i) = stack.pop() {
-            let (v, u) = (i / w, i % w);
-            let neighbours = [
-                (v > 0).then(|| i - w),
-                (v + 1 < h).then(|| i + w),
-                (u > 0).then(|| i - 1),
-                (u + 1 < w).then(|| i + 1),
-            ];
-            for j in neighbours.into_iter().flatten() {
-                if mask[j] && labels[j].is_none() {
-                    labels[j] = Some(count);
-                    stack.push(j);
-                }
-            }
-        }
-        count += 1;
-    }
-    (labels, count)
 }
